@@ -1,0 +1,381 @@
+r"""Nonlinear 3D overhead crane with PM DC drives, stiction and encoders (pure core).
+
+Generalized coordinates :math:`q = (x, y, l, \theta_x, \theta_y)` (``01-plant.md``).
+The five equations (4), (5), (7)-(9) are linear in :math:`\ddot q`:
+
+.. math::  M(q)\,\ddot q = b(q, \dot q, v_a),\qquad
+           M = \mathrm{diag}(J_{ex}/r_x, J_{ey}/r_y, J_{el}/r_l, 0, 0) + m\,J_p^T J_p .
+
+The swing block of :math:`m J_p^T J_p` is diagonal, :math:`\mathrm{diag}(m l^2 C_y^2, m l^2)`,
+so eliminating :math:`\ddot\theta` with (4)-(5) leaves a 3x3 system for the drives whose
+matrix is a diagonal plus a rank-one term,
+
+.. math::  S = \mathrm{diag}(J_{ei}/r_i) + m\,w w^T,\qquad w = (S_x C_y,\ S_y,\ 1),
+
+(:math:`w` is the rope direction seen by the drives) and Sherman-Morrison solves it in
+closed form.  A stuck drive is a constraint: its row and column are dropped, which
+keeps the rank-one form, so the same formula solves every stick/slip mode.
+
+Everything here is plain Python floats: a 5x5 numpy solve per evaluation costs more
+than the whole closed-form solve.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Mapping
+
+from cranefmi.variables import defaults
+from .variables import VARIABLES
+
+_sin, _cos, _floor, _isfinite = math.sin, math.cos, math.floor, math.isfinite
+
+#: largest number of stick/slip events handled inside one sub-step
+MAX_EVENTS_PER_SUBSTEP = 8
+
+
+class PlantError(Exception):
+    """The plant cannot continue (invalid parameters or the state left the valid region)."""
+
+
+@dataclass
+class PlantParameters:
+    """Physical parameters of the rig; defaults are the paper's (see ``variables.py``).
+
+    Per axis i in {x, y, l}: ``J_ei`` [kg.m], ``B_ei`` [kg.m/s], ``r_gi`` [-], ``R_pi`` [m],
+    ``K_ei`` [N.m/V], ``alpha1_i``, ``alpha2_i`` [N.m]; load ``m`` [kg], ``g`` [m/s^2], drive
+    limit ``u_max`` [V], ``encoder_ppr``, ``friction`` switch, ``max_substep`` [s] and the
+    initial state ``x0, y0, l0`` [m], ``theta_x0, theta_y0`` [rad], ``omega_x0, omega_y0``
+    [rad/s], ``v_l0`` [m/s].
+    """
+
+    J_ex: float; B_ex: float; r_gx: float; R_px: float; K_ex: float; alpha1_x: float; alpha2_x: float
+    J_ey: float; B_ey: float; r_gy: float; R_py: float; K_ey: float; alpha1_y: float; alpha2_y: float
+    J_el: float; B_el: float; r_gl: float; R_pl: float; K_el: float; alpha1_l: float; alpha2_l: float
+    m: float; g: float; u_max: float; encoder_ppr: int; friction: bool; max_substep: float
+    x0: float; y0: float; l0: float; theta_x0: float; theta_y0: float
+    omega_x0: float; omega_y0: float; v_l0: float
+
+    @classmethod
+    def paper(cls, **overrides) -> "PlantParameters":
+        """The rig of the paper, with optional overrides by name."""
+        values = dict(defaults(VARIABLES))
+        unknown = set(overrides) - set(values)
+        if unknown:
+            raise KeyError(f"unknown plant parameter(s): {sorted(unknown)}")
+        values.update(overrides)
+        return cls(**values)
+
+    @classmethod
+    def from_mapping(cls, values: Mapping) -> "PlantParameters":
+        return cls(**{f.name: values[f.name] for f in fields(cls)})
+
+    def r(self, axis: str) -> float:
+        """Drive ratio r_i = r_gi * R_pi [m]."""
+        return getattr(self, f"r_g{axis}") * getattr(self, f"R_p{axis}")
+
+
+class PlantModel:
+    """The crane plant: state, stick/slip mode, sub-stepped RK4, measurements.
+
+    Parameters
+    ----------
+    params : PlantParameters
+
+    Notes
+    -----
+    State ``s = (x, y, l, theta_x, theta_y, v_x, v_y, v_l, omega_x, omega_y)`` [m, rad, m/s,
+    rad/s].  ``direction[i]`` of drive i is +1 or -1 while it slides (it selects alpha1 or
+    -alpha2 of eq. 15) and 0 while it sticks.
+    """
+
+    def __init__(self, params: PlantParameters):
+        self.p = params
+        p = params
+        self.m, self.g = float(p.m), float(p.g)
+        self.r = tuple(p.r(a) for a in "xyl")
+        J = (p.J_ex, p.J_ey, p.J_el)
+        B = (p.B_ex, p.B_ey, p.B_el)
+        K = (p.K_ex, p.K_ey, p.K_el)
+        self.mass = tuple(J[i] / self.r[i] for i in range(3))          # J_e/r  [kg]
+        self.inv_mass = tuple(1.0 / mi for mi in self.mass)
+        self.damp = tuple(B[i] / self.r[i] for i in range(3))          # B_e/r  [kg/s]
+        self.gain = tuple(K[i] / self.r[i] for i in range(3))          # K_e/r  [N/V]
+        self.alpha1 = (p.alpha1_x, p.alpha1_y, p.alpha1_l) if p.friction else (0.0, 0.0, 0.0)
+        self.alpha2 = (p.alpha2_x, p.alpha2_y, p.alpha2_l) if p.friction else (0.0, 0.0, 0.0)
+        self.friction = bool(p.friction)
+        self.u_max = float(p.u_max)
+        two_pi = 2.0 * math.pi
+        self.resolution = (two_pi * p.R_px / p.encoder_ppr, two_pi * p.R_py / p.encoder_ppr,
+                           two_pi * p.R_pl / p.encoder_ppr, two_pi / p.encoder_ppr, two_pi / p.encoder_ppr)
+        self.s = (float(p.x0), float(p.y0), float(p.l0), float(p.theta_x0), float(p.theta_y0),
+                  0.0, 0.0, float(p.v_l0), float(p.omega_x0), float(p.omega_y0))
+        self.origin = self.s[:5]   # incremental encoders count from the initial state
+        self.check_state(0.0)
+        self.time = 0.0
+        # a drive at rest under friction starts stuck; the first sub-step decides breakaway
+        v0 = self.s[5:8]
+        self.direction = [0 if (self.friction and v == 0.0) else (1 if v >= 0.0 else -1) for v in v0]
+        self.u = (0.0, 0.0, 0.0)
+        self.f_wind = (0.0, 0.0)
+        self.events = 0
+        self._set_mode()
+
+    # -- inputs and mode -------------------------------------------------------------------
+    def set_inputs(self, u_x: float, u_y: float, u_l: float, f_wind_x: float = 0.0, f_wind_y: float = 0.0):
+        """Hold armature voltages [V] (clipped to +-u_max) and wind forces [N] over the next step."""
+        um = self.u_max
+        self.u = (min(max(u_x, -um), um), min(max(u_y, -um), um), min(max(u_l, -um), um))
+        self.f_wind = (float(f_wind_x), float(f_wind_y))
+        self._set_mode()
+
+    def _set_mode(self):
+        """Pre-compute the per-drive terms of the current inputs and stick/slip mode."""
+        drive, inv = [], []
+        for i in range(3):
+            d = self.direction[i]
+            fcf = self.alpha1[i] if d > 0 else (-self.alpha2[i] if d < 0 else 0.0)
+            # (K_e u - f_cf)/r : drive force with the sliding friction of the mode [N]
+            drive.append(self.gain[i] * self.u[i] - fcf / self.r[i])
+            inv.append(self.inv_mass[i] if d != 0 else 0.0)
+        self._drive = tuple(drive)
+        self._inv = tuple(inv)
+
+    # -- dynamics ---------------------------------------------------------------------------------
+    def derivatives(self, s):
+        """Time derivative of the state in the current mode (10-tuple)."""
+        x, y, l, tx, ty, vx, vy, vl, wx, wy = s
+        ax, ay, al, ddx, ddy = self._accelerations(l, tx, ty, vx, vy, vl, wx, wy)[:5]
+        return (vx, vy, vl, wx, wy, ax, ay, al, ddx, ddy)
+
+    def _accelerations(self, l, tx, ty, vx, vy, vl, wx, wy):
+        """Accelerations (x'', y'', l'', theta_x'', theta_y'') of the current mode.
+
+        Also returns w.a and the right-hand sides (r_x, r_y, r_l) of the reduced drive system,
+        which the holding-torque computation needs.
+        """
+        Sx, Cx, Sy, Cy = _sin(tx), _cos(tx), _sin(ty), _cos(ty)
+        m, g = self.m, self.g
+        fwx, fwy = self.f_wind
+        dx, dy, dl = self._drive
+        bx, by, bl = self.damp
+        ix, iy, il = self._inv
+        wx2, wy2 = wx * wx, wy * wy
+        # swing equations (4), (5):  l.Cy.tx'' + Cx.x'' = rho_x ;  l.ty'' + Cy.y'' - Sx.Sy.x'' = rho_y
+        rho_x = Cx * fwx / m - (2.0 * Cy * vl * wx - 2.0 * l * Sy * wx * wy + g * Sx)
+        rho_y = (Cy * fwy - Sx * Sy * fwx) / m - (2.0 * vl * wy + l * Cy * Sy * wx2 + g * Cx * Sy)
+        # drive rows with the velocity terms of the load parts F_x, F_y, F_l moved right
+        Rx = dx - bx * vx + fwx - m * (2.0 * Cx * Cy * vl * wx - 2.0 * Sx * Sy * vl * wy
+                                        - 2.0 * l * Cx * Sy * wx * wy - l * Sx * Cy * (wx2 + wy2))
+        Ry = dy - by * vy + fwy - m * (2.0 * Cy * vl * wy - l * Sy * wy2)
+        Rl = dl - bl * vl + fwx * Sx * Cy + fwy * Sy + m * (l * Cy * Cy * wx2 + l * wy2 + g * Cx * Cy)
+        # eliminate the swing accelerations (Schur complement of the diagonal swing block)
+        rx = Rx - m * Cx * rho_x + m * Sx * Sy * rho_y
+        ry = Ry - m * Cy * rho_y
+        w1, w2 = Sx * Cy, Sy
+        z1, z2, z3 = ix * rx, iy * ry, il * Rl
+        q1, q2 = ix * w1, iy * w2
+        k = m * (w1 * z1 + w2 * z2 + z3) / (1.0 + m * (w1 * q1 + w2 * q2 + il))
+        ax, ay, al = z1 - k * q1, z2 - k * q2, z3 - k * il
+        return (ax, ay, al, (rho_x - Cx * ax) / (l * Cy), (rho_y - Cy * ay + Sx * Sy * ax) / l,
+                w1 * ax + w2 * ay + al, rx, ry, Rl)
+
+    def holding_torques(self, s=None):
+        """Friction torque [N.m] each drive needs to stay still in the current mode.
+
+        For a stuck drive i: ``f_i = K_ei.u_i - r_i.F_i`` with F_i the load part of its row
+        evaluated with the constrained accelerations.  Zero for sliding drives.
+        """
+        x, y, l, tx, ty, vx, vy, vl, wx, wy = self.s if s is None else s
+        *_, wa, r_x, r_y, r_l = self._accelerations(l, tx, ty, vx, vy, vl, wx, wy)
+        m = self.m
+        # row i of the reduced system:  (J/r)_i a_i + m w_i (w.a) = r_i  (no friction in r_i
+        # for a stuck drive), so with a_i = 0 the friction force is r_i - m w_i (w.a)
+        rows = (r_x, r_y, r_l)
+        w = (_sin(tx) * _cos(ty), _sin(ty), 1.0)
+        out = []
+        for i in range(3):
+            if self.direction[i] == 0:
+                out.append(self.r[i] * (rows[i] - m * w[i] * wa))
+            else:
+                out.append(0.0)
+        return tuple(out)
+
+    def _rk4(self, s, h):
+        """One classical Runge-Kutta step of size h [s] in the current mode."""
+        acc = self._accelerations
+        x, y, l, tx, ty, vx, vy, vl, wx, wy = s
+        h2 = 0.5 * h
+        a1 = acc(l, tx, ty, vx, vy, vl, wx, wy)
+        vx2, vy2, vl2, wx2, wy2 = vx + h2 * a1[0], vy + h2 * a1[1], vl + h2 * a1[2], wx + h2 * a1[3], wy + h2 * a1[4]
+        a2 = acc(l + h2 * vl, tx + h2 * wx, ty + h2 * wy, vx2, vy2, vl2, wx2, wy2)
+        vx3, vy3, vl3, wx3, wy3 = vx + h2 * a2[0], vy + h2 * a2[1], vl + h2 * a2[2], wx + h2 * a2[3], wy + h2 * a2[4]
+        a3 = acc(l + h2 * vl2, tx + h2 * wx2, ty + h2 * wy2, vx3, vy3, vl3, wx3, wy3)
+        vx4, vy4, vl4, wx4, wy4 = vx + h * a3[0], vy + h * a3[1], vl + h * a3[2], wx + h * a3[3], wy + h * a3[4]
+        a4 = acc(l + h * vl3, tx + h * wx3, ty + h * wy3, vx4, vy4, vl4, wx4, wy4)
+        h6 = h / 6.0
+        return (
+            x + h6 * (vx + 2.0 * (vx2 + vx3) + vx4),
+            y + h6 * (vy + 2.0 * (vy2 + vy3) + vy4),
+            l + h6 * (vl + 2.0 * (vl2 + vl3) + vl4),
+            tx + h6 * (wx + 2.0 * (wx2 + wx3) + wx4),
+            ty + h6 * (wy + 2.0 * (wy2 + wy3) + wy4),
+            vx + h6 * (a1[0] + 2.0 * (a2[0] + a3[0]) + a4[0]),
+            vy + h6 * (a1[1] + 2.0 * (a2[1] + a3[1]) + a4[1]),
+            vl + h6 * (a1[2] + 2.0 * (a2[2] + a3[2]) + a4[2]),
+            wx + h6 * (a1[3] + 2.0 * (a2[3] + a3[3]) + a4[3]),
+            wy + h6 * (a1[4] + 2.0 * (a2[4] + a3[4]) + a4[4]),
+        )
+
+    # -- stick / slip -----------------------------------------------------------------------------
+    def _update_stuck(self):
+        """Release every stuck drive whose holding torque exceeds its static friction."""
+        if not self.friction:
+            return
+        for _ in range(3):
+            if 0 not in self.direction:
+                return
+            hold = self.holding_torques()
+            # release the drive that is furthest past its breakaway level first; releasing it
+            # changes what the others have to hold
+            best, excess, sign = -1, 0.0, 0
+            for i in range(3):
+                if self.direction[i] != 0:
+                    continue
+                if hold[i] > self.alpha1[i] and hold[i] - self.alpha1[i] > excess:
+                    best, excess, sign = i, hold[i] - self.alpha1[i], 1
+                elif hold[i] < -self.alpha2[i] and -self.alpha2[i] - hold[i] > excess:
+                    best, excess, sign = i, -self.alpha2[i] - hold[i], -1
+            if best < 0:
+                return
+            self.direction[best] = sign
+            self._set_mode()
+
+    def _stop(self, i):
+        """Bring sliding drive i to rest with a constraint impulse and mark it stuck.
+
+        The impulse ``M.dq' = lambda.e_i`` removes the drive's (small, residual) velocity and
+        changes the others consistently with the coupling: it never adds energy.
+        """
+        s = self.s
+        l, tx, ty = s[2], s[3], s[4]
+        v = s[5 + i]
+        Sx, Cx, Sy, Cy = _sin(tx), _cos(tx), _sin(ty), _cos(ty)
+        m = self.m
+        ix, iy, il = self._inv
+        w1, w2 = Sx * Cy, Sy
+        z = [0.0, 0.0, 0.0]
+        z[i] = self._inv[i]
+        q1, q2 = ix * w1, iy * w2
+        k = m * (w1 * z[0] + w2 * z[1] + z[2]) / (1.0 + m * (w1 * q1 + w2 * q2 + il))
+        dvx, dvy, dvl = z[0] - k * q1, z[1] - k * q2, z[2] - k * il
+        dwx = -Cx * dvx / (l * Cy)
+        dwy = (Sx * Sy * dvx - Cy * dvy) / l
+        lam = -v / (dvx, dvy, dvl)[i]
+        new = list(s)
+        new[5] += lam * dvx
+        new[6] += lam * dvy
+        new[7] += lam * dvl
+        new[8] += lam * dwx
+        new[9] += lam * dwy
+        new[5 + i] = 0.0
+        self.s = tuple(new)
+        self.direction[i] = 0
+        self._set_mode()
+        self.events += 1
+
+    def _advance(self, h):
+        """Integrate over h [s] in one sub-step, splitting it at every stop of a sliding drive."""
+        remaining = h
+        for _ in range(MAX_EVENTS_PER_SUBSTEP):
+            self._update_stuck()
+            s = self.s
+            new = self._rk4(s, remaining)
+            if not self.friction:
+                self.s = new
+                return
+            hit, frac = -1, 1.0
+            for i in range(3):
+                d = self.direction[i]
+                if d != 0 and d * new[5 + i] < 0.0:
+                    v0 = d * s[5 + i]
+                    f = v0 / (v0 - d * new[5 + i]) if v0 > 0.0 else 0.0
+                    if f < frac:
+                        hit, frac = i, f
+            if hit < 0:
+                self.s = new
+                return
+            # secant refinement of the moment the drive's velocity reaches zero
+            d = self.direction[hit]
+            lo, hi = 0.0, 1.0
+            vlo, vhi = d * s[5 + hit], d * new[5 + hit]
+            for _ in range(3):
+                if frac <= 0.0:
+                    break
+                trial = self._rk4(s, frac * remaining)
+                vt = d * trial[5 + hit]
+                if vt > 0.0:
+                    lo, vlo = frac, vt
+                else:
+                    hi, vhi = frac, vt
+                if abs(vt) < 1e-15:
+                    break
+                frac = lo + (hi - lo) * vlo / (vlo - vhi)
+            if frac > 0.0:
+                self.s = self._rk4(s, frac * remaining)
+            self._stop(hit)
+            remaining -= frac * remaining
+            if remaining <= 1e-15:
+                return
+        # too many events in one sub-step: accept the remainder without splitting further
+        self.s = self._rk4(self.s, remaining)
+
+    def step(self, h: float):
+        """Advance the plant by one communication step h [s] with the inputs held."""
+        n = max(1, int(math.ceil(h / self.p.max_substep - 1e-9)))
+        hs = h / n
+        for _ in range(n):
+            self._advance(hs)
+        self.time += h
+        self.check_state(self.time)
+
+    # -- checks and outputs ---------------------------------------------------------------------
+    def check_state(self, t: float):
+        """Raise PlantError when the state leaves l > 0, |theta| < pi/2 or is not finite."""
+        s = self.s
+        if not all(_isfinite(v) for v in s):
+            raise PlantError(f"state is no longer finite at t = {t:.6g} s: {s}")
+        if s[2] <= 0.0:
+            raise PlantError(f"rope length l = {s[2]:.6g} m left the valid region l > 0 at t = {t:.6g} s")
+        for name, angle in (("theta_x", s[3]), ("theta_y", s[4])):
+            if abs(angle) >= 0.5 * math.pi:
+                raise PlantError(f"swing angle {name} = {angle:.6g} rad left the valid region "
+                                 f"|{name}| < pi/2 at t = {t:.6g} s")
+
+    def load_position(self, s=None):
+        """Load position (x, y, z) [m], z up with the trolley at z = 0."""
+        x, y, l, tx, ty = (self.s if s is None else s)[:5]
+        Sx, Cx, Sy, Cy = _sin(tx), _cos(tx), _sin(ty), _cos(ty)
+        return (x + l * Sx * Cy, y + l * Sy, -l * Cx * Cy)
+
+    def energy(self, s=None) -> float:
+        """Total energy [J]: sum (J_ei/r_i) d_i'^2/2 + m |p'|^2/2 + m g p_z."""
+        x, y, l, tx, ty, vx, vy, vl, wx, wy = self.s if s is None else s
+        Sx, Cx, Sy, Cy = _sin(tx), _cos(tx), _sin(ty), _cos(ty)
+        px = vx + vl * Sx * Cy + l * Cx * Cy * wx - l * Sx * Sy * wy
+        py = vy + vl * Sy + l * Cy * wy
+        pz = -vl * Cx * Cy + l * Sx * Cy * wx + l * Cx * Sy * wy
+        mx, my, ml = self.mass
+        return (0.5 * (mx * vx * vx + my * vy * vy + ml * vl * vl)
+                + 0.5 * self.m * (px * px + py * py + pz * pz) - self.m * self.g * l * Cx * Cy)
+
+    def measurements(self):
+        """Encoder readings (x, y, l, theta_x, theta_y): counts since start times resolution."""
+        s, o, res = self.s, self.origin, self.resolution
+        return tuple(o[i] + res[i] * _floor((s[i] - o[i]) / res[i] + 0.5) for i in range(5))
+
+    def outputs(self):
+        """All outputs in the order of ``variables.OUTPUTS``."""
+        s = self.s
+        return (*self.measurements(), s[0], s[5], s[1], s[6], s[2], s[7], s[3], s[8], s[4], s[9],
+                *self.load_position(), self.energy())

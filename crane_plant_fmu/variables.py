@@ -1,0 +1,86 @@
+"""Variable table of the CranePlant FMU: inputs, outputs and the rig's parameters.
+
+Parameter start values are the paper's (Khatamianfar & Savkin 2019, Table 1, read as in
+``01-plant.md``); this table is the only place they are written.
+"""
+import math
+
+from cranefmi.variables import input_, output, parameter, Variable
+
+_AXES = {"x": "travelling (X)", "y": "traversing (Y)", "l": "hoisting"}
+
+#: Table 1: axis -> (J_e [kg.m], B_e [kg.m/s], r_g [-], R_p [m], K_e [N.m/V], alpha1 [N.m], alpha2 [N.m])
+TABLE_1 = {
+    "x": (75e-4, 96.3e-3, 13e-3, 37.5e-3, 14e-4, 23e-4, 21e-4),
+    "y": (40e-4, 97.5e-3, 13e-3, 37.5e-3, 14e-4, 14e-4, 11e-4),
+    "l": (66e-4, 24.5e-2, 13e-3, 13.5e-3, 14e-4, 13e-4, 14e-4),
+}
+
+
+def _axis_parameters(axis: str) -> list[Variable]:
+    je, be, rg, rp, ke, a1, a2 = TABLE_1[axis]
+    name = _AXES[axis]
+    return [
+        parameter(f"J_e{axis}", je, "kg.m", f"equivalent inertia of the {name} drive (motor side, eq. 7-9)", min=0.0, min_open=True),
+        parameter(f"B_e{axis}", be, "kg.m/s", f"equivalent viscous damping of the {name} drive", min=0.0),
+        parameter(f"r_g{axis}", rg, "1", f"gear ratio of the {name} drive", min=0.0, min_open=True),
+        parameter(f"R_p{axis}", rp, "m", f"pulley radius of the {name} drive", min=0.0, min_open=True),
+        parameter(f"K_e{axis}", ke, "N.m/V", f"voltage-to-torque constant of the {name} drive", min=0.0, min_open=True),
+        parameter(f"alpha1_{axis}", a1, "N.m", f"Coulomb friction of the {name} drive, positive direction (eq. 15)", min=0.0),
+        parameter(f"alpha2_{axis}", a2, "N.m", f"Coulomb friction of the {name} drive, negative direction (eq. 15)", min=0.0),
+    ]
+
+
+_HALF_PI = math.pi / 2
+
+VARIABLES: tuple[Variable, ...] = (
+    # -- inputs ---------------------------------------------------------------------
+    input_("u_x", 0.0, "V", "armature voltage of the travelling motor (clipped to +-u_max)"),
+    input_("u_y", 0.0, "V", "armature voltage of the traversing motor (clipped to +-u_max)"),
+    input_("u_l", 0.0, "V", "armature voltage of the hoist motor (clipped to +-u_max)"),
+    input_("f_wind_x", 0.0, "N", "external force on the load along X (wind, a push)"),
+    input_("f_wind_y", 0.0, "N", "external force on the load along Y (wind, a push)"),
+    # -- outputs: measurements (encoders) ------------------------------------------------
+    output("x_meas", "m", "trolley position X as counted by the encoder (quantized)"),
+    output("y_meas", "m", "trolley position Y as counted by the encoder (quantized)"),
+    output("l_meas", "m", "rope length as counted by the encoder (quantized)"),
+    output("theta_x_meas", "rad", "swing angle in X as counted by the encoder (quantized)"),
+    output("theta_y_meas", "rad", "swing angle in Y as counted by the encoder (quantized)"),
+    # -- outputs: true state --------------------------------------------------------------
+    output("x", "m", "trolley position X (true)"),
+    output("v_x", "m/s", "trolley velocity X (true)"),
+    output("y", "m", "trolley position Y (true)"),
+    output("v_y", "m/s", "trolley velocity Y (true)"),
+    output("l", "m", "rope length, grows when the load goes down (true)"),
+    output("v_l", "m/s", "rope length rate (true)"),
+    output("theta_x", "rad", "swing angle in X (true)"),
+    output("omega_x", "rad/s", "swing rate in X (true)"),
+    output("theta_y", "rad", "swing angle in Y (true)"),
+    output("omega_y", "rad/s", "swing rate in Y (true)"),
+    output("load_x", "m", "load position X"),
+    output("load_y", "m", "load position Y"),
+    output("load_z", "m", "load position Z (up; the trolley is at z = 0)"),
+    output("energy", "J", "total mechanical energy: drives, load kinetic, load potential (z = 0 at the trolley)"),
+    # -- parameters --------------------------------------------------------------------
+    *_axis_parameters("x"),
+    *_axis_parameters("y"),
+    *_axis_parameters("l"),
+    parameter("m", 0.8, "kg", "load mass", min=0.0, min_open=True),
+    parameter("g", 9.81, "m/s2", "gravitational acceleration", min=0.0, min_open=True),
+    parameter("u_max", 24.0, "V", "drive limit: inputs are clipped to +-u_max", min=0.0, min_open=True),
+    parameter("encoder_ppr", 4096, None, "encoder pulses per revolution (all five encoders)", type="Integer", min=1),
+    parameter("friction", True, None, "Coulomb friction with stiction on (true) or off", type="Boolean"),
+    parameter("max_substep", 0.01, "s", "largest internal RK4 sub-step of a communication step", min=1e-6, max=0.1),
+    parameter("x0", 0.05, "m", "initial trolley position X (at rest)"),
+    parameter("y0", 0.05, "m", "initial trolley position Y (at rest)"),
+    parameter("l0", 0.20, "m", "initial rope length (at rest)", min=0.0, min_open=True),
+    parameter("theta_x0", 0.0, "rad", "initial swing angle X (at rest)", min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
+    parameter("theta_y0", 0.0, "rad", "initial swing angle Y (at rest)", min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
+    parameter("omega_x0", 0.0, "rad/s", "initial swing rate X (0 for the paper's experiments)"),
+    parameter("omega_y0", 0.0, "rad/s", "initial swing rate Y (0 for the paper's experiments)"),
+    parameter("v_l0", 0.0, "m/s", "initial rope length rate (0 for the paper's experiments)"),
+)
+
+#: names of the outputs in the order ``PlantModel.outputs()`` returns them
+OUTPUTS: tuple[str, ...] = tuple(v.name for v in VARIABLES if v.causality == "output")
+INPUTS: tuple[str, ...] = tuple(v.name for v in VARIABLES if v.causality == "input")

@@ -1,0 +1,205 @@
+"""``TableSlave``: an ``Fmi2Slave`` that registers itself from a variable table.
+
+Each FMU of the project subclasses it, names its table and its model, and
+implements :meth:`TableSlave.initialize` and :meth:`TableSlave.step`.  Everything
+FMI-specific is here: registration, range-checked setters, units and ranges in
+the model description, and turning a model error into ``fmi2Error`` with a log
+line that says what went wrong.
+"""
+from __future__ import annotations
+
+import math
+import uuid
+from functools import partial
+from operator import getitem
+from typing import Any, ClassVar, Sequence
+from xml.etree.ElementTree import Element, SubElement
+
+from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
+from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Status
+from pythonfmu.variables import Boolean, Integer, Real
+
+from . import __version__
+from .units import UNITS
+from .variables import Variable, validate_table
+
+_CAUSALITY = {
+    "parameter": Fmi2Causality.parameter,
+    "input": Fmi2Causality.input,
+    "output": Fmi2Causality.output,
+}
+_TYPE = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
+
+#: namespace of the deterministic GUIDs: same model, same version -> same GUID
+_GUID_NAMESPACE = uuid.UUID("5b1c3a8e-2f4d-4f6b-9a57-0c2e8d7f1a11")
+
+
+class ModelError(Exception):
+    """A model refuses a parameter set or a step; the message is logged verbatim."""
+
+
+class TableSlave(Fmi2Slave):
+    """Base of the project's slaves.
+
+    Subclasses set ``VARIABLES`` (a tuple of :class:`cranefmi.variables.Variable`),
+    ``MODEL_NAME``, ``DESCRIPTION``, ``OUTPUT_VARIABILITY`` (``"continuous"`` for a
+    physical model, ``"discrete"`` for a sampled one) and implement
+    ``initialize(params)`` and ``step(t, h)``.  Variable values live in the list
+    ``self.values`` indexed by value reference; ``self.vr[name]`` gives the index.
+    """
+
+    VARIABLES: ClassVar[tuple[Variable, ...]] = ()
+    MODEL_NAME: ClassVar[str] = ""
+    DESCRIPTION: ClassVar[str] = ""
+    OUTPUT_VARIABILITY: ClassVar[str] = "discrete"
+    author = "crane-cosim project"
+    license = "MIT"
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=0.01)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        table = self.VARIABLES
+        validate_table(table)
+        self.modelName = self.MODEL_NAME
+        self.description = self.DESCRIPTION
+        self.version = __version__
+        self.guid = uuid.uuid5(_GUID_NAMESPACE, f"{self.MODEL_NAME}-{__version__}-{len(table)}")
+        self.values: list[Any] = [v.start for v in table]
+        self.vr: dict[str, int] = {}
+        self._initialized = False
+        self._real_vrs = set()
+        for index, spec in enumerate(table):
+            self.vr[spec.name] = index
+            if spec.type == "Real":
+                self._real_vrs.add(index)
+            self.register_variable(self._make_variable(index, spec))
+
+    # -- registration -------------------------------------------------------
+    def _make_variable(self, index: int, spec: Variable):
+        kw = dict(causality=_CAUSALITY[spec.causality], description=spec.description)
+        if spec.causality == "parameter":
+            kw["variability"] = Fmi2Variability.fixed
+        elif spec.causality == "output":
+            kw["initial"] = Fmi2Initial.exact
+            kw["variability"] = (
+                Fmi2Variability[self.OUTPUT_VARIABILITY]
+                if spec.type == "Real" else Fmi2Variability.discrete
+            )
+        else:
+            kw["variability"] = (
+                Fmi2Variability.continuous if spec.type == "Real" else Fmi2Variability.discrete
+            )
+        getter = partial(getitem, self.values, index)
+        setter = partial(self._set_checked, index, spec)
+        return _TYPE[spec.type](spec.name, getter=getter, setter=setter, **kw)
+
+    def _set_checked(self, index: int, spec: Variable, value):
+        if spec.causality == "output":
+            self._fail(f"{spec.name} is an output and cannot be set")
+        if spec.causality == "parameter" and self._initialized:
+            self._fail(f"parameter {spec.name} is fixed once initialization has ended")
+        if spec.type == "Real":
+            value = float(value)
+            problem = spec.check(value)
+            if problem is not None:
+                self._fail(problem)
+        elif spec.type == "Integer":
+            value = int(value)
+            if (spec.min is not None and value < spec.min) or (spec.max is not None and value > spec.max):
+                self._fail(f"{spec.name} = {value} is outside its valid range {spec.range_text()}")
+        else:
+            value = bool(value)
+        self.values[index] = value
+
+    # -- fast bulk access (the stepper calls these every communication step) --
+    def get_real(self, vrs: Sequence[int]) -> list[float]:
+        if not self._real_vrs.issuperset(vrs):
+            raise TypeError(f"getReal on a value reference that is not Real: {list(vrs)}")
+        values = self.values
+        return [values[vr] for vr in vrs]
+
+    def set_real(self, vrs: Sequence[int], values: Sequence[float]):
+        if not self._real_vrs.issuperset(vrs):
+            raise TypeError(f"setReal on a value reference that is not Real: {list(vrs)}")
+        variables = self.vars
+        for vr, value in zip(vrs, values):
+            variables[vr].setter(value)
+
+    # -- errors ---------------------------------------------------------------
+    def _fail(self, message: str):
+        """Log ``message`` as an error and raise, so the FMI call returns fmi2Error."""
+        self.log(message, Fmi2Status.error)
+        raise ModelError(message)
+
+    # -- life cycle -------------------------------------------------------------
+    def parameters(self) -> dict[str, Any]:
+        """Current values of every parameter, by name."""
+        return {v.name: self.values[i] for i, v in enumerate(self.VARIABLES) if v.causality == "parameter"}
+
+    def exit_initialization_mode(self):
+        try:
+            self.initialize(self.parameters())
+        except ModelError as err:
+            self._fail(str(err))
+        except (ValueError, ArithmeticError) as err:
+            self._fail(f"initialization refused: {err}")
+        self._initialized = True
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        if not self._initialized:
+            self._fail("doStep called before exitInitializationMode")
+        try:
+            self.step(current_time, step_size)
+        except ModelError as err:
+            self._fail(f"t = {current_time:.6g} s: {err}")
+        except (ValueError, ArithmeticError) as err:
+            self._fail(f"t = {current_time:.6g} s: {type(err).__name__}: {err}")
+        return True
+
+    def initialize(self, params: dict[str, Any]) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def step(self, t: float, h: float) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    # -- model description ------------------------------------------------------
+    def to_xml(self, model_options: dict[str, str] = dict()) -> Element:
+        root = super().to_xml(model_options)
+        # reproducible builds: no time stamp, a GUID derived from the model
+        root.attrib.pop("generationDateAndTime", None)
+        root.set("generationTool", f"crane-cosim {__version__} (pythonfmu)")
+        used = sorted({v.unit for v in self.VARIABLES if v.unit})
+        if used:
+            unit_defs = Element("UnitDefinitions")
+            for name in used:
+                unit = SubElement(unit_defs, "Unit", name=name)
+                exps = UNITS[name]
+                if exps:
+                    SubElement(unit, "BaseUnit", {k: str(e) for k, e in exps.items()})
+            # schema order: CoSimulation, UnitDefinitions, TypeDefinitions, LogCategories, ...
+            position = list(root).index(root.find("CoSimulation")) + 1
+            root.insert(position, unit_defs)
+        by_name = {v.name: v for v in self.VARIABLES}
+        for node in root.find("ModelVariables"):
+            spec = by_name[node.get("name")]
+            typed = node[0]
+            if spec.type == "Real" and spec.unit:
+                typed.set("unit", spec.unit)
+            if spec.type in ("Real", "Integer"):
+                if spec.min is not None:
+                    typed.set("min", f"{spec.min:.16g}" if spec.type == "Real" else str(int(spec.min)))
+                if spec.max is not None:
+                    typed.set("max", f"{spec.max:.16g}" if spec.type == "Real" else str(int(spec.max)))
+            if spec.type == "Boolean":
+                typed.set("start", "true" if spec.start else "false")
+            # FMI wants start after the other attributes only by convention; move it last
+            if "start" in typed.attrib:
+                start = typed.attrib.pop("start")
+                typed.set("start", start)
+        return root
+
+
+def finite(value: float) -> bool:
+    """True for a finite float (not NaN, not inf)."""
+    return math.isfinite(value)

@@ -1,0 +1,1 @@
+"""Orchestration: building the FMUs, the fmpy master, scenarios and the ``crane`` CLI."""

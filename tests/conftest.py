@@ -1,0 +1,24 @@
+"""Shared fixtures: the FMUs are built once per test session from the working tree."""
+from pathlib import Path
+
+import pytest
+
+from orchestration.build import RECIPES, build_fmu
+
+
+@pytest.fixture(scope="session")
+def fmu_dir(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("fmus")
+
+
+@pytest.fixture(scope="session")
+def build(fmu_dir):
+    """``build(role)`` -> path of the freshly built FMU of that role (cached per session)."""
+    cache = {}
+
+    def _build(role: str) -> Path:
+        if role not in cache:
+            cache[role] = build_fmu(RECIPES[role], fmu_dir)
+        return cache[role]
+
+    return _build
