@@ -5,10 +5,18 @@ implements :meth:`TableSlave.initialize` and :meth:`TableSlave.step`.  Everythin
 FMI-specific is here: registration, range-checked setters, units and ranges in
 the model description, and turning a model error into ``fmi2Error`` with a log
 line that says what went wrong.
+
+No exception may leave a callback: pythonfmu answers one with fmi2Fatal and releases
+the Python instance, after which any call on it (even fmi2FreeInstance) crashes the
+host.  A refusal is therefore *logged* with status fmi2Error and the callback returns
+normally; the status shim in front of pythonfmu's binary (``orchestration/native``)
+turns "an error was logged during this call" into the return value fmi2Error.
 """
 from __future__ import annotations
 
+import ctypes
 import math
+import sys
 import uuid
 from functools import partial
 from operator import getitem
@@ -35,8 +43,40 @@ _TYPE = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
 _GUID_NAMESPACE = uuid.UUID("5b1c3a8e-2f4d-4f6b-9a57-0c2e8d7f1a11")
 
 
+def _compensate_entry_module_reference(model_name: str) -> None:
+    """Give back the reference pythonfmu's binary takes from the entry module's globals.
+
+    On every fmi2Instantiate, pythonfmu 0.7's ``findClass`` releases one reference to the
+    entry script's ``__dict__`` that it never acquired (it is borrowed).  Left alone, the
+    second instantiation in a process finds the dictionary freed and fails, later ones
+    crash.  Each instantiation creates exactly one slave, so the slave restores the
+    reference.  An extra reference (the builder's dummy instance, fmi2Reset) only keeps a
+    module dictionary alive that lives for the whole process anyway.
+    """
+    module = sys.modules.get(model_name)
+    if module is not None:
+        ctypes.pythonapi.Py_IncRef(ctypes.py_object(vars(module)))
+
+
 class ModelError(Exception):
     """A model refuses a parameter set or a step; the message is logged verbatim."""
+
+
+def _guarded(default=None):
+    """Turn any exception of an FMI callback into a logged fmi2Error (see module docstring)."""
+    def decorate(method):
+        def wrapper(self, *args):
+            try:
+                return method(self, *args)
+            except ModelError as err:
+                self._error(str(err))
+            except Exception as err:  # a bug must not take the importer down with it
+                self._error(f"{method.__name__}: internal error {type(err).__name__}: {err}")
+            return default(args) if callable(default) else default
+        wrapper.__name__ = method.__name__
+        wrapper.__doc__ = method.__doc__
+        return wrapper
+    return decorate
 
 
 class TableSlave(Fmi2Slave):
@@ -59,6 +99,7 @@ class TableSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        _compensate_entry_module_reference(self.MODEL_NAME)
         table = self.VARIABLES
         validate_table(table)
         self.modelName = self.MODEL_NAME
@@ -68,6 +109,7 @@ class TableSlave(Fmi2Slave):
         self.values: list[Any] = [v.start for v in table]
         self.vr: dict[str, int] = {}
         self._initialized = False
+        self._failed = None
         self._real_vrs = set()
         for index, spec in enumerate(table):
             self.vr[spec.name] = index
@@ -95,66 +137,120 @@ class TableSlave(Fmi2Slave):
         return _TYPE[spec.type](spec.name, getter=getter, setter=setter, **kw)
 
     def _set_checked(self, index: int, spec: Variable, value):
+        """Store ``value`` if it is valid for ``spec``; otherwise log why and keep the old one."""
         if spec.causality == "output":
-            self._fail(f"{spec.name} is an output and cannot be set")
+            raise ModelError(f"{spec.name} is an output and cannot be set")
         if spec.causality == "parameter" and self._initialized:
-            self._fail(f"parameter {spec.name} is fixed once initialization has ended")
+            raise ModelError(f"parameter {spec.name} is fixed once initialization has ended")
         if spec.type == "Real":
             value = float(value)
             problem = spec.check(value)
             if problem is not None:
-                self._fail(problem)
+                raise ModelError(problem)
         elif spec.type == "Integer":
             value = int(value)
             if (spec.min is not None and value < spec.min) or (spec.max is not None and value > spec.max):
-                self._fail(f"{spec.name} = {value} is outside its valid range {spec.range_text()}")
+                raise ModelError(f"{spec.name} = {value} is outside its valid range {spec.range_text()}")
         else:
             value = bool(value)
         self.values[index] = value
 
-    # -- fast bulk access (the stepper calls these every communication step) --
+    # -- bulk access (the master calls these every communication step) ------------
+    @_guarded(default=lambda args: [0.0] * len(args[0]))
     def get_real(self, vrs: Sequence[int]) -> list[float]:
         if not self._real_vrs.issuperset(vrs):
-            raise TypeError(f"getReal on a value reference that is not Real: {list(vrs)}")
+            raise ModelError(f"getReal of value references that are not Real: {self._names(vrs)}")
         values = self.values
         return [values[vr] for vr in vrs]
 
+    @_guarded()
     def set_real(self, vrs: Sequence[int], values: Sequence[float]):
         if not self._real_vrs.issuperset(vrs):
-            raise TypeError(f"setReal on a value reference that is not Real: {list(vrs)}")
+            raise ModelError(f"setReal of value references that are not Real: {self._names(vrs)}")
+        self._set_all(vrs, values)
+
+    @_guarded(default=lambda args: [0] * len(args[0]))
+    def get_integer(self, vrs):
+        return super().get_integer(vrs)
+
+    @_guarded(default=lambda args: [False] * len(args[0]))
+    def get_boolean(self, vrs):
+        return super().get_boolean(vrs)
+
+    @_guarded()
+    def set_integer(self, vrs, values):
+        self._check_type(vrs, Integer)
+        self._set_all(vrs, values)
+
+    @_guarded()
+    def set_boolean(self, vrs, values):
+        self._check_type(vrs, Boolean)
+        self._set_all(vrs, values)
+
+    def _set_all(self, vrs, values):
+        # every valid value is stored; each invalid one is logged (and makes the call fail)
+        errors = []
         variables = self.vars
         for vr, value in zip(vrs, values):
-            variables[vr].setter(value)
+            if vr not in variables:
+                errors.append(f"no variable has value reference {vr}")
+                continue
+            try:
+                variables[vr].setter(value)
+            except ModelError as err:
+                errors.append(str(err))
+        if errors:
+            raise ModelError("; ".join(errors))
+
+    def _check_type(self, vrs, kind):
+        wrong = [vr for vr in vrs if not isinstance(self.vars.get(vr), kind)]
+        if wrong:
+            raise ModelError(f"set{kind.__name__} of value references that are not {kind.__name__}: "
+                             f"{self._names(wrong)}")
+
+    def _names(self, vrs) -> list:
+        return [self.VARIABLES[vr].name if 0 <= vr < len(self.VARIABLES) else vr for vr in vrs]
 
     # -- errors ---------------------------------------------------------------
-    def _fail(self, message: str):
-        """Log ``message`` as an error and raise, so the FMI call returns fmi2Error."""
+    def _error(self, message: str):
+        """Log ``message`` with status fmi2Error: the status shim makes the call return fmi2Error."""
         self.log(message, Fmi2Status.error)
-        raise ModelError(message)
 
     # -- life cycle -------------------------------------------------------------
     def parameters(self) -> dict[str, Any]:
         """Current values of every parameter, by name."""
         return {v.name: self.values[i] for i, v in enumerate(self.VARIABLES) if v.causality == "parameter"}
 
+    @_guarded()
     def exit_initialization_mode(self):
+        self._failed = None
         try:
             self.initialize(self.parameters())
-        except ModelError as err:
-            self._fail(str(err))
-        except (ValueError, ArithmeticError) as err:
-            self._fail(f"initialization refused: {err}")
+        except ModelError:
+            raise
+        except (ValueError, ArithmeticError, KeyError) as err:
+            raise ModelError(f"initialization refused: {err}") from None
         self._initialized = True
 
     def do_step(self, current_time: float, step_size: float) -> bool:
+        """Advance one communication step; False (and a logged error) when the model refuses.
+
+        After a refusal the instance stays in error: every later doStep fails with the same
+        message until the importer resets or frees it.
+        """
+        if self._failed is not None:
+            self._error(f"instance is in error since: {self._failed}")
+            return False
         if not self._initialized:
-            self._fail("doStep called before exitInitializationMode")
+            self._error("doStep called before a successful exitInitializationMode")
+            return False
         try:
             self.step(current_time, step_size)
-        except ModelError as err:
-            self._fail(f"t = {current_time:.6g} s: {err}")
-        except (ValueError, ArithmeticError) as err:
-            self._fail(f"t = {current_time:.6g} s: {type(err).__name__}: {err}")
+        except Exception as err:
+            detail = str(err) if isinstance(err, ModelError) else f"internal error {type(err).__name__}: {err}"
+            self._failed = f"t = {current_time:.6g} s: {detail}"
+            self._error(self._failed)
+            return False
         return True
 
     def initialize(self, params: dict[str, Any]) -> None:  # pragma: no cover - abstract

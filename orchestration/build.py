@@ -6,13 +6,24 @@ loaded into one process share one ``sys.modules``.
 """
 from __future__ import annotations
 
+import os
 import shutil
+import subprocess
+import sys
 import tempfile
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 FMU_DIR = ROOT / "fmus"
+SHIM_SOURCE = Path(__file__).resolve().parent / "native" / "fmi2_status_shim.c"
+#: zip time stamp of every entry, so the same sources give the same archive
+ZIP_DATE = (1980, 1, 1, 0, 0, 0)
+
+
+class BuildError(RuntimeError):
+    """An FMU could not be built."""
 
 
 @dataclass(frozen=True)
@@ -25,7 +36,11 @@ class FmuRecipe:
 
     def script(self) -> str:
         module, cls = self.slave.split(":")
-        return f'"""pythonfmu entry point of {self.model_name}."""\nfrom {module} import {cls}  # noqa: F401\n'
+        return (f'"""pythonfmu entry point of {self.model_name}."""\n'
+                f"from {module} import {cls}  # noqa: F401\n"
+                "# a margin of references to this module's globals for pythonfmu's findClass\n"
+                "# (see cranefmi.slave._compensate_entry_module_reference)\n"
+                "_REFERENCE_MARGIN = (globals(),) * 4\n")
 
 
 RECIPES: dict[str, FmuRecipe] = {
@@ -58,10 +73,46 @@ def build_fmu(recipe: FmuRecipe, out_dir: Path = FMU_DIR) -> Path:
         files = [_copy_package(recipe.package, tmp)] + [_copy_package(p, tmp) for p in SHARED_PACKAGES]
         target = out_dir / f"{recipe.model_name}.fmu"
         partial = out_dir / f".{recipe.model_name}.fmu.part"
-        FmuBuilder.build_FMU(script, dest=partial.with_suffix(".fmu"), project_files=files)
-        built = partial.with_suffix(".fmu")
-        built.replace(target)
+        raw = tmp / f"{recipe.model_name}.raw.fmu"
+        FmuBuilder.build_FMU(script, dest=raw, project_files=files)
+        _finish_archive(raw, partial, recipe.model_name, tmp)
+        partial.replace(target)
     return target
+
+
+def _compile_shim(model_name: str, inner_name: str, work: Path) -> Path:
+    """Compile the fmi2Error status shim for Linux (see ``native/fmi2_status_shim.c``)."""
+    import fmpy
+
+    headers = Path(fmpy.__file__).parent / "c-code"
+    out = work / f"{model_name}.so"
+    cc = os.environ.get("CC", "cc")
+    cmd = [cc, "-shared", "-fPIC", "-O2", "-std=c99", f"-I{headers}",
+           f'-DINNER_LIBRARY="{inner_name}"', str(SHIM_SOURCE), "-o", str(out), "-ldl"]
+    try:
+        subprocess.run(cmd, check=True, capture_output=True, text=True)
+    except FileNotFoundError:
+        raise BuildError(f"C compiler {cc!r} not found; it is needed for the Linux binary of {model_name}") from None
+    except subprocess.CalledProcessError as err:
+        raise BuildError(f"compiling the status shim of {model_name} failed: {err.stderr.strip()}") from None
+    return out
+
+
+def _finish_archive(raw: Path, dest: Path, model_name: str, work: Path) -> None:
+    """Rewrite pythonfmu's archive: shim in front of the Linux binary, entries sorted, fixed dates."""
+    linux_binary = f"binaries/linux64/{model_name}.so"
+    inner_name = f"{model_name}_pythonfmu.so"
+    with zipfile.ZipFile(raw) as src:
+        entries = {info.filename: src.read(info) for info in src.infolist() if not info.is_dir()}
+    if linux_binary in entries and sys.platform.startswith("linux"):
+        entries[f"binaries/linux64/{inner_name}"] = entries.pop(linux_binary)
+        entries[linux_binary] = _compile_shim(model_name, inner_name, work).read_bytes()
+    with zipfile.ZipFile(dest, "w", compression=zipfile.ZIP_DEFLATED) as out:
+        for name in sorted(entries):
+            info = zipfile.ZipInfo(name, date_time=ZIP_DATE)
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.external_attr = 0o644 << 16
+            out.writestr(info, entries[name])
 
 
 def build_all(out_dir: Path = FMU_DIR, roles=None) -> list[Path]:
