@@ -1,0 +1,51 @@
+"""CraneController: the FMI 2.0 co-simulation slave around :class:`controller_fmu.model.ControllerModel`."""
+from cranefmi.slave import ModelError, TableSlave
+
+from .model import ControllerError, ControllerModel, ControllerParameters
+from .variables import INPUTS, OUTPUTS, VARIABLES
+
+
+class CraneController(TableSlave):
+    """Discrete-time crane controller (Khatamianfar & Savkin 2019, eqs. 16-30) at T_s.
+
+    ``doStep(t_k, h)`` samples the inputs at t_k and runs h/T_s samples with them held; u(k)
+    is held over the step, and the estimates are the observers' predictions for t_k + h.
+    """
+
+    VARIABLES = VARIABLES
+    MODEL_NAME = "CraneController"
+    DESCRIPTION = ("Discrete-time controller of the 3D overhead crane of Khatamianfar & Savkin "
+                   "(Sensors 2019): per axis a ZOH drive model, state observer and state feedback "
+                   "with computed-torque feedforward of the load disturbance, +-24 V clip, and a "
+                   "high-gain swing angle observer; T_s = 0.01 s")
+    OUTPUT_VARIABILITY = "discrete"
+
+    def __init__(self, **kwargs):
+        # cheap and side-effect free: the builder instantiates the class once to write the XML
+        super().__init__(**kwargs)
+        self.model = None
+        self._in = [self.vr[n] for n in INPUTS]
+        self._out = [self.vr[n] for n in OUTPUTS]
+
+    def initialize(self, params):
+        try:
+            self.model = ControllerModel(ControllerParameters.from_mapping(params))
+            # inputs set in initialization mode are available here: show the estimates the
+            # observers start from (u stays 0 until the first sample)
+            self.model.prime([self.values[vr] for vr in self._in])
+        except ControllerError as err:
+            raise ModelError(str(err)) from None
+        self._write_outputs()
+
+    def _write_outputs(self):
+        values = self.values
+        for vr, value in zip(self._out, self.model.outputs()):
+            values[vr] = value
+
+    def step(self, t, h):
+        values = self.values
+        try:
+            self.model.step(h, [values[vr] for vr in self._in])
+        except ControllerError as err:
+            raise ModelError(str(err)) from None
+        self._write_outputs()
