@@ -130,16 +130,19 @@ class PlantModel:
         self._set_mode()
 
     def _set_mode(self):
-        """Pre-compute the per-drive terms of the current inputs and stick/slip mode."""
-        drive, inv = [], []
-        for i in range(3):
-            d = self.direction[i]
-            fcf = self.alpha1[i] if d > 0 else (-self.alpha2[i] if d < 0 else 0.0)
-            # (K_e u - f_cf)/r : drive force with the sliding friction of the mode [N]
-            drive.append(self.gain[i] * self.u[i] - fcf / self.r[i])
-            inv.append(self.inv_mass[i] if d != 0 else 0.0)
-        self._drive = tuple(drive)
-        self._inv = tuple(inv)
+        """Pre-compute the per-drive terms of the current inputs and stick/slip mode.
+
+        ``_drive[i] = (K_ei.u_i - f_cfi)/r_i`` [N] with the sliding friction of the mode
+        (none while stuck: the constraint force replaces it), ``_inv[i] = r_i/J_ei`` [1/kg]
+        of a sliding drive and 0 for a stuck one (its acceleration is then exactly 0).
+        """
+        (dx, dy, dl), (gx, gy, gl), (ux, uy, ul) = self.direction, self.gain, self.u
+        (a1x, a1y, a1l), (a2x, a2y, a2l) = self.alpha1, self.alpha2
+        (rx, ry, rl), (ix, iy, il) = self.r, self.inv_mass
+        self._drive = (gx * ux - (a1x if dx > 0 else -a2x if dx < 0 else 0.0) / rx,
+                       gy * uy - (a1y if dy > 0 else -a2y if dy < 0 else 0.0) / ry,
+                       gl * ul - (a1l if dl > 0 else -a2l if dl < 0 else 0.0) / rl)
+        self._inv = (ix if dx else 0.0, iy if dy else 0.0, il if dl else 0.0)
 
     # -- dynamics ---------------------------------------------------------------------------------
     def derivatives(self, s):
@@ -180,14 +183,16 @@ class PlantModel:
         return (ax, ay, al, (rho_x - Cx * ax) / (l * Cy), (rho_y - Cy * ay + Sx * Sy * ax) / l,
                 w1 * ax + w2 * ay + al, rx, ry, Rl)
 
-    def holding_torques(self, s=None):
+    def holding_torques(self, s=None, acc=None):
         """Friction torque [N.m] each drive needs to stay still in the current mode.
 
         For a stuck drive i: ``f_i = K_ei.u_i - r_i.F_i`` with F_i the load part of its row
         evaluated with the constrained accelerations.  Zero for sliding drives.
         """
         x, y, l, tx, ty, vx, vy, vl, wx, wy = self.s if s is None else s
-        *_, wa, r_x, r_y, r_l = self._accelerations(l, tx, ty, vx, vy, vl, wx, wy)
+        if acc is None:
+            acc = self._accelerations(l, tx, ty, vx, vy, vl, wx, wy)
+        *_, wa, r_x, r_y, r_l = acc
         m = self.m
         # row i of the reduced system:  (J/r)_i a_i + m w_i (w.a) = r_i  (no friction in r_i
         # for a stuck drive), so with a_i = 0 the friction force is r_i - m w_i (w.a)
@@ -201,12 +206,16 @@ class PlantModel:
                 out.append(0.0)
         return tuple(out)
 
-    def _rk4(self, s, h):
-        """One classical Runge-Kutta step of size h [s] in the current mode."""
+    def _rk4(self, s, h, a1=None):
+        """One classical Runge-Kutta step of size h [s] in the current mode.
+
+        ``a1``: the accelerations at ``s`` in this mode, when the caller already has them.
+        """
         acc = self._accelerations
         x, y, l, tx, ty, vx, vy, vl, wx, wy = s
         h2 = 0.5 * h
-        a1 = acc(l, tx, ty, vx, vy, vl, wx, wy)
+        if a1 is None:
+            a1 = acc(l, tx, ty, vx, vy, vl, wx, wy)
         vx2, vy2, vl2, wx2, wy2 = vx + h2 * a1[0], vy + h2 * a1[1], vl + h2 * a1[2], wx + h2 * a1[3], wy + h2 * a1[4]
         a2 = acc(l + h2 * vl, tx + h2 * wx, ty + h2 * wy, vx2, vy2, vl2, wx2, wy2)
         vx3, vy3, vl3, wx3, wy3 = vx + h2 * a2[0], vy + h2 * a2[1], vl + h2 * a2[2], wx + h2 * a2[3], wy + h2 * a2[4]
@@ -229,13 +238,19 @@ class PlantModel:
 
     # -- stick / slip -----------------------------------------------------------------------------
     def _update_stuck(self):
-        """Release every stuck drive whose holding torque exceeds its static friction."""
+        """Release every stuck drive whose holding torque exceeds its static friction.
+
+        Returns the accelerations at the current state in the final mode (for the first
+        Runge-Kutta stage), or None when no drive is stuck.
+        """
         if not self.friction:
-            return
-        for _ in range(3):
+            return None
+        for _ in range(4):
             if 0 not in self.direction:
-                return
-            hold = self.holding_torques()
+                return None
+            s = self.s
+            acc = self._accelerations(s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9])
+            hold = self.holding_torques(s, acc)
             # release the drive that is furthest past its breakaway level first; releasing it
             # changes what the others have to hold
             best, excess, sign = -1, 0.0, 0
@@ -247,9 +262,10 @@ class PlantModel:
                 elif hold[i] < -self.alpha2[i] and -self.alpha2[i] - hold[i] > excess:
                     best, excess, sign = i, -self.alpha2[i] - hold[i], -1
             if best < 0:
-                return
+                return acc
             self.direction[best] = sign
             self._set_mode()
+        return None
 
     def _stop(self, i):
         """Bring sliding drive i to rest with a constraint impulse and mark it stuck.
@@ -288,9 +304,9 @@ class PlantModel:
         """Integrate over h [s] in one sub-step, splitting it at every stop of a sliding drive."""
         remaining = h
         for _ in range(MAX_EVENTS_PER_SUBSTEP):
-            self._update_stuck()
+            a1 = self._update_stuck()
             s = self.s
-            new = self._rk4(s, remaining)
+            new = self._rk4(s, remaining, a1)
             if not self.friction:
                 self.s = new
                 return
@@ -360,22 +376,30 @@ class PlantModel:
 
     def energy(self, s=None) -> float:
         """Total energy [J]: sum (J_ei/r_i) d_i'^2/2 + m |p'|^2/2 + m g p_z."""
+        return self.outputs(s)[-1]
+
+    def measurements(self, s=None):
+        """Encoder readings (x, y, l, theta_x, theta_y): counts since start times resolution."""
+        return self.outputs(s)[:5]
+
+    def outputs(self, s=None):
+        """All outputs in the order of ``variables.OUTPUTS``.
+
+        Measurements are whole encoder counts since the initial state (incremental encoders,
+        rounded to the nearest count) times the resolution 2.pi.R_p/ppr or 2.pi/ppr.
+        """
         x, y, l, tx, ty, vx, vy, vl, wx, wy = self.s if s is None else s
+        (ox, oy, ol, otx, oty), (rx, ry, rl, rtx, rty) = self.origin, self.resolution
         Sx, Cx, Sy, Cy = _sin(tx), _cos(tx), _sin(ty), _cos(ty)
         px = vx + vl * Sx * Cy + l * Cx * Cy * wx - l * Sx * Sy * wy
         py = vy + vl * Sy + l * Cy * wy
         pz = -vl * Cx * Cy + l * Sx * Cy * wx + l * Cx * Sy * wy
         mx, my, ml = self.mass
-        return (0.5 * (mx * vx * vx + my * vy * vy + ml * vl * vl)
-                + 0.5 * self.m * (px * px + py * py + pz * pz) - self.m * self.g * l * Cx * Cy)
-
-    def measurements(self):
-        """Encoder readings (x, y, l, theta_x, theta_y): counts since start times resolution."""
-        s, o, res = self.s, self.origin, self.resolution
-        return tuple(o[i] + res[i] * _floor((s[i] - o[i]) / res[i] + 0.5) for i in range(5))
-
-    def outputs(self):
-        """All outputs in the order of ``variables.OUTPUTS``."""
-        s = self.s
-        return (*self.measurements(), s[0], s[5], s[1], s[6], s[2], s[7], s[3], s[8], s[4], s[9],
-                *self.load_position(), self.energy())
+        m = self.m
+        energy = (0.5 * (mx * vx * vx + my * vy * vy + ml * vl * vl)
+                  + 0.5 * m * (px * px + py * py + pz * pz) - m * self.g * l * Cx * Cy)
+        return (ox + rx * _floor((x - ox) / rx + 0.5), oy + ry * _floor((y - oy) / ry + 0.5),
+                ol + rl * _floor((l - ol) / rl + 0.5), otx + rtx * _floor((tx - otx) / rtx + 0.5),
+                oty + rty * _floor((ty - oty) / rty + 0.5),
+                x, vx, y, vy, l, vl, tx, wx, ty, wy,
+                x + l * Sx * Cy, y + l * Sy, -l * Cx * Cy, energy)
