@@ -25,4 +25,6 @@ UNITS: dict[str, dict[str, int]] = {
     "V/m": {"kg": 1, "m": 1, "s": -3, "A": -1},
     "V.s/m": {"kg": 1, "m": 1, "s": -2, "A": -1},
     "m/rad": {"m": 1, "rad": -1},
+    # load swing control gain k_theta: a_corr [m/s2] = k_theta * theta_dot [rad/s]
+    "m/(s.rad)": {"m": 1, "s": -1, "rad": -1},
 }

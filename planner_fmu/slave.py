@@ -1,0 +1,71 @@
+"""CranePlanner: the FMI 2.0 co-simulation slave around :class:`planner_fmu.model.Planner`.
+
+``doStep(t_k, h)`` samples the swing estimates at t_k, sets the outputs to sample k (held
+over the step) and advances the planner to sample k + h/T_s; after initialization the
+outputs already hold sample 0.  See the module docstring of ``planner_fmu.model`` for the
+full timing convention.
+"""
+from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Status
+
+from cranefmi.slave import ModelError, TableSlave
+
+from .model import Planner, PlannerError, PlannerParameters, make_plan
+from .variables import INPUTS, PLAN_OUTPUTS, STEP_OUTPUTS, VARIABLES
+
+_DEFAULT_PLAN = make_plan(PlannerParameters.paper())
+
+
+class CranePlanner(TableSlave):
+    """Reference generator, load swing control and real-time motion planning (paper sections 4.1, 5)."""
+
+    VARIABLES = VARIABLES
+    MODEL_NAME = "CranePlanner"
+    DESCRIPTION = ("Motion planner of the 3D overhead crane of Khatamianfar & Savkin (Sensors 2019): "
+                   "LSPB trolley references with a triangular hoist profile (Table 2, slow or fast), "
+                   "repeated forward/return experiment, load swing control K_theta*H_theta^-1*theta_dot "
+                   "in the accelerating and constant zones, real-time re-planning of the decelerating "
+                   "zone within v_max and a_max (Fig. 6); reference model (24)-(25) at T_s = 0.01 s")
+    OUTPUT_VARIABILITY = "discrete"
+
+    def __init__(self, **kwargs):
+        # cheap and side-effect free: the builder instantiates the class once to write the XML
+        super().__init__(**kwargs)
+        # the paper's experiment, start to end, at the sampling time
+        self.default_experiment = DefaultExperiment(
+            start_time=0.0, stop_time=_DEFAULT_PLAN.n_total * _DEFAULT_PLAN.T_s, step_size=_DEFAULT_PLAN.T_s)
+        self.core = None
+        self._start_time = 0.0
+        vr = self.vr
+        self._in = tuple(vr[n] for n in INPUTS)
+        # both output groups are contiguous in the table: write them as slices
+        self._step_slice = slice(vr[STEP_OUTPUTS[0]], vr[STEP_OUTPUTS[-1]] + 1)
+        self._plan_slice = slice(vr[PLAN_OUTPUTS[0]], vr[PLAN_OUTPUTS[-1]] + 1)
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        # the experiment starts at the FMU's start time
+        self._start_time = float(start_time or 0.0)
+
+    def initialize(self, params):
+        try:
+            core = Planner(PlannerParameters.from_mapping(params), t0=self._start_time)
+        except PlannerError as err:
+            raise ModelError(str(err)) from None
+        for message in core.warnings:
+            self.log(message, Fmi2Status.warning)
+        values = self.values
+        i = self._in
+        values[self._plan_slice] = core.plan.outputs()
+        values[self._step_slice] = core.initial_outputs(values[i[0]], values[i[1]], values[i[2]], values[i[3]])
+        self.core = core
+
+    def step(self, t, h):
+        core = self.core
+        values = self.values
+        i = self._in
+        try:
+            n = core.samples_in(h)
+            core.check_time(t)
+            values[self._step_slice] = core.step(n, values[i[0]], values[i[1]], values[i[2]], values[i[3]])
+        except PlannerError as err:
+            raise ModelError(str(err)) from None
