@@ -1,0 +1,204 @@
+"""CraneController.fmu through fmpy: model description, equality with the core, refusals."""
+import math
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from controller_fmu.model import ControllerModel, ControllerParameters
+from controller_fmu.variables import INPUTS, OUTPUTS
+from tests.fmi_harness import ERROR, OK, FmuInstance
+
+from . import spec
+
+H = spec.T_S
+CONTRACT_INPUTS = {"x_meas", "y_meas", "l_meas", "theta_x_meas", "theta_y_meas", "x_ref", "v_x_ref", "y_ref",
+                   "v_y_ref", "l_ref", "v_l_ref", "a_x_cmd", "a_y_cmd", "a_l_cmd"}
+CONTRACT_OUTPUTS = {"u_x", "u_y", "u_l", "theta_x_est", "omega_x_est", "theta_y_est", "omega_y_est"}
+LOGGING_OUTPUTS = {"x_est", "v_x_est", "y_est", "v_y_est", "l_est", "v_l_est", "u_ff_x", "u_ff_y", "u_ff_l",
+                   "f_d_hat_x", "f_d_hat_y", "f_d_hat_l"}
+
+
+@pytest.fixture
+def controller(build):
+    instances = []
+
+    def make(name="controller"):
+        inst = FmuInstance(build("controller"), name)
+        instances.append(inst)
+        return inst
+
+    yield make
+    for inst in instances:
+        inst.close()
+
+
+def test_validates_clean(build):
+    assert validate_fmu(str(build("controller"))) == []
+
+
+def test_model_description_carries_the_contract_units_and_defaults(build):
+    md = read_model_description(str(build("controller")))
+    by_name = {v.name: v for v in md.modelVariables}
+    inputs = {v.name for v in md.modelVariables if v.causality == "input"}
+    outputs = {v.name for v in md.modelVariables if v.causality == "output"}
+    assert inputs == CONTRACT_INPUTS
+    assert CONTRACT_OUTPUTS | LOGGING_OUTPUTS <= outputs
+    units = {u.name for u in md.unitDefinitions}
+    for v in md.modelVariables:
+        assert v.description, v.name
+        if v.type == "Real":
+            assert v.unit in units, v.name
+    for name in ("u_x", "u_ff_l"):
+        assert by_name[name].unit == "V"
+    assert by_name["theta_x_est"].unit == "rad" and by_name["omega_y_est"].unit == "rad/s"
+    assert by_name["f_d_hat_x"].unit == "N.m" and by_name["a_x_cmd"].unit == "m/s2"
+    assert by_name["k1_x"].unit == "V/m" and by_name["k2_x"].unit == "V.s/m" and by_name["l2_y"].unit == "1/s"
+    assert by_name["u_x"].variability == "discrete"
+    # the paper's values are the start values
+    assert float(by_name["T_s"].start) == 0.01 and float(by_name["u_max"].start) == 24.0
+    assert float(by_name["k1_y"].start) == 25.9e2 and float(by_name["l2_l"].start) == 29.7e-2
+    assert float(by_name["l2_theta_x"].start) == 25.0 and float(by_name["m"].start) == 0.8
+    assert float(by_name["J_ex"].start) == 75e-4 and float(by_name["B_el"].start) == 24.5e-2
+    assert by_name["feedforward"].type == "Boolean" and by_name["feedforward"].start in ("true", True)
+    assert float(by_name["theta_x_meas"].max) == pytest.approx(math.pi / 2)
+    assert float(by_name["l_meas"].min) == 0.0
+
+
+def input_sequence(rng, n):
+    """Inputs of a moving crane with some noise, as lists in INPUTS order."""
+    rows = []
+    for k in range(n):
+        t = k * H
+        v = {
+            "x_meas": 0.3 + 0.05 * t + 1e-4 * rng.normal(), "y_meas": 0.2 - 0.02 * t, "l_meas": 0.4 + 0.01 * t,
+            "theta_x_meas": 0.03 * math.sin(6.9 * t), "theta_y_meas": -0.02 * math.sin(7.1 * t),
+            "x_ref": 0.3 + 0.05 * t, "v_x_ref": 0.05, "y_ref": 0.2 - 0.02 * t, "v_y_ref": -0.02,
+            "l_ref": 0.4 + 0.01 * t, "v_l_ref": 0.01 if k % 50 else 0.0,
+            "a_x_cmd": 0.1 * math.cos(t), "a_y_cmd": -0.1, "a_l_cmd": 0.0,
+        }
+        rows.append([v[name] for name in INPUTS])
+    return rows
+
+
+def drive_and_compare(inst, core, rows, h=H, t0=0.0):
+    in_vrs = [inst.vr(n) for n in INPUTS]
+    out_vrs = [inst.vr(n) for n in OUTPUTS]
+    t = t0
+    for row in rows:
+        inst.fmu.setReal(in_vrs, row)
+        assert inst.status_of("doStep", t, h) == OK
+        core.step(h, row)
+        assert inst.fmu.getReal(out_vrs) == list(core.outputs())
+        t += h
+    return t
+
+
+@pytest.mark.parametrize("feedforward", [True, False])
+def test_fmu_output_is_the_core_output(controller, feedforward):
+    inst = controller()
+    inst.initialize(feedforward=feedforward, m=1.1)
+    core = ControllerModel(ControllerParameters.paper(feedforward=feedforward, m=1.1))
+    rng = np.random.default_rng(1)
+    rows = input_sequence(rng, 300)
+    drive_and_compare(inst, core, rows)
+    assert core.samples == 300
+    assert inst.get("u_ff_x") != 0.0 if feedforward else inst.get("u_ff_x") == 0.0
+
+
+def test_multi_sample_step_through_fmi(controller):
+    inst = controller()
+    inst.initialize()
+    core = ControllerModel(ControllerParameters.paper())
+    rows = input_sequence(np.random.default_rng(2), 40)
+    drive_and_compare(inst, core, rows, h=3 * H)
+    assert core.samples == 120
+
+
+def test_initialization_shows_the_observer_start(controller):
+    """Before the first doStep the estimates are xi_hat(0) = [theta_meas, 0], s_hat(0) = [d_meas, 0]."""
+    inst = controller()
+    inst.initialize(theta_x_meas=0.04, x_meas=0.25, l_meas=0.6)
+    assert inst.get("theta_x_est") == 0.04 and inst.get("omega_x_est") == 0.0
+    assert inst.get("x_est") == 0.25 and inst.get("l_est") == 0.6
+    assert inst.get("u_x") == 0.0
+
+
+def test_two_instances_are_independent(controller):
+    a, b = controller("a"), controller("b")
+    a.initialize()
+    b.initialize(k1_x=10.0e2, feedforward=False)
+    core_a = ControllerModel(ControllerParameters.paper())
+    core_b = ControllerModel(ControllerParameters.paper(k1_x=10.0e2, feedforward=False))
+    rows = input_sequence(np.random.default_rng(3), 120)
+    other = input_sequence(np.random.default_rng(4), 120)
+    t = 0.0
+    for row_a, row_b in zip(rows, other):      # interleaved, different inputs and parameters
+        drive_and_compare(a, core_a, [row_a], t0=t)
+        drive_and_compare(b, core_b, [[v + 1e-3 for v in row_b]], t0=t)
+        t += H
+    assert a.get("u_x") != b.get("u_x")
+
+
+def _refused(inst, status, *words):
+    assert status == ERROR
+    text = " ".join(inst.errors())
+    for word in words:
+        assert word in text, (word, text)
+
+
+def test_unstable_gains_are_refused_at_initialization(controller):
+    inst = controller()
+    inst.fmu.setupExperiment(startTime=0.0)
+    inst.fmu.enterInitializationMode()
+    inst.set(k1_y=-500.0)
+    status = inst.status_of("exitInitializationMode")
+    A, B, W, C, K, L = spec.matrices("y")
+    eig = np.linalg.eigvals(A - B @ np.array([[-500.0, spec.TABLE_3["y"]["K"][1]]]))
+    radius = max(abs(eig))
+    _refused(inst, status, "axis y", "A-B*K", f"{radius:.6g}")
+    # a doStep after the refusal is refused too, and the host survives
+    assert inst.status_of("doStep", 0.0, H) == ERROR
+    fresh = controller("fresh")
+    fresh.initialize()
+    assert fresh.status_of("doStep", 0.0, H) == OK
+
+
+def test_unstable_swing_observer_is_refused(controller):
+    inst = controller()
+    inst.fmu.setupExperiment(startTime=0.0)
+    inst.fmu.enterInitializationMode()
+    inst.set(l1_theta_x=2.5)
+    _refused(inst, inst.status_of("exitInitializationMode"), "swing observer theta_x", "A_O-L_O*C_O")
+
+
+def test_non_multiple_step_size_is_refused(controller):
+    inst = controller()
+    inst.initialize()
+    assert inst.status_of("doStep", 0.0, H) == OK
+    u_before = inst.get("u_l")
+    _refused(inst, inst.status_of("doStep", H, 0.015), "not a whole multiple", "T_s = 0.01")
+    assert inst.get("u_l") == u_before            # the refused step changed nothing
+    fresh = controller("fresh")
+    fresh.initialize()
+    assert fresh.status_of("doStep", 0.0, 2 * H) == OK
+
+
+@pytest.mark.parametrize("name", ["x_meas", "theta_y_meas", "v_l_ref", "a_x_cmd"])
+def test_nan_input_is_refused(controller, name):
+    inst = controller()
+    inst.initialize()
+    assert inst.status_of("doStep", 0.0, H) == OK
+    good = inst.get(name)
+    status = inst.status_of("setReal", [inst.vr(name)], [math.nan])
+    _refused(inst, status, name, "not a finite number")
+    assert inst.get(name) == good                 # the old value is kept, never the NaN
+    assert inst.status_of("doStep", H, H) == OK
+    assert all(math.isfinite(v) for v in inst.get_many(OUTPUTS))
+
+
+def test_out_of_range_angle_is_refused(controller):
+    inst = controller()
+    inst.initialize()
+    _refused(inst, inst.status_of("setReal", [inst.vr("theta_x_meas")], [2.0]), "theta_x_meas", "valid range")
