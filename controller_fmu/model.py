@@ -207,7 +207,7 @@ def axis_designs(p: ControllerParameters) -> dict[str, AxisDesign]:
 # ------------------------------------------------------------------------------------------------
 # start-up checks (numpy, once)
 # ------------------------------------------------------------------------------------------------
-def closed_loop_matrices(design: AxisDesign) -> dict[str, "object"]:
+def closed_loop_matrices(design: AxisDesign) -> dict:
     """``{"A-B*K": ..., "A-L*C": ..., "A-B*K-L*C": ...}`` as numpy arrays (2x2)."""
     import numpy as np
 

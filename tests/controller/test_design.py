@@ -1,5 +1,4 @@
 """Discrete model, feedforward identities and start-up stability checks of the controller core."""
-import math
 
 import numpy as np
 import pytest

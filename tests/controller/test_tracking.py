@@ -14,7 +14,6 @@ that starts at the plant's state is tracked exactly, and with a mismatch the err
 convolution of :math:`\delta` with that system's impulse response, bounded by its l1 norm
 times :math:`\max|\delta|`.
 """
-import math
 
 import numpy as np
 import pytest
