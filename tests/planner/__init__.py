@@ -1,0 +1,1 @@
+"""Tests of the CranePlanner FMU (planner_fmu)."""
