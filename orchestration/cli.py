@@ -1,11 +1,46 @@
-"""The ``crane`` command line."""
+"""The ``crane`` command line: build the FMUs, run scenarios, compare the paper's cases, plot.
+
+Every failure ends with exit code != 0 and one line on stderr that names what and where.
+"""
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+import time
+from dataclasses import replace
 from pathlib import Path
 
+from .system import ConfigError
 
+DEFAULT_OUT = Path("results")
+
+
+class Progress:
+    """A one-line progress bar on stderr, shown only once a run has taken a second."""
+
+    def __init__(self, label: str, stream=sys.stderr):
+        self.label, self.stream = label, stream
+        self.started = time.perf_counter()
+        self.shown = False
+
+    def __call__(self, t: float, horizon: float):
+        elapsed = time.perf_counter() - self.started
+        if elapsed < 1.0:
+            return
+        frac = min(1.0, t / horizon) if horizon > 0 else 1.0
+        bar = "#" * int(30 * frac)
+        self.stream.write(f"\r{self.label} [{bar:<30}] t = {t:7.2f} s ({elapsed:5.1f} s wall)")
+        self.stream.flush()
+        self.shown = True
+
+    def close(self):
+        if self.shown:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+# -- commands ---------------------------------------------------------------------------------
 def _cmd_build(args) -> int:
     from .build import FMU_DIR, build_all
 
@@ -14,25 +49,206 @@ def _cmd_build(args) -> int:
     return 0
 
 
+def _config_from_args(args):
+    from .scenarios import load_scenario_file, paper_case
+
+    if args.config:
+        name, cfg = load_scenario_file(args.config)
+        if args.trajectory or args.scenario:
+            raise ConfigError("--trajectory/--scenario and --config are exclusive: set them in the file")
+    else:
+        trajectory, scenario = args.trajectory or "fast", args.scenario or "III"
+        cfg = paper_case(trajectory, scenario)
+        name = f"{trajectory}-{scenario}"
+    swaps = {role: Path(getattr(args, role)).resolve() for role in ("plant", "controller", "planner")
+             if getattr(args, role)}
+    if swaps:
+        components = dict(cfg.components)
+        components.update(swaps)
+        cfg = replace(cfg, components=components)
+    if args.coupling:
+        cfg = replace(cfg, coupling=args.coupling)
+    return name, cfg
+
+
+def run_case(name, cfg, out_dir: Path, figures=True, quiet=False):
+    """Run one configuration into ``out_dir``; returns (results, metrics, written paths)."""
+    from . import output, plots
+    from .master import Master, RunInterrupted, SimulationError
+    from .metrics import compute
+
+    out = output.prepare(out_dir)
+    master = Master(cfg)
+    progress = Progress(name) if not quiet else None
+    try:
+        results = master.run(progress)
+    except (SimulationError, RunInterrupted) as err:
+        if progress:
+            progress.close()
+        output.write_failure(getattr(err, "results", None), out, str(err))
+        raise
+    if progress:
+        progress.close()
+    metrics = {"name": name, "coupling": cfg.coupling,
+               "components": {k: str(v) for k, v in cfg.components.items()}, **compute(results)}
+    staged = {out / output.RESULTS: output.write_csv(results, out / output.RESULTS),
+              out / output.METRICS: output.write_json(metrics, out / output.METRICS)}
+    if figures:
+        staged.update(plots.figures(results, out, title=f"({name})"))
+    written = output.commit(staged)
+    return results, metrics, written
+
+
+def _print_metrics(m: dict):
+    print(f"{m['name']}: {m['steps']} steps, {m['simulated_time_s']:.2f} s simulated in {m['wall_time_s']:.2f} s "
+          f"({m['real_time_factor']:.0f}x real time, {m['us_per_step']:.1f} us/step, {m['coupling']})")
+    print(f"  peak swing {m['peak_swing_deg']:.2f} deg (x {m['peak_swing_x_deg']:.2f}, y {m['peak_swing_y_deg']:.2f}); "
+          f"swing amplitude at the end of constant zones <= {m['max_swing_amplitude_end_constant_deg']:.2f} deg")
+    print(f"  end-of-transition error <= {m['max_end_of_transition_error_mm']:.3f} mm; RMS tracking error while "
+          "moving " + ", ".join(f"{a} {v:.2f}" for a, v in m["rms_tracking_error_moving_mm"].items()) + " mm")
+    print("  max |u| " + ", ".join(f"{a} {v:.1f}" for a, v in m["max_abs_u_V"].items()) + " V; swing observer "
+          f"error {m['max_swing_observer_error_deg']:.3f} deg (vs encoder "
+          f"{m['max_swing_observer_error_vs_encoder_deg']:.3f} deg); re-planned zones {m['replan_count']}")
+
+
+def _cmd_run(args) -> int:
+    name, cfg = _config_from_args(args)
+    out = Path(args.out) if args.out else DEFAULT_OUT / name
+    _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures)
+    _print_metrics(metrics)
+    for path in written:
+        print(f"  wrote {path}")
+    return 0
+
+
+#: what the paper reports (section 6.2, Figs 10-13); None where it gives no number
+PAPER = {
+    ("fast", "I"): {"peak_swing_deg": "~5", "end_error_mm": "> 1 (clearly worse)"},
+    ("fast", "II"): {"peak_swing_deg": "~5", "end_error_mm": "< 1"},
+    ("fast", "III"): {"peak_swing_deg": "~2", "end_error_mm": "< 1"},
+    ("slow", "I"): {"peak_swing_deg": "largest of slow (Fig. 11a)", "end_error_mm": "> 1 (worse)"},
+    ("slow", "II"): {"peak_swing_deg": "reduced (Fig. 11b)", "end_error_mm": "< 1"},
+    ("slow", "III"): {"peak_swing_deg": "smallest of slow (Fig. 11c)", "end_error_mm": "< 1"},
+}
+
+
+def _cmd_compare(args) -> int:
+    import csv
+    import os
+
+    from . import plots
+    from .scenarios import paper_case
+
+    out = Path(args.out) if args.out else DEFAULT_OUT / "compare"
+    out.mkdir(parents=True, exist_ok=True)
+    runs, rows = {}, []
+    for trajectory in ("slow", "fast"):
+        for scenario in ("I", "II", "III"):
+            name = f"{trajectory}-{scenario}"
+            cfg = paper_case(trajectory, scenario, coupling=args.coupling or "gauss-seidel")
+            results, m, _ = run_case(name, cfg, out / name, figures=not args.no_figures)
+            runs[name] = results
+            paper = PAPER[(trajectory, scenario)]
+            rows.append({
+                "case": name,
+                "paper_peak_swing_deg": paper["peak_swing_deg"],
+                "sim_peak_swing_deg": round(m["peak_swing_deg"], 2),
+                "sim_swing_amplitude_end_constant_deg": round(m["max_swing_amplitude_end_constant_deg"], 2),
+                "paper_end_error_mm": paper["end_error_mm"],
+                "sim_end_error_mm": round(m["max_end_of_transition_error_mm"], 3),
+                "sim_rms_tracking_moving_mm_x": round(m["rms_tracking_error_moving_mm"]["x"], 2),
+                "sim_rms_tracking_moving_mm_y": round(m["rms_tracking_error_moving_mm"]["y"], 2),
+                "paper_max_u_V": "within +-24",
+                "sim_max_u_V": round(max(m["max_abs_u_V"].values()), 1),
+                "paper_observer_error_deg": "+-0.1 (vs encoder)",
+                "sim_observer_error_deg": round(m["max_swing_observer_error_deg"], 3),
+                "sim_observer_error_vs_encoder_deg": round(m["max_swing_observer_error_vs_encoder_deg"], 3),
+                "replanned_zones": m["replan_count"],
+            })
+            print(f"{name}: peak swing {m['peak_swing_deg']:.2f} deg, end error "
+                  f"{m['max_end_of_transition_error_mm']:.3f} mm, max |u| {max(m['max_abs_u_V'].values()):.1f} V")
+    tmp_csv = out / ".compare.csv.tmp"
+    with open(tmp_csv, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    header = list(rows[0])
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(r[h]) for h in header) + " |" for r in rows]
+    tmp_md = out / ".compare.md.tmp"
+    tmp_md.write_text("\n".join(lines) + "\n")
+    tmp_png = plots.compare_swing(runs, out / "fig11_swing_by_scenario.png")
+    for tmp, final in ((tmp_png, "fig11_swing_by_scenario.png"), (tmp_md, "compare.md"), (tmp_csv, "compare.csv")):
+        os.replace(tmp, out / final)
+        print(f"wrote {out / final}")
+    return 0
+
+
+def _cmd_plot(args) -> int:
+    import os
+
+    from . import output, plots
+
+    folder = Path(args.dir)
+    csv_path = folder / output.RESULTS
+    if not csv_path.exists():
+        raise ConfigError(f"{csv_path} does not exist (is {folder} the output folder of a complete run?)")
+    results = output.read_csv(csv_path)
+    staged = plots.figures(results, folder, title=f"({folder.name})")
+    for final, tmp in staged.items():
+        os.replace(tmp, final)
+        print(f"wrote {final}")
+    return 0
+
+
 def make_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="crane", description="3D overhead crane co-simulation")
+    parser = argparse.ArgumentParser(prog="crane", description="3D overhead crane co-simulation "
+                                     "(Khatamianfar & Savkin 2019) with FMI 2.0 FMUs")
     sub = parser.add_subparsers(dest="command", required=True)
-    b = sub.add_parser("build", help="build the FMUs into fmus/")
+    b = sub.add_parser("build", help="build the three FMUs into fmus/")
     b.add_argument("--out", help="output folder (default: fmus/ of the checkout)")
     b.set_defaults(func=_cmd_build)
+
+    def run_options(p):
+        p.add_argument("--out", help="output folder")
+        p.add_argument("--coupling", choices=("gauss-seidel", "jacobi"), help="default gauss-seidel")
+        p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+
+    r = sub.add_parser("run", help="run one scenario")
+    r.add_argument("--trajectory", choices=("fast", "slow"), help="paper trajectory (default fast)")
+    r.add_argument("--scenario", choices=("I", "II", "III"), help="paper scenario (default III)")
+    r.add_argument("--config", help="TOML scenario file")
+    for role in ("plant", "controller", "planner"):
+        r.add_argument(f"--{role}", metavar="FMU", help=f"use this FMU as the {role}")
+    run_options(r)
+    r.set_defaults(func=_cmd_run)
+    c = sub.add_parser("compare", help="run the paper's six cases and tabulate them beside the paper")
+    run_options(c)
+    c.set_defaults(func=_cmd_compare)
+    pl = sub.add_parser("plot", help="redraw the figures of a run folder")
+    pl.add_argument("dir")
+    pl.set_defaults(func=_cmd_plot)
     return parser
 
 
 def main(argv=None) -> int:
+    from .master import RunInterrupted, SimulationError
+
     parser = make_parser()
     args = parser.parse_args(argv)
     try:
         return args.func(args)
+    except ConfigError as err:
+        print(f"crane: error: {err}", file=sys.stderr)
+        return 2
+    except (SimulationError, RunInterrupted) as err:
+        print(f"crane: error: {err}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("crane: interrupted", file=sys.stderr)
         return 130
     except Exception as err:  # one readable line, not a trace
-        print(f"crane: error: {err}", file=sys.stderr)
+        print(f"crane: error: {type(err).__name__}: {err}", file=sys.stderr)
         return 1
 
 

@@ -1,0 +1,502 @@
+"""The fmpy-based co-simulation master.
+
+A thin loop over fmpy's ctypes functions: value references and buffers are resolved once
+at start-up, each communication step is a fixed sequence of ``fmi2SetReal`` / ``fmi2DoStep``
+/ ``fmi2GetReal`` calls on preallocated arrays, and time is ``t_k = t_0 + k h``.
+
+Coupling
+    ``gauss-seidel`` (default): components step one after the other in dataflow order,
+    each reading the outputs its sources produced *in this step* (planner -> controller ->
+    plant reproduces the paper's discrete loop with no added delay).  ``jacobi``: every
+    component steps on the outputs of the previous step (one step of delay on every
+    connection; libcosim's scheme).
+
+Recording
+    Row 0 holds the outputs after initialization at t_0; row k+1 the outputs after the step
+    [t_k, t_k+1], time-stamped t_k+1.  A discrete component's row k+1 is what it holds over
+    that step (its sample-k output); the plant's is its state at t_k+1.
+"""
+from __future__ import annotations
+
+import ctypes
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Optional
+
+import numpy as np
+from fmpy import extract
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy import calloc, free
+
+from .system import ComponentInfo, ConfigError, Connection, connect, load_component
+
+COUPLINGS = ("gauss-seidel", "jacobi")
+_c_double_p = ctypes.POINTER(ctypes.c_double)
+
+
+class RunInterrupted(Exception):
+    """The user interrupted the run."""
+
+    def __init__(self, time: float):
+        self.time = time
+        super().__init__(f"interrupted at t = {time:.2f} s")
+
+
+class SimulationError(Exception):
+    """A component failed during the run; carries component, time and its log message."""
+
+    def __init__(self, component: str, time: float, function: str, status: int, message: str):
+        self.component, self.time, self.function, self.status, self.log = component, time, function, status, message
+        label = {2: "discard", 3: "error", 4: "fatal"}.get(status, str(status))
+        super().__init__(f"{component} failed at t = {time:.2f} s ({function} -> {label}): {message}")
+
+
+@dataclass
+class Schedule:
+    """A time schedule for a free input: zero-order hold of ``values`` from each of ``times`` on."""
+
+    target: str                 # "component.input"
+    times: list[float]
+    values: list[float]
+
+    def sample(self, t: np.ndarray) -> np.ndarray:
+        times = np.asarray(self.times, float)
+        values = np.asarray(self.values, float)
+        idx = np.searchsorted(times, t + 1e-9, side="right") - 1
+        return np.where(idx >= 0, values[np.clip(idx, 0, None)], np.nan)
+
+
+@dataclass
+class SystemConfig:
+    """Everything a run needs, as data.
+
+    ``components`` is ordered in dataflow (Gauss-Seidel) order.  ``init_links`` copy an
+    output of an initialized component into a parameter of a later one before it
+    initializes, e.g. the plant starts where the planner's reference starts.
+    """
+
+    components: dict[str, Path]
+    parameters: dict[str, dict[str, object]] = field(default_factory=dict)
+    free_inputs: tuple[str, ...] = ()
+    init_links: tuple[tuple[str, str, str, str], ...] = ()
+    contract: tuple[tuple[str, str, str], ...] = ()
+    schedules: list[Schedule] = field(default_factory=list)
+    coupling: str = "gauss-seidel"
+    step_size: float = 0.01
+    start_time: float = 0.0
+    stop_time: Optional[float] = None
+    stop_when: Optional[tuple[str, str]] = None   # (component, Boolean output): stop once it is true
+    max_time: float = 3600.0
+
+
+@dataclass
+class Results:
+    """Recorded outputs: ``data[:, j]`` is column ``columns[j]`` ("component.variable")."""
+
+    time: np.ndarray
+    columns: list[str]
+    data: np.ndarray
+    complete: bool
+    wall_time: float
+    steps: int
+    error: Optional[str] = None
+    meta: dict = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.data[:, self.columns.index(name)]
+
+    def has(self, name: str) -> bool:
+        return name in self.columns
+
+
+class _Instance:
+    """One loaded FMU with its buffers (internal to the master)."""
+
+    def __init__(self, info: ComponentInfo):
+        self.info = info
+        self.name = info.name
+        self.messages: list[tuple[int, str]] = []
+        self.unzip_dir = extract(str(info.path))
+
+        def logger(_env, _instance, status, _category, message):
+            if status >= 1:
+                self.messages.append((status, message.decode("utf-8", "replace")))
+
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        md = info.model_description
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzip_dir,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=info.name)
+        self.instantiated = False
+
+    def last_message(self) -> str:
+        for status, msg in reversed(self.messages):
+            if status >= 2:
+                return msg.strip().splitlines()[0] if msg.strip() else msg
+        return "no message logged"
+
+    def function(self, name):
+        return self.fmu._functions[name]
+
+    def close(self):
+        if self.instantiated:
+            try:
+                self.function("fmi2Terminate")(self.fmu.component)
+                self.function("fmi2FreeInstance")(self.fmu.component)
+            finally:
+                self.instantiated = False
+                self.fmu.freeLibrary()
+        import shutil
+
+        shutil.rmtree(self.unzip_dir, ignore_errors=True)
+
+
+class Master:
+    """Load, connect, initialize and step the components of a :class:`SystemConfig`."""
+
+    def __init__(self, config: SystemConfig):
+        if config.coupling not in COUPLINGS:
+            raise ConfigError(f"unknown coupling {config.coupling!r}; choose one of {', '.join(COUPLINGS)}")
+        if not config.step_size > 0:
+            raise ConfigError(f"step size must be positive, got {config.step_size}")
+        self.config = config
+        self.infos = [load_component(name, path) for name, path in config.components.items()]
+        schedule_targets = [s.target for s in config.schedules]
+        free = set(config.free_inputs) | set(schedule_targets)
+        self.connections: list[Connection] = connect(self.infos, free, config.contract)
+        self._check_parameters()
+        self._check_schedules()
+
+    # -- start-up validation ------------------------------------------------------------
+    def _check_parameters(self):
+        by_name = {i.name: i for i in self.infos}
+        for comp, params in self.config.parameters.items():
+            if comp not in by_name:
+                raise ConfigError(f"parameters given for unknown component {comp!r}")
+            for name, value in params.items():
+                var = by_name[comp].variable(name)
+                if var is None:
+                    raise ConfigError(f"{comp} ({by_name[comp].path.name}) has no variable {name!r}")
+                if var.causality != "parameter":
+                    raise ConfigError(f"{comp}.{name} is a {var.causality}, not a parameter")
+                _coerce(var, value, f"{comp}.{name}")
+        for src, out, dst, param in self.config.init_links:
+            for comp, name, causality in ((src, out, "output"), (dst, param, "parameter")):
+                var = by_name[comp].variable(name) if comp in by_name else None
+                if var is None or var.causality != causality:
+                    raise ConfigError(f"initial-state link {src}.{out} -> {dst}.{param}: {comp} has no "
+                                      f"{causality} {name!r}")
+
+    def _check_schedules(self):
+        by_name = {i.name: i for i in self.infos}
+        for s in self.config.schedules:
+            comp, _, name = s.target.partition(".")
+            var = by_name[comp].variable(name) if comp in by_name else None
+            if var is None or var.causality != "input" or var.type != "Real":
+                raise ConfigError(f"schedule target {s.target} is not a Real input of a component")
+            if len(s.times) != len(s.values) or not s.times:
+                raise ConfigError(f"schedule for {s.target}: times and values must be non-empty and of equal length")
+            if any(b < a for a, b in zip(s.times, s.times[1:])):
+                raise ConfigError(f"schedule for {s.target}: times must be increasing")
+
+    # -- run ------------------------------------------------------------------------------
+    def run(self, progress: Optional[Callable[[float, float], None]] = None) -> Results:
+        """Run to the stop time (or until ``stop_when``).
+
+        Every instance is freed whatever happens.  A component failure raises
+        :class:`SimulationError`, an interrupt :class:`RunInterrupted`; both carry the partial
+        results (``err.results``, marked incomplete).
+        """
+        cfg = self.config
+        h, t0 = cfg.step_size, cfg.start_time
+        horizon = cfg.stop_time if cfg.stop_time is not None else cfg.max_time
+        n_max = int(round((horizon - t0) / h))
+        if n_max < 1:
+            raise ConfigError(f"stop time {horizon} must be at least one step after the start {t0}")
+        instances = [_Instance(info) for info in self.infos]
+        started = _time.perf_counter()
+        plan = rec = None
+        k = 0
+        try:
+            self._initialize(instances, t0)
+            plan = _StepPlan(instances, self.connections, cfg, n_max)
+            rec = plan.allocate(n_max)
+            k = plan.loop(rec, t0, h, n_max, progress)
+        except (SimulationError, KeyboardInterrupt) as err:
+            k = plan.steps_done if plan is not None else 0
+            if isinstance(err, KeyboardInterrupt):
+                err = RunInterrupted(t0 + k * h)
+            err.results = self._results(rec, plan, t0, h, k, False, _time.perf_counter() - started, str(err))
+            raise err from None
+        finally:
+            for inst in instances:
+                inst.close()
+        return self._results(rec, plan, t0, h, k, True, _time.perf_counter() - started, None)
+
+    def _results(self, rec, plan, t0, h, k, complete, wall, error):
+        columns = plan.columns if plan is not None else []
+        data = rec[: k + 1].copy() if rec is not None else np.zeros((0, len(columns)))
+        keep = _unique_columns(columns)
+        return Results(time=t0 + h * np.arange(data.shape[0]), columns=[columns[i] for i in keep],
+                       data=data[:, keep], complete=complete, wall_time=wall, steps=k, error=error,
+                       meta={"coupling": self.config.coupling, "step_size": h,
+                             "components": {i.name: str(i.path) for i in self.infos}})
+
+    def _initialize(self, instances: list[_Instance], t0: float):
+        cfg = self.config
+        by_name = {i.name: i for i in instances}
+        for inst in instances:
+            fmu = inst.fmu
+            try:
+                fmu.instantiate(callbacks=inst._callbacks, loggingOn=True)
+            except Exception:
+                raise SimulationError(inst.name, t0, "fmi2Instantiate", 4, inst.last_message()) from None
+            inst.instantiated = True
+            comp = fmu.component
+            _check(inst, t0, "fmi2SetupExperiment",
+                   inst.function("fmi2SetupExperiment")(comp, 0, 0.0, t0, 0, 0.0))
+            _check(inst, t0, "fmi2EnterInitializationMode", inst.function("fmi2EnterInitializationMode")(comp))
+            values = dict(cfg.parameters.get(inst.name, {}))
+            for src, out, dst, param in cfg.init_links:
+                if dst == inst.name and param not in values:
+                    source = by_name[src]
+                    var = source.info.variable(out)
+                    values[param] = _get_one(source, var, t0)
+            for name, value in values.items():
+                _set_one(inst, inst.info.variable(name), value, t0)
+            _check(inst, t0, "fmi2ExitInitializationMode", inst.function("fmi2ExitInitializationMode")(comp))
+
+
+def _unique_columns(columns):
+    seen, keep = set(), []
+    for i, c in enumerate(columns):
+        if c not in seen:
+            seen.add(c)
+            keep.append(i)
+    return keep
+
+
+def _check(inst: _Instance, t: float, function: str, status: int):
+    if status > 1:
+        raise SimulationError(inst.name, t, function, status, inst.last_message())
+
+
+def _coerce(var, value, label):
+    try:
+        if var.type == "Real":
+            return float(value)
+        if var.type == "Integer":
+            if isinstance(value, bool) or int(value) != value:
+                raise ValueError
+            return int(value)
+        if var.type == "Boolean":
+            if not isinstance(value, bool):
+                raise ValueError
+            return value
+    except (TypeError, ValueError):
+        pass
+    raise ConfigError(f"{label} is {var.type}; {value!r} is not a valid value")
+
+
+def _set_one(inst: _Instance, var, value, t):
+    value = _coerce(var, value, f"{inst.name}.{var.name}")
+    vr = (ctypes.c_uint * 1)(var.valueReference)
+    comp = inst.fmu.component
+    if var.type == "Real":
+        status = inst.function("fmi2SetReal")(comp, vr, 1, (ctypes.c_double * 1)(value))
+    elif var.type == "Integer":
+        status = inst.function("fmi2SetInteger")(comp, vr, 1, (ctypes.c_int * 1)(value))
+    else:
+        status = inst.function("fmi2SetBoolean")(comp, vr, 1, (ctypes.c_int * 1)(int(value)))
+    if status > 1:
+        raise SimulationError(inst.name, t, f"fmi2Set{var.type}({var.name})", status, inst.last_message())
+
+
+def _get_one(inst: _Instance, var, t):
+    vr = (ctypes.c_uint * 1)(var.valueReference)
+    comp = inst.fmu.component
+    kind = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}[var.type]
+    buf = (kind * 1)()
+    _check(inst, t, f"fmi2Get{var.type}({var.name})", inst.function(f"fmi2Get{var.type}")(comp, vr, 1, buf))
+    return bool(buf[0]) if var.type == "Boolean" else buf[0]
+
+
+class _StepPlan:
+    """The per-step call sequence with every array resolved in advance."""
+
+    def __init__(self, instances, connections, cfg: SystemConfig, n_max: int):
+        self.instances = instances
+        self.cfg = cfg
+        index = {inst.name: i for i, inst in enumerate(instances)}
+        # outputs of each component: the blocks its consumers read (contiguous), then the rest
+        self.out_vrs, self.out_names, self.offsets = [], [], []
+        feeds: dict[str, list[tuple[str, list[Connection]]]] = {inst.name: [] for inst in instances}
+        for inst in instances:
+            groups: dict[str, list[Connection]] = {}
+            for c in connections:
+                if c.target.component == inst.name:
+                    groups.setdefault(c.source.component, []).append(c)
+            feeds[inst.name] = list(groups.items())
+        for inst in instances:
+            names, vrs = [], []
+            block_start = {}
+            for target in instances:
+                for source, conns in feeds[target.name]:
+                    if source == inst.name:
+                        block_start[target.name] = len(names)
+                        for c in conns:
+                            names.append(c.source.name)
+                            vrs.append(c.source.value_reference)
+            for port in inst.info.ports("output").values():
+                if port.type == "Real" and port.name not in names:
+                    names.append(port.name)
+                    vrs.append(port.value_reference)
+            self.out_names.append(names)
+            self.out_vrs.append(vrs)
+            self.offsets.append(block_start)
+        self.out_c = [(ctypes.c_uint * len(v))(*v) for v in self.out_vrs]
+        self.buffers = [(ctypes.c_double * max(1, len(v)))() for v in self.out_vrs]
+        self.views = [np.ctypeslib.as_array(b)[: len(v)] for b, v in zip(self.buffers, self.out_vrs)]
+        # discrete outputs (Integer, Boolean) recorded as numbers
+        self.int_ports = [[p for p in inst.info.ports("output").values() if p.type == "Integer"] for inst in instances]
+        self.bool_ports = [[p for p in inst.info.ports("output").values() if p.type == "Boolean"] for inst in instances]
+        self.int_c = [(ctypes.c_uint * len(p))(*[q.value_reference for q in p]) for p in self.int_ports]
+        self.bool_c = [(ctypes.c_uint * len(p))(*[q.value_reference for q in p]) for p in self.bool_ports]
+        self.int_buf = [(ctypes.c_int * max(1, len(p)))() for p in self.int_ports]
+        self.bool_buf = [(ctypes.c_int * max(1, len(p)))() for p in self.bool_ports]
+        self.int_views = [np.ctypeslib.as_array(b)[: len(p)] for b, p in zip(self.int_buf, self.int_ports)]
+        self.bool_views = [np.ctypeslib.as_array(b)[: len(p)] for b, p in zip(self.bool_buf, self.bool_ports)]
+        # inputs of each component: (dst vrs, pointer into the source's buffer, count)
+        self.inputs = []
+        for inst in instances:
+            groups = []
+            for source, conns in feeds[inst.name]:
+                s = index[source]
+                start = self.offsets[s][inst.name]
+                dst = (ctypes.c_uint * len(conns))(*[c.target.value_reference for c in conns])
+                ptr = ctypes.cast(ctypes.byref(self.buffers[s], 8 * start), _c_double_p)
+                groups.append((dst, ptr, len(conns)))
+            self.inputs.append(groups)
+        # scheduled inputs: one row of values per step, set before the component steps
+        self.sched = [None] * len(instances)
+        t = cfg.start_time + cfg.step_size * np.arange(n_max + 1)
+        for i, inst in enumerate(instances):
+            mine = [s for s in cfg.schedules if s.target.partition(".")[0] == inst.name]
+            if not mine:
+                continue
+            vrs = [inst.info.variable(s.target.partition(".")[2]).valueReference for s in mine]
+            table = np.stack([s.sample(t) for s in mine], axis=1)
+            starts = [float(inst.info.variable(s.target.partition(".")[2]).start or 0.0) for s in mine]
+            table = np.where(np.isnan(table), np.asarray(starts)[None, :], table)
+            table = np.ascontiguousarray(table)
+            self.sched[i] = ((ctypes.c_uint * len(vrs))(*vrs), table, len(vrs))
+        # stop condition
+        self.stop = None
+        if cfg.stop_when is not None:
+            comp, name = cfg.stop_when
+            if comp not in index:
+                raise ConfigError(f"stop condition names unknown component {comp!r}")
+            i = index[comp]
+            names = [p.name for p in self.bool_ports[i]]
+            if name not in names:
+                raise ConfigError(f"stop condition: {comp} has no Boolean output {name!r}")
+            self.stop = (i, names.index(name))
+        self.columns = []
+        for i, inst in enumerate(instances):
+            self.columns += [f"{inst.name}.{n}" for n in self.out_names[i]]
+            self.columns += [f"{inst.name}.{p.name}" for p in self.int_ports[i] + self.bool_ports[i]]
+        self.widths = [len(v) for v in self.out_vrs]
+        self.steps_done = 0
+
+    def allocate(self, n_max):
+        return np.zeros((n_max + 1, len(self.columns)))
+
+    def _fetch(self, i, t):
+        inst = self.instances[i]
+        comp = inst.fmu.component
+        if self.widths[i]:
+            _check(inst, t, "fmi2GetReal", self._get_real[i](comp, self.out_c[i], self.widths[i], self.buffers[i]))
+        if self.int_ports[i]:
+            _check(inst, t, "fmi2GetInteger",
+                   self._get_int[i](comp, self.int_c[i], len(self.int_ports[i]), self.int_buf[i]))
+        if self.bool_ports[i]:
+            _check(inst, t, "fmi2GetBoolean",
+                   self._get_bool[i](comp, self.bool_c[i], len(self.bool_ports[i]), self.bool_buf[i]))
+
+    def record(self, rec, row):
+        col = 0
+        r = rec[row]
+        for i in range(len(self.instances)):
+            w = self.widths[i]
+            r[col:col + w] = self.views[i]
+            col += w
+            ni = len(self.int_ports[i])
+            if ni:
+                r[col:col + ni] = self.int_views[i]
+                col += ni
+            nb = len(self.bool_ports[i])
+            if nb:
+                r[col:col + nb] = self.bool_views[i]
+                col += nb
+
+    def loop(self, rec, t0, h, n_max, progress):
+        """Step until n_max or the stop condition; returns the number of steps taken."""
+        insts = self.instances
+        n = len(insts)
+        self._get_real = [inst.function("fmi2GetReal") for inst in insts]
+        self._get_int = [inst.function("fmi2GetInteger") for inst in insts]
+        self._get_bool = [inst.function("fmi2GetBoolean") for inst in insts]
+        set_real = [inst.function("fmi2SetReal") for inst in insts]
+        do_step = [inst.function("fmi2DoStep") for inst in insts]
+        comps = [inst.fmu.component for inst in insts]
+        for i in range(n):
+            self._fetch(i, t0)
+        self.record(rec, 0)
+        jacobi = self.cfg.coupling == "jacobi"
+        inputs, sched = self.inputs, self.sched
+        stop = self.stop
+        report_every = max(1, int(round(1.0 / h)))
+        k = 0
+        try:
+            while k < n_max:
+                t = t0 + k * h
+                if jacobi:
+                    for i in range(n):
+                        self._apply_inputs(i, k, t, set_real[i], comps[i], inputs[i], sched[i])
+                    for i in range(n):
+                        if do_step[i](comps[i], t, h, 1) > 1:
+                            _check(insts[i], t, "fmi2DoStep", 3)
+                    for i in range(n):
+                        self._fetch(i, t)
+                else:
+                    for i in range(n):
+                        self._apply_inputs(i, k, t, set_real[i], comps[i], inputs[i], sched[i])
+                        status = do_step[i](comps[i], t, h, 1)
+                        if status > 1:
+                            _check(insts[i], t, "fmi2DoStep", status)
+                        self._fetch(i, t)
+                k += 1
+                self.steps_done = k
+                self.record(rec, k)
+                if progress is not None and k % report_every == 0:
+                    progress(t0 + k * h, t0 + n_max * h)
+                if stop is not None and self.bool_buf[stop[0]][stop[1]]:
+                    break
+        finally:
+            self.steps_done = k
+        return k
+
+    def _apply_inputs(self, i, k, t, set_real, comp, groups, sched):
+        for dst, ptr, count in groups:
+            status = set_real(comp, dst, count, ptr)
+            if status > 1:
+                _check(self.instances[i], t, "fmi2SetReal", status)
+        if sched is not None:
+            vrs, table, count = sched
+            status = set_real(comp, vrs, count, table[k].ctypes.data_as(_c_double_p))
+            if status > 1:
+                _check(self.instances[i], t, "fmi2SetReal", status)
