@@ -27,13 +27,13 @@ class CranePlanner(TableSlave):
                    "in the accelerating and constant zones, real-time re-planning of the decelerating "
                    "zone within v_max and a_max (Fig. 6); reference model (24)-(25) at T_s = 0.01 s")
     OUTPUT_VARIABILITY = "discrete"
+    # the paper's experiment, start to end, at the sampling time (pythonfmu reads the class attribute)
+    default_experiment = DefaultExperiment(
+        start_time=0.0, stop_time=_DEFAULT_PLAN.n_total * _DEFAULT_PLAN.T_s, step_size=_DEFAULT_PLAN.T_s)
 
     def __init__(self, **kwargs):
         # cheap and side-effect free: the builder instantiates the class once to write the XML
         super().__init__(**kwargs)
-        # the paper's experiment, start to end, at the sampling time
-        self.default_experiment = DefaultExperiment(
-            start_time=0.0, stop_time=_DEFAULT_PLAN.n_total * _DEFAULT_PLAN.T_s, step_size=_DEFAULT_PLAN.T_s)
         self.core = None
         self._start_time = 0.0
         vr = self.vr
