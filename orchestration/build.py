@@ -26,13 +26,25 @@ class BuildError(RuntimeError):
     """An FMU could not be built."""
 
 
+SHARED_PACKAGES = ("cranefmi",)
+
+
 @dataclass(frozen=True)
 class FmuRecipe:
-    """What goes into one FMU: the slave class and the package that holds it."""
+    """What goes into one FMU: the slave class and the packages it ships.
+
+    ``package`` is the FMU's own package; ``extra`` are further packages (each a name under
+    the checkout or a path to a package folder).  ``cranefmi`` is always shipped.
+    """
 
     model_name: str   # modelIdentifier and .fmu file name
-    package: str      # the FMU's own package (shipped whole)
+    package: str      # the FMU's own package (shipped whole), a name or a folder path
     slave: str        # "module:Class" of the Fmi2Slave subclass
+    extra: tuple = ()
+
+    def packages(self) -> list[Path]:
+        return [Path(p) if Path(p).is_absolute() else ROOT / p
+                for p in (self.package, *self.extra, *SHARED_PACKAGES)]
 
     def script(self) -> str:
         module, cls = self.slave.split(":")
@@ -49,12 +61,10 @@ RECIPES: dict[str, FmuRecipe] = {
     "planner": FmuRecipe("CranePlanner", "planner_fmu", "planner_fmu.slave:CranePlanner"),
 }
 
-SHARED_PACKAGES = ("cranefmi",)
 
-
-def _copy_package(name: str, dest: Path) -> Path:
-    target = dest / name
-    shutil.copytree(ROOT / name, target, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+def _copy_package(source: Path, dest: Path) -> Path:
+    target = dest / source.name
+    shutil.copytree(source, target, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     return target
 
 
@@ -70,11 +80,17 @@ def build_fmu(recipe: FmuRecipe, out_dir: Path = FMU_DIR) -> Path:
         stage.mkdir()
         script = stage / f"{recipe.model_name}.py"
         script.write_text(recipe.script())
-        files = [_copy_package(recipe.package, tmp)] + [_copy_package(p, tmp) for p in SHARED_PACKAGES]
+        files = [_copy_package(p, tmp) for p in recipe.packages()]
         target = out_dir / f"{recipe.model_name}.fmu"
         partial = out_dir / f".{recipe.model_name}.fmu.part"
         raw = tmp / f"{recipe.model_name}.raw.fmu"
-        FmuBuilder.build_FMU(script, dest=raw, project_files=files)
+        # the builder imports the entry script to write the model description: let it find
+        # the staged packages (already imported ones stay as they are)
+        sys.path.insert(0, str(tmp))
+        try:
+            FmuBuilder.build_FMU(script, dest=raw, project_files=files)
+        finally:
+            sys.path.remove(str(tmp))
         _finish_archive(raw, partial, recipe.model_name, tmp)
         partial.replace(target)
     return target
@@ -117,6 +133,5 @@ def _finish_archive(raw: Path, dest: Path, model_name: str, work: Path) -> None:
 
 def build_all(out_dir: Path = FMU_DIR, roles=None) -> list[Path]:
     """Build every FMU of the project (or those of ``roles``)."""
-    if roles is None:
-        roles = [r for r, rec in RECIPES.items() if (ROOT / rec.package / "slave.py").exists()]
+    roles = list(RECIPES) if roles is None else roles
     return [build_fmu(RECIPES[r], out_dir) for r in roles]

@@ -201,10 +201,17 @@ def _cmd_plot(args) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (the usage is one ``crane -h`` away)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def make_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="crane", description="3D overhead crane co-simulation "
+    parser = _Parser(prog="crane", description="3D overhead crane co-simulation "
                                      "(Khatamianfar & Savkin 2019) with FMI 2.0 FMUs")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     b = sub.add_parser("build", help="build the three FMUs into fmus/")
     b.add_argument("--out", help="output folder (default: fmus/ of the checkout)")
     b.set_defaults(func=_cmd_build)

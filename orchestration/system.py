@@ -112,6 +112,16 @@ def connect(components: list[ComponentInfo], free_inputs=(), contract=None) -> l
         for port in comp.ports("output").values():
             outputs.setdefault(port.name, []).append(port)
     by_name = {c.name: c for c in components}
+    # the contract first: its message names the FMU that lacks a variable
+    for source, target, name in contract or ():
+        if source not in by_name or target not in by_name:
+            continue
+        if name not in by_name[source].ports("output"):
+            raise ConfigError(f"{source} FMU {by_name[source].path.name} lacks output {name!r} of the contract "
+                              f"({source}.{name} -> {target}.{name})")
+        if name not in by_name[target].ports("input"):
+            raise ConfigError(f"{target} FMU {by_name[target].path.name} lacks input {name!r} of the contract "
+                              f"({source}.{name} -> {target}.{name})")
     connections = []
     for comp in components:
         for port in comp.ports("input").values():
@@ -133,12 +143,4 @@ def connect(components: list[ComponentInfo], free_inputs=(), contract=None) -> l
                 raise ConfigError(f"unit mismatch: {src} [{src.unit}] feeds {label} [{port.unit}] "
                                   f"({by_name[src.component].path.name} -> {comp.path.name})")
             connections.append(Connection(src, port))
-    if contract:
-        have = {(c.source.component, c.target.component, c.target.name) for c in connections}
-        for source, target, name in contract:
-            if source in by_name and target in by_name and (source, target, name) not in have:
-                src_has = name in by_name[source].ports("output")
-                missing = (f"{source} FMU {by_name[source].path.name} lacks output {name!r}" if not src_has
-                           else f"{target} FMU {by_name[target].path.name} lacks input {name!r}")
-                raise ConfigError(f"{missing} of the contract ({source}.{name} -> {target}.{name})")
     return connections

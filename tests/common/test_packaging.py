@@ -6,7 +6,7 @@ import pytest
 
 from orchestration.build import RECIPES, ROOT, SHARED_PACKAGES
 
-ROLES = [r for r, rec in RECIPES.items() if (ROOT / rec.package / "slave.py").exists()]
+ROLES = list(RECIPES)
 
 
 @pytest.fixture(scope="module")

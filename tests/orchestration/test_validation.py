@@ -1,0 +1,90 @@
+"""Start-up validation of the system: connections by name, units, contract, parameters."""
+import pytest
+
+from orchestration.master import Master, Schedule
+from orchestration.scenarios import FREE_INPUTS, contract, paper_case
+from orchestration.system import ConfigError, connect, load_component
+from tests.orchestration.fakes import build_fake_plant
+
+
+def test_reference_system_connects_every_input_once(fmus):
+    infos = [load_component(role, path) for role, path in fmus.items()]
+    conns = connect(infos, FREE_INPUTS, contract())
+    targets = [str(c.target) for c in conns]
+    assert len(targets) == len(set(targets))
+    fed = set(targets) | set(FREE_INPUTS)
+    for info in infos:
+        for name in info.ports("input"):
+            assert f"{info.name}.{name}" in fed
+    # the contract of 04-cosimulation.md, spot-checked
+    pairs = {(str(c.source), str(c.target)) for c in conns}
+    assert ("plant.theta_x_meas", "controller.theta_x_meas") in pairs
+    assert ("controller.u_l", "plant.u_l") in pairs
+    assert ("controller.omega_y_est", "planner.omega_y_est") in pairs
+    assert ("planner.a_x_cmd", "controller.a_x_cmd") in pairs
+    assert len(conns) == len(contract()) == 21
+
+
+def test_plant_lacking_a_contract_output_is_named(fmus, tmp_path):
+    fake = build_fake_plant(tmp_path, "nometa", drop={"theta_x_meas"})
+    cfg = paper_case(fmus={**fmus, "plant": fake})
+    with pytest.raises(ConfigError) as err:
+        Master(cfg)
+    message = str(err.value)
+    assert "theta_x_meas" in message and "FakePlantNometa.fmu" in message
+
+
+def test_plant_lacking_a_contract_input_is_named(fmus, tmp_path):
+    fake = build_fake_plant(tmp_path, "nouy", drop={"u_y"})
+    with pytest.raises(ConfigError, match=r"lacks input 'u_y'"):
+        Master(paper_case(fmus={**fmus, "plant": fake}))
+
+
+def test_unit_mismatch_is_refused(fmus, tmp_path):
+    fake = build_fake_plant(tmp_path, "millivolt", units={"u_x": "mV"})
+    with pytest.raises(ConfigError) as err:
+        Master(paper_case(fmus={**fmus, "plant": fake}))
+    message = str(err.value)
+    assert "unit mismatch" in message and "controller.u_x [V]" in message and "plant.u_x [mV]" in message
+
+
+@pytest.mark.parametrize("params,fragment", [
+    ({"plant": {"no_such": 1.0}}, "has no variable 'no_such'"),
+    ({"plant": {"x": 1.0}}, "plant.x is a output, not a parameter"),
+    ({"planner": {"trajectory": 0.5}}, "planner.trajectory is Integer"),
+    ({"controller": {"feedforward": 1}}, "controller.feedforward is Boolean"),
+    ({"crane": {"m": 1.0}}, "unknown component 'crane'"),
+])
+def test_bad_parameter_overrides_are_refused(fmus, params, fragment):
+    cfg = paper_case(fmus=fmus)
+    merged = {role: dict(v) for role, v in cfg.parameters.items()}
+    for role, values in params.items():
+        merged.setdefault(role, {}).update(values)
+    cfg.parameters = merged
+    with pytest.raises(ConfigError, match=fragment):
+        Master(cfg)
+
+
+def test_schedule_must_target_a_free_real_input(fmus):
+    cfg = paper_case(fmus=fmus)
+    cfg.schedules = [Schedule("plant.u_x", [0.0], [1.0])]
+    with pytest.raises(ConfigError, match="plant.u_x is declared free but controller.u_x feeds it"):
+        Master(cfg)
+    cfg.schedules = [Schedule("plant.no_input", [0.0], [1.0])]
+    with pytest.raises(ConfigError, match="does not exist"):
+        Master(cfg)
+    cfg.schedules = [Schedule("plant.f_wind_x", [1.0, 0.5], [1.0, 0.0])]
+    with pytest.raises(ConfigError, match="increasing"):
+        Master(cfg)
+
+
+def test_unknown_coupling_is_refused(fmus):
+    cfg = paper_case(fmus=fmus)
+    cfg.coupling = "parallel"
+    with pytest.raises(ConfigError, match="unknown coupling"):
+        Master(cfg)
+
+
+def test_missing_fmu_file_is_named(fmus, tmp_path):
+    with pytest.raises(ConfigError, match="does not exist"):
+        Master(paper_case(fmus={**fmus, "controller": tmp_path / "none.fmu"}))
