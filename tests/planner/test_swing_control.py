@@ -41,13 +41,21 @@ def test_the_exact_inverse_is_used_not_the_small_angle_form():
 
 
 def test_planner_applies_it_in_the_accelerating_and_constant_zones_only():
-    """Random swing estimates at every sample of a whole experiment (gains differ per axis)."""
+    """Random swing estimates at every sample of a whole experiment (gains differ per axis).
+
+    In the accelerating and constant zones a_corr is K_theta H_theta^-1 theta_dot; in the
+    decelerating zone the command is the re-planned constant whatever the swing does, and
+    every transition still ends on its goal.
+    """
     planner = Planner(PlannerParameters.paper(k_theta_x=0.2, k_theta_y=0.31))
+    plan = planner.plan
     seen = set()
+    decelerating = {}
+    ends = {}
     for tx, wx, ty, wy in _random_inputs(5400, max_angle=0.15):
         # small rates keep the reference within the rig's limits; angles still random
         wx, wy = 0.02 * wx, 0.02 * wy
-        zone = planner.zone
+        zone, transition = planner.zone, planner.transition
         out = planner.step(1, tx, wx, ty, wy)
         a_x_cmd, a_y_cmd, _, a_x_ref, a_y_ref, a_x_corr, a_y_corr = out[6:13]
         seen.add(zone)
@@ -57,9 +65,16 @@ def test_planner_applies_it_in_the_accelerating_and_constant_zones_only():
             assert a_x_cmd == a_x_ref + a_x_corr and a_y_cmd == a_y_ref + a_y_corr
         else:
             assert (a_x_corr, a_y_corr) == (0.0, 0.0)
-            if zone == ZONE_REST:
+            if zone == ZONE_DECELERATING:
+                decelerating.setdefault(transition, set()).add((a_x_cmd, a_y_cmd))
+            else:
                 assert (a_x_cmd, a_y_cmd) == (0.0, 0.0)
+                ends.setdefault(transition, (out[0], out[2]))
     assert seen == {ZONE_ACCELERATING, ZONE_CONSTANT, ZONE_DECELERATING, ZONE_REST}
+    assert len(decelerating) == 6 and all(len(commands) == 1 for commands in decelerating.values())
+    for transition, (x, y) in ends.items():
+        goal = (plan.xf, plan.yf) if transition % 2 == 1 else (plan.x0, plan.y0)
+        assert abs(x - goal[0]) <= 1e-9 and abs(y - goal[1]) <= 1e-9, transition
 
 
 def test_switch_off_means_no_correction():
