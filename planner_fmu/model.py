@@ -49,6 +49,10 @@ counters.  ``doStep(t_k, h)`` with :math:`h = n T_s`
 3. sets the outputs to **sample k**: :math:`s_{ref}(k)`, :math:`u_c(k)`, zone(k), ... ,
 4. advances the state to sample k + n (the inputs held for the n samples).
 
+``doStep`` refuses (fmi2Error) an h that is not a whole multiple of :math:`T_s` and a
+:math:`t_k` other than :math:`t_0 + k T_s` (a gap, a repeat or a rollback: the planner
+cannot restore an earlier state), both within a relative tolerance of 1e-9.
+
 So after ``doStep(t_k, h)`` the outputs hold sample k, valid over :math:`[t_k, t_k + h)`;
 a Gauss-Seidel master (planner, then controller, then plant at every :math:`t_k`) hands the
 controller :math:`s_{ref}(k), u_c(k)` for its own ``doStep(t_k)``, the paper's loop with no
