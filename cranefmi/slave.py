@@ -58,6 +58,14 @@ def _compensate_entry_module_reference(model_name: str) -> None:
         ctypes.pythonapi.Py_IncRef(ctypes.py_object(vars(module)))
 
 
+def _closed_bounds(spec: Variable) -> tuple[float, float]:
+    """Closed, finite interval equivalent to the valid range of a Real (inf excluded)."""
+    big = sys.float_info.max
+    lo = -big if spec.min is None else (math.nextafter(spec.min, math.inf) if spec.min_open else spec.min)
+    hi = big if spec.max is None else (math.nextafter(spec.max, -math.inf) if spec.max_open else spec.max)
+    return float(lo), float(hi)
+
+
 class ModelError(Exception):
     """A model refuses a parameter set or a step; the message is logged verbatim."""
 
@@ -111,10 +119,13 @@ class TableSlave(Fmi2Slave):
         self._initialized = False
         self._failed = None
         self._real_vrs = set()
+        self._input_bounds: dict[int, tuple[float, float]] = {}
         for index, spec in enumerate(table):
             self.vr[spec.name] = index
             if spec.type == "Real":
                 self._real_vrs.add(index)
+                if spec.causality == "input":
+                    self._input_bounds[index] = _closed_bounds(spec)
             self.register_variable(self._make_variable(index, spec))
 
     # -- registration -------------------------------------------------------
@@ -160,11 +171,27 @@ class TableSlave(Fmi2Slave):
     def get_real(self, vrs: Sequence[int]) -> list[float]:
         if not self._real_vrs.issuperset(vrs):
             raise ModelError(f"getReal of value references that are not Real: {self._names(vrs)}")
-        values = self.values
-        return [values[vr] for vr in vrs]
+        return list(map(self.values.__getitem__, vrs))
+
+    def set_real(self, vrs: Sequence[int], values: Sequence[float]):
+        # fast path of every step: Real inputs inside their (closed, finite) bounds; NaN fails
+        # every comparison.  Anything else takes the validating path, which explains itself.
+        bounds = self._input_bounds
+        store = self.values
+        try:
+            for vr, value in zip(vrs, values):
+                lo, hi = bounds[vr]
+                if not lo <= value <= hi:
+                    break
+                store[vr] = value
+            else:
+                return
+        except Exception:
+            pass
+        self._set_real_checked(vrs, values)
 
     @_guarded()
-    def set_real(self, vrs: Sequence[int], values: Sequence[float]):
+    def _set_real_checked(self, vrs, values):
         if not self._real_vrs.issuperset(vrs):
             raise ModelError(f"setReal of value references that are not Real: {self._names(vrs)}")
         self._set_all(vrs, values)

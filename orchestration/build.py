@@ -15,6 +15,12 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
+# Imported now, while ``pythonfmu`` still resolves to the installed package: once an FMU
+# built with it is loaded in this process, its resources folder (which ships pythonfmu's
+# Python files without the binaries) comes first on sys.path.
+import pythonfmu
+from pythonfmu import FmuBuilder
+
 ROOT = Path(__file__).resolve().parent.parent
 FMU_DIR = ROOT / "fmus"
 SHIM_SOURCE = Path(__file__).resolve().parent / "native" / "fmi2_status_shim.c"
@@ -70,8 +76,8 @@ def _copy_package(source: Path, dest: Path) -> Path:
 
 def build_fmu(recipe: FmuRecipe, out_dir: Path = FMU_DIR) -> Path:
     """Build one FMU into ``out_dir`` and return its path."""
-    from pythonfmu import FmuBuilder
-
+    if not FmuBuilder.has_binary():
+        raise BuildError(f"pythonfmu at {Path(pythonfmu.__file__).parent} has no binary for this platform")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="crane_build_") as tmp:

@@ -33,7 +33,6 @@ from fmpy import calloc, free
 from .system import ComponentInfo, ConfigError, Connection, connect, load_component
 
 COUPLINGS = ("gauss-seidel", "jacobi")
-_c_double_p = ctypes.POINTER(ctypes.c_double)
 
 
 class RunInterrupted(Exception):
@@ -217,29 +216,32 @@ class Master:
         n_max = int(round((horizon - t0) / h))
         if n_max < 1:
             raise ConfigError(f"stop time {horizon} must be at least one step after the start {t0}")
-        instances = [_Instance(info) for info in self.infos]
+        instances = []
         started = _time.perf_counter()
-        plan = rec = None
+        plan = None
         k = 0
         try:
+            for info in self.infos:
+                instances.append(_Instance(info))
             self._initialize(instances, t0)
-            plan = _StepPlan(instances, self.connections, cfg, n_max)
-            rec = plan.allocate(n_max)
-            k = plan.loop(rec, t0, h, n_max, progress)
+            plan = _StepPlan(instances, self.connections, cfg, n_max).allocate(n_max)
+            k = plan.loop(t0, h, n_max, progress)
         except (SimulationError, KeyboardInterrupt) as err:
             k = plan.steps_done if plan is not None else 0
             if isinstance(err, KeyboardInterrupt):
                 err = RunInterrupted(t0 + k * h)
-            err.results = self._results(rec, plan, t0, h, k, False, _time.perf_counter() - started, str(err))
+            err.results = self._results(plan, t0, h, k, False, _time.perf_counter() - started, str(err))
             raise err from None
         finally:
             for inst in instances:
                 inst.close()
-        return self._results(rec, plan, t0, h, k, True, _time.perf_counter() - started, None)
+        return self._results(plan, t0, h, k, True, _time.perf_counter() - started, None)
 
-    def _results(self, rec, plan, t0, h, k, complete, wall, error):
-        columns = plan.columns if plan is not None else []
-        data = rec[: k + 1].copy() if rec is not None else np.zeros((0, len(columns)))
+    def _results(self, plan, t0, h, k, complete, wall, error):
+        if plan is not None and plan.real is not None:
+            columns, data = plan.data(k + 1)
+        else:
+            columns, data = [], np.zeros((0, 0))
         keep = _unique_columns(columns)
         return Results(time=t0 + h * np.arange(data.shape[0]), columns=[columns[i] for i in keep],
                        data=data[:, keep], complete=complete, wall_time=wall, steps=k, error=error,
@@ -325,178 +327,212 @@ def _get_one(inst: _Instance, var, t):
     return bool(buf[0]) if var.type == "Boolean" else buf[0]
 
 
+# ctypes prototypes of the calls in the step loop, with plain addresses for every array: a
+# Python int is the cheapest argument ctypes converts, and it lets the FMUs write their
+# outputs straight into the results array (no copy per step).  PYFUNCTYPE keeps the GIL
+# across the call: the master is single-threaded, and a pythonfmu FMU would take it back
+# at once anyway (measured: 3 us per step less than releasing it).
+_GET_SET = ctypes.PYFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p)
+_DO_STEP = ctypes.PYFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
+
+
+def _address(array) -> int:
+    return ctypes.addressof(array)
+
+
 class _StepPlan:
-    """The per-step call sequence with every array resolved in advance."""
+    """The per-step call sequence with every value reference and address resolved in advance.
+
+    Real outputs of every step land directly in row k+1 of ``real`` (float64), Integer and
+    Boolean outputs in row k+1 of ``discrete`` (int32, fmi2Integer and fmi2Boolean are C int).
+    A connection's input reads the slice of its source's outputs in the row the coupling
+    prescribes: this step's row for a source that already stepped (Gauss-Seidel), else the
+    previous one.
+    """
 
     def __init__(self, instances, connections, cfg: SystemConfig, n_max: int):
         self.instances = instances
         self.cfg = cfg
+        n = len(instances)
         index = {inst.name: i for i, inst in enumerate(instances)}
-        # outputs of each component: the blocks its consumers read (contiguous), then the rest
-        self.out_vrs, self.out_names, self.offsets = [], [], []
-        feeds: dict[str, list[tuple[str, list[Connection]]]] = {inst.name: [] for inst in instances}
+        feeds = []
         for inst in instances:
             groups: dict[str, list[Connection]] = {}
             for c in connections:
                 if c.target.component == inst.name:
                     groups.setdefault(c.source.component, []).append(c)
-            feeds[inst.name] = list(groups.items())
+            feeds.append(groups)
+        # Real outputs per component: one contiguous block per consumer, then the rest
+        self.out_names, out_vrs, block_start = [], [], []
         for inst in instances:
-            names, vrs = [], []
-            block_start = {}
-            for target in instances:
-                for source, conns in feeds[target.name]:
-                    if source == inst.name:
-                        block_start[target.name] = len(names)
-                        for c in conns:
-                            names.append(c.source.name)
-                            vrs.append(c.source.value_reference)
+            names, vrs, starts = [], [], {}
+            for j, target in enumerate(instances):
+                conns = feeds[j].get(inst.name)
+                if conns:
+                    starts[j] = len(names)
+                    for c in conns:
+                        names.append(c.source.name)
+                        vrs.append(c.source.value_reference)
             for port in inst.info.ports("output").values():
                 if port.type == "Real" and port.name not in names:
                     names.append(port.name)
                     vrs.append(port.value_reference)
             self.out_names.append(names)
-            self.out_vrs.append(vrs)
-            self.offsets.append(block_start)
-        self.out_c = [(ctypes.c_uint * len(v))(*v) for v in self.out_vrs]
-        self.buffers = [(ctypes.c_double * max(1, len(v)))() for v in self.out_vrs]
-        self.views = [np.ctypeslib.as_array(b)[: len(v)] for b, v in zip(self.buffers, self.out_vrs)]
-        # discrete outputs (Integer, Boolean) recorded as numbers
-        self.int_ports = [[p for p in inst.info.ports("output").values() if p.type == "Integer"] for inst in instances]
-        self.bool_ports = [[p for p in inst.info.ports("output").values() if p.type == "Boolean"] for inst in instances]
-        self.int_c = [(ctypes.c_uint * len(p))(*[q.value_reference for q in p]) for p in self.int_ports]
-        self.bool_c = [(ctypes.c_uint * len(p))(*[q.value_reference for q in p]) for p in self.bool_ports]
-        self.int_buf = [(ctypes.c_int * max(1, len(p)))() for p in self.int_ports]
-        self.bool_buf = [(ctypes.c_int * max(1, len(p)))() for p in self.bool_ports]
-        self.int_views = [np.ctypeslib.as_array(b)[: len(p)] for b, p in zip(self.int_buf, self.int_ports)]
-        self.bool_views = [np.ctypeslib.as_array(b)[: len(p)] for b, p in zip(self.bool_buf, self.bool_ports)]
-        # inputs of each component: (dst vrs, pointer into the source's buffer, count)
+            out_vrs.append(vrs)
+            block_start.append(starts)
+        self.widths = [len(v) for v in out_vrs]
+        self.offsets = [int(o) for o in np.cumsum([0] + self.widths[:-1])]
+        self.width = int(sum(self.widths))
+        self.disc_ports = [[p for p in inst.info.ports("output").values() if p.type in ("Integer", "Boolean")]
+                           for inst in instances]
+        self.disc_widths = [len(p) for p in self.disc_ports]
+        self.disc_offsets = [int(o) for o in np.cumsum([0] + self.disc_widths[:-1])]
+        self.disc_width = int(sum(self.disc_widths))
+        # value-reference arrays live as long as the plan
+        self._keep = []
+
+        def vr_array(vrs):
+            arr = (ctypes.c_uint * max(1, len(vrs)))(*vrs)
+            self._keep.append(arr)
+            return _address(arr)
+
+        self.out_vr = [vr_array(v) for v in out_vrs]
+        self.int_vr = [vr_array([p.value_reference for p in ports if p.type == "Integer"])
+                       for ports in self.disc_ports]
+        self.bool_vr = [vr_array([p.value_reference for p in ports if p.type == "Boolean"])
+                        for ports in self.disc_ports]
+        self.n_int = [sum(p.type == "Integer" for p in ports) for ports in self.disc_ports]
+        self.n_bool = [sum(p.type == "Boolean" for p in ports) for ports in self.disc_ports]
+        # inputs: (dst value references, count, source index, byte offset of the block in a row)
         self.inputs = []
-        for inst in instances:
+        for i in range(n):
             groups = []
-            for source, conns in feeds[inst.name]:
+            for source, conns in feeds[i].items():
                 s = index[source]
-                start = self.offsets[s][inst.name]
-                dst = (ctypes.c_uint * len(conns))(*[c.target.value_reference for c in conns])
-                ptr = ctypes.cast(ctypes.byref(self.buffers[s], 8 * start), _c_double_p)
-                groups.append((dst, ptr, len(conns)))
+                dst = vr_array([c.target.value_reference for c in conns])
+                groups.append((dst, len(conns), s, 8 * (self.offsets[s] + block_start[s][i])))
             self.inputs.append(groups)
-        # scheduled inputs: one row of values per step, set before the component steps
-        self.sched = [None] * len(instances)
+        # scheduled inputs: a table of one row of values per step
+        self.sched = [None] * n
         t = cfg.start_time + cfg.step_size * np.arange(n_max + 1)
         for i, inst in enumerate(instances):
             mine = [s for s in cfg.schedules if s.target.partition(".")[0] == inst.name]
             if not mine:
                 continue
-            vrs = [inst.info.variable(s.target.partition(".")[2]).valueReference for s in mine]
+            variables = [inst.info.variable(s.target.partition(".")[2]) for s in mine]
             table = np.stack([s.sample(t) for s in mine], axis=1)
-            starts = [float(inst.info.variable(s.target.partition(".")[2]).start or 0.0) for s in mine]
-            table = np.where(np.isnan(table), np.asarray(starts)[None, :], table)
-            table = np.ascontiguousarray(table)
-            self.sched[i] = ((ctypes.c_uint * len(vrs))(*vrs), table, len(vrs))
-        # stop condition
+            starts = np.array([float(v.start or 0.0) for v in variables])
+            table = np.ascontiguousarray(np.where(np.isnan(table), starts[None, :], table))
+            self.sched[i] = (vr_array([v.valueReference for v in variables]), len(mine), table)
+        # stop condition: a Boolean output
         self.stop = None
         if cfg.stop_when is not None:
             comp, name = cfg.stop_when
             if comp not in index:
                 raise ConfigError(f"stop condition names unknown component {comp!r}")
             i = index[comp]
-            names = [p.name for p in self.bool_ports[i]]
-            if name not in names:
+            bools = [p.name for p in self.disc_ports[i] if p.type == "Boolean"]
+            if name not in bools:
                 raise ConfigError(f"stop condition: {comp} has no Boolean output {name!r}")
-            self.stop = (i, names.index(name))
+            self.stop = (i, self.disc_offsets[i] + self.n_int[i] + bools.index(name))
         self.columns = []
         for i, inst in enumerate(instances):
-            self.columns += [f"{inst.name}.{n}" for n in self.out_names[i]]
-            self.columns += [f"{inst.name}.{p.name}" for p in self.int_ports[i] + self.bool_ports[i]]
-        self.widths = [len(v) for v in self.out_vrs]
+            self.columns += [f"{inst.name}.{name}" for name in self.out_names[i]]
+        self.disc_columns = []
+        for i, inst in enumerate(instances):
+            ports = ([p for p in self.disc_ports[i] if p.type == "Integer"]
+                     + [p for p in self.disc_ports[i] if p.type == "Boolean"])
+            self.disc_columns += [f"{inst.name}.{p.name}" for p in ports]
         self.steps_done = 0
+        self.real = self.discrete = None
 
     def allocate(self, n_max):
-        return np.zeros((n_max + 1, len(self.columns)))
+        # zero pages cost nothing until a step writes them, so the whole horizon is allocated
+        self.real = np.zeros((n_max + 1, max(1, self.width)))
+        self.discrete = np.zeros((n_max + 1, max(1, self.disc_width)), dtype=np.int32)
+        return self
 
-    def _fetch(self, i, t):
-        inst = self.instances[i]
-        comp = inst.fmu.component
-        if self.widths[i]:
-            _check(inst, t, "fmi2GetReal", self._get_real[i](comp, self.out_c[i], self.widths[i], self.buffers[i]))
-        if self.int_ports[i]:
-            _check(inst, t, "fmi2GetInteger",
-                   self._get_int[i](comp, self.int_c[i], len(self.int_ports[i]), self.int_buf[i]))
-        if self.bool_ports[i]:
-            _check(inst, t, "fmi2GetBoolean",
-                   self._get_bool[i](comp, self.bool_c[i], len(self.bool_ports[i]), self.bool_buf[i]))
+    def data(self, rows: int):
+        """(columns, array) of the first ``rows`` rows, discrete outputs as floats."""
+        real = self.real[:rows, : self.width]
+        disc = self.discrete[:rows, : self.disc_width].astype(float)
+        return self.columns + self.disc_columns, np.hstack([real, disc])
 
-    def record(self, rec, row):
-        col = 0
-        r = rec[row]
-        for i in range(len(self.instances)):
-            w = self.widths[i]
-            r[col:col + w] = self.views[i]
-            col += w
-            ni = len(self.int_ports[i])
-            if ni:
-                r[col:col + ni] = self.int_views[i]
-                col += ni
-            nb = len(self.bool_ports[i])
-            if nb:
-                r[col:col + nb] = self.bool_views[i]
-                col += nb
-
-    def loop(self, rec, t0, h, n_max, progress):
+    def loop(self, t0, h, n_max, progress):
         """Step until n_max or the stop condition; returns the number of steps taken."""
         insts = self.instances
         n = len(insts)
-        self._get_real = [inst.function("fmi2GetReal") for inst in insts]
-        self._get_int = [inst.function("fmi2GetInteger") for inst in insts]
-        self._get_bool = [inst.function("fmi2GetBoolean") for inst in insts]
-        set_real = [inst.function("fmi2SetReal") for inst in insts]
-        do_step = [inst.function("fmi2DoStep") for inst in insts]
+        dlls = [inst.fmu.dll for inst in insts]
+        get_real = [_GET_SET(("fmi2GetReal", d)) for d in dlls]
+        get_int = [_GET_SET(("fmi2GetInteger", d)) for d in dlls]
+        get_bool = [_GET_SET(("fmi2GetBoolean", d)) for d in dlls]
+        set_real = [_GET_SET(("fmi2SetReal", d)) for d in dlls]
+        do_step = [_DO_STEP(("fmi2DoStep", d)) for d in dlls]
         comps = [inst.fmu.component for inst in insts]
-        for i in range(n):
-            self._fetch(i, t0)
-        self.record(rec, 0)
+        real_base, real_row = self.real.ctypes.data, 8 * self.real.shape[1]
+        disc_base, disc_row = self.discrete.ctypes.data, 4 * self.discrete.shape[1]
+        out_at = [8 * int(o) for o in self.offsets]
+        disc_at = [4 * int(o) for o in self.disc_offsets]
+        widths, out_vr = self.widths, self.out_vr
+        int_vr, bool_vr, n_int, n_bool = self.int_vr, self.bool_vr, self.n_int, self.n_bool
+        sched = [None if e is None else (e[0], e[1], e[2].ctypes.data, 8 * e[1]) for e in self.sched]
         jacobi = self.cfg.coupling == "jacobi"
-        inputs, sched = self.inputs, self.sched
+        # for each component: its input groups as (dst, count, source, offset, source stepped earlier)
+        inputs = [[(dst, count, s, off, (not jacobi) and s < i) for dst, count, s, off in self.inputs[i]]
+                  for i in range(n)]
+
+        def fetch(i, row, t):
+            comp = comps[i]
+            if widths[i] and get_real[i](comp, out_vr[i], widths[i], real_base + row * real_row + out_at[i]) > 1:
+                _check(insts[i], t, "fmi2GetReal", 3)
+            at = disc_base + row * disc_row + disc_at[i]
+            if n_int[i] and get_int[i](comp, int_vr[i], n_int[i], at) > 1:
+                _check(insts[i], t, "fmi2GetInteger", 3)
+            if n_bool[i] and get_bool[i](comp, bool_vr[i], n_bool[i], at + 4 * n_int[i]) > 1:
+                _check(insts[i], t, "fmi2GetBoolean", 3)
+
+        def feed(i, k, t):
+            comp = comps[i]
+            previous = real_base + k * real_row
+            for dst, count, _s, off, this_step in inputs[i]:
+                if set_real[i](comp, dst, count, (previous + real_row if this_step else previous) + off) > 1:
+                    _check(insts[i], t, "fmi2SetReal", 3)
+            entry = sched[i]
+            if entry is not None:
+                vrs, count, base, stride = entry
+                if set_real[i](comp, vrs, count, base + k * stride) > 1:
+                    _check(insts[i], t, "fmi2SetReal", 3)
+
+        for i in range(n):
+            fetch(i, 0, t0)
         stop = self.stop
+        discrete = self.discrete
         report_every = max(1, int(round(1.0 / h)))
+        order = range(n)
         k = 0
         try:
             while k < n_max:
                 t = t0 + k * h
                 if jacobi:
-                    for i in range(n):
-                        self._apply_inputs(i, k, t, set_real[i], comps[i], inputs[i], sched[i])
-                    for i in range(n):
+                    for i in order:
+                        feed(i, k, t)
+                    for i in order:
                         if do_step[i](comps[i], t, h, 1) > 1:
                             _check(insts[i], t, "fmi2DoStep", 3)
-                    for i in range(n):
-                        self._fetch(i, t)
+                    for i in order:
+                        fetch(i, k + 1, t)
                 else:
-                    for i in range(n):
-                        self._apply_inputs(i, k, t, set_real[i], comps[i], inputs[i], sched[i])
-                        status = do_step[i](comps[i], t, h, 1)
-                        if status > 1:
-                            _check(insts[i], t, "fmi2DoStep", status)
-                        self._fetch(i, t)
+                    for i in order:
+                        feed(i, k, t)
+                        if do_step[i](comps[i], t, h, 1) > 1:
+                            _check(insts[i], t, "fmi2DoStep", 3)
+                        fetch(i, k + 1, t)
                 k += 1
                 self.steps_done = k
-                self.record(rec, k)
                 if progress is not None and k % report_every == 0:
                     progress(t0 + k * h, t0 + n_max * h)
-                if stop is not None and self.bool_buf[stop[0]][stop[1]]:
+                if stop is not None and discrete[k, stop[1]]:
                     break
         finally:
             self.steps_done = k
         return k
-
-    def _apply_inputs(self, i, k, t, set_real, comp, groups, sched):
-        for dst, ptr, count in groups:
-            status = set_real(comp, dst, count, ptr)
-            if status > 1:
-                _check(self.instances[i], t, "fmi2SetReal", status)
-        if sched is not None:
-            vrs, table, count = sched
-            status = set_real(comp, vrs, count, table[k].ctypes.data_as(_c_double_p))
-            if status > 1:
-                _check(self.instances[i], t, "fmi2SetReal", status)
