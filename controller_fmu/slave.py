@@ -24,28 +24,26 @@ class CraneController(TableSlave):
         # cheap and side-effect free: the builder instantiates the class once to write the XML
         super().__init__(**kwargs)
         self.model = None
-        self._in = [self.vr[n] for n in INPUTS]
-        self._out = [self.vr[n] for n in OUTPUTS]
+        self._in = self.block(INPUTS)
+        self._out = self.block(OUTPUTS)
 
     def initialize(self, params):
         try:
             self.model = ControllerModel(ControllerParameters.from_mapping(params))
             # inputs set in initialization mode are available here: show the estimates the
             # observers start from (u stays 0 until the first sample)
-            self.model.prime([self.values[vr] for vr in self._in])
+            self.model.prime(self.values[self._in])
         except ControllerError as err:
             raise ModelError(str(err)) from None
         self._write_outputs()
 
     def _write_outputs(self):
-        values = self.values
-        for vr, value in zip(self._out, self.model.outputs()):
-            values[vr] = value
+        self.values[self._out] = self.model.outputs()
 
     def step(self, t, h):
         values = self.values
         try:
-            self.model.step(h, [values[vr] for vr in self._in])
+            self.model.step(h, values[self._in])
         except ControllerError as err:
             raise ModelError(str(err)) from None
         self._write_outputs()

@@ -152,10 +152,18 @@ class PlantModel:
         return (vx, vy, vl, wx, wy, ax, ay, al, ddx, ddy)
 
     def _accelerations(self, l, tx, ty, vx, vy, vl, wx, wy):
-        """Accelerations (x'', y'', l'', theta_x'', theta_y'') of the current mode.
+        r"""Accelerations (x'', y'', l'', theta_x'', theta_y'') of the current mode, and the rope tension.
 
-        Also returns w.a and the right-hand sides (r_x, r_y, r_l) of the reduced drive system,
-        which the holding-torque computation needs.
+        Substituting (4)-(5) into the drive rows leaves, per drive i with
+        :math:`e_i = (K_{ei} u_i - f_{cfi} - B_{ei} \dot d_i)/r_i` and the rope direction
+        :math:`w = (S_x C_y, S_y, 1)`,
+
+        .. math::  (J_{ei}/r_i)\,\ddot d_i = e_i + \lambda\,w_i,\qquad
+                   \lambda = \frac{m T + w\cdot F_w - m\,w\cdot D^{-1}e}{1 + m\,w\cdot D^{-1}w},
+
+        :math:`T = l (C_y^2 \dot\theta_x^2 + \dot\theta_y^2) + g C_x C_y` (the centripetal and
+        gravity terms): :math:`\lambda` [N] is the rope tension.  A stuck drive has
+        :math:`D^{-1}_{ii} = 0`.  Returns (x'', y'', l'', theta_x'', theta_y'', lambda).
         """
         Sx, Cx, Sy, Cy = _sin(tx), _cos(tx), _sin(ty), _cos(ty)
         m, g = self.m, self.g
@@ -163,48 +171,32 @@ class PlantModel:
         dx, dy, dl = self._drive
         bx, by, bl = self.damp
         ix, iy, il = self._inv
-        wx2, wy2 = wx * wx, wy * wy
+        w1 = Sx * Cy
+        ex, ey, el = ix * (dx - bx * vx), iy * (dy - by * vy), il * (dl - bl * vl)      # D^-1 e
+        q1, q2 = ix * w1, iy * Sy                                                       # D^-1 w
+        tension = ((m * (l * (Cy * Cy * wx * wx + wy * wy) + g * Cx * Cy) + w1 * fwx + Sy * fwy
+                    - m * (w1 * ex + Sy * ey + el)) / (1.0 + m * (w1 * q1 + Sy * q2 + il)))
+        ax, ay, al = ex + tension * q1, ey + tension * q2, el + tension * il
         # swing equations (4), (5):  l.Cy.tx'' + Cx.x'' = rho_x ;  l.ty'' + Cy.y'' - Sx.Sy.x'' = rho_y
         rho_x = Cx * fwx / m - (2.0 * Cy * vl * wx - 2.0 * l * Sy * wx * wy + g * Sx)
-        rho_y = (Cy * fwy - Sx * Sy * fwx) / m - (2.0 * vl * wy + l * Cy * Sy * wx2 + g * Cx * Sy)
-        # drive rows with the velocity terms of the load parts F_x, F_y, F_l moved right
-        Rx = dx - bx * vx + fwx - m * (2.0 * Cx * Cy * vl * wx - 2.0 * Sx * Sy * vl * wy
-                                        - 2.0 * l * Cx * Sy * wx * wy - l * Sx * Cy * (wx2 + wy2))
-        Ry = dy - by * vy + fwy - m * (2.0 * Cy * vl * wy - l * Sy * wy2)
-        Rl = dl - bl * vl + fwx * Sx * Cy + fwy * Sy + m * (l * Cy * Cy * wx2 + l * wy2 + g * Cx * Cy)
-        # eliminate the swing accelerations (Schur complement of the diagonal swing block)
-        rx = Rx - m * Cx * rho_x + m * Sx * Sy * rho_y
-        ry = Ry - m * Cy * rho_y
-        w1, w2 = Sx * Cy, Sy
-        z1, z2, z3 = ix * rx, iy * ry, il * Rl
-        q1, q2 = ix * w1, iy * w2
-        k = m * (w1 * z1 + w2 * z2 + z3) / (1.0 + m * (w1 * q1 + w2 * q2 + il))
-        ax, ay, al = z1 - k * q1, z2 - k * q2, z3 - k * il
-        return (ax, ay, al, (rho_x - Cx * ax) / (l * Cy), (rho_y - Cy * ay + Sx * Sy * ax) / l,
-                w1 * ax + w2 * ay + al, rx, ry, Rl)
+        rho_y = (Cy * fwy - Sx * Sy * fwx) / m - (2.0 * vl * wy + l * Cy * Sy * wx * wx + g * Cx * Sy)
+        return (ax, ay, al, (rho_x - Cx * ax) / (l * Cy), (rho_y - Cy * ay + Sx * Sy * ax) / l, tension)
 
     def holding_torques(self, s=None, acc=None):
         """Friction torque [N.m] each drive needs to stay still in the current mode.
 
-        For a stuck drive i: ``f_i = K_ei.u_i - r_i.F_i`` with F_i the load part of its row
-        evaluated with the constrained accelerations.  Zero for sliding drives.
+        For a stuck drive i (velocity 0, no sliding friction in its drive term):
+        ``f_i = r_i.(K_ei.u_i/r_i + lambda.w_i)``, the motor torque plus the rope tension's pull.
+        Zero for sliding drives.
         """
-        x, y, l, tx, ty, vx, vy, vl, wx, wy = self.s if s is None else s
+        s = self.s if s is None else s
+        x, y, l, tx, ty, vx, vy, vl, wx, wy = s
         if acc is None:
             acc = self._accelerations(l, tx, ty, vx, vy, vl, wx, wy)
-        *_, wa, r_x, r_y, r_l = acc
-        m = self.m
-        # row i of the reduced system:  (J/r)_i a_i + m w_i (w.a) = r_i  (no friction in r_i
-        # for a stuck drive), so with a_i = 0 the friction force is r_i - m w_i (w.a)
-        rows = (r_x, r_y, r_l)
+        tension = acc[5]
         w = (_sin(tx) * _cos(ty), _sin(ty), 1.0)
-        out = []
-        for i in range(3):
-            if self.direction[i] == 0:
-                out.append(self.r[i] * (rows[i] - m * w[i] * wa))
-            else:
-                out.append(0.0)
-        return tuple(out)
+        return tuple(self.r[i] * (self._drive[i] + tension * w[i]) if self.direction[i] == 0 else 0.0
+                     for i in range(3))
 
     def _rk4(self, s, h, a1=None):
         """One classical Runge-Kutta step of size h [s] in the current mode.
@@ -243,28 +235,33 @@ class PlantModel:
         Returns the accelerations at the current state in the final mode (for the first
         Runge-Kutta stage), or None when no drive is stuck.
         """
-        if not self.friction:
+        direction = self.direction
+        if not self.friction or 0 not in direction:
             return None
-        for _ in range(4):
-            if 0 not in self.direction:
-                return None
+        r, alpha1, alpha2 = self.r, self.alpha1, self.alpha2
+        for _ in range(3):
             s = self.s
             acc = self._accelerations(s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9])
-            hold = self.holding_torques(s, acc)
+            # holding torque of stuck drive i: r_i (K_ei u_i / r_i + lambda w_i), see holding_torques
+            tension, drive = acc[5], self._drive
+            w = (_sin(s[3]) * _cos(s[4]), _sin(s[4]), 1.0)
             # release the drive that is furthest past its breakaway level first; releasing it
             # changes what the others have to hold
             best, excess, sign = -1, 0.0, 0
             for i in range(3):
-                if self.direction[i] != 0:
+                if direction[i] != 0:
                     continue
-                if hold[i] > self.alpha1[i] and hold[i] - self.alpha1[i] > excess:
-                    best, excess, sign = i, hold[i] - self.alpha1[i], 1
-                elif hold[i] < -self.alpha2[i] and -self.alpha2[i] - hold[i] > excess:
-                    best, excess, sign = i, -self.alpha2[i] - hold[i], -1
+                hold = r[i] * (drive[i] + tension * w[i])
+                if hold - alpha1[i] > excess:
+                    best, excess, sign = i, hold - alpha1[i], 1
+                elif -alpha2[i] - hold > excess:
+                    best, excess, sign = i, -alpha2[i] - hold, -1
             if best < 0:
                 return acc
-            self.direction[best] = sign
+            direction[best] = sign
             self._set_mode()
+            if 0 not in direction:
+                return None
         return None
 
     def _stop(self, i):
@@ -359,7 +356,8 @@ class PlantModel:
     def check_state(self, t: float):
         """Raise PlantError when the state leaves l > 0, |theta| < pi/2 or is not finite."""
         s = self.s
-        if not all(_isfinite(v) for v in s):
+        total = sum(s)
+        if total - total != 0.0:          # NaN or inf anywhere makes the sum NaN or inf
             raise PlantError(f"state is no longer finite at t = {t:.6g} s: {s}")
         if s[2] <= 0.0:
             raise PlantError(f"rope length l = {s[2]:.6g} m left the valid region l > 0 at t = {t:.6g} s")

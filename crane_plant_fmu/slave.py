@@ -18,8 +18,8 @@ class CranePlant(TableSlave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.model = None
-        self._in = [self.vr[n] for n in INPUTS]
-        self._out = [self.vr[n] for n in OUTPUTS]
+        self._in = self.block(INPUTS)
+        self._out = self.block(OUTPUTS)
 
     def initialize(self, params):
         try:
@@ -29,14 +29,12 @@ class CranePlant(TableSlave):
         self._write_outputs()
 
     def _write_outputs(self):
-        values = self.values
-        for vr, value in zip(self._out, self.model.outputs()):
-            values[vr] = value
+        self.values[self._out] = self.model.outputs()
 
     def step(self, t, h):
         values = self.values
         model = self.model
-        model.set_inputs(*[values[vr] for vr in self._in])
+        model.set_inputs(*values[self._in])
         try:
             model.step(h)
         except PlantError as err:

@@ -128,6 +128,17 @@ class TableSlave(Fmi2Slave):
                     self._input_bounds[index] = _closed_bounds(spec)
             self.register_variable(self._make_variable(index, spec))
 
+    def block(self, names) -> slice:
+        """The slice of ``self.values`` holding ``names`` (consecutive rows of the table, in order).
+
+        Reading and writing a whole block of inputs or outputs as one slice is the cheapest
+        per-step access.
+        """
+        indices = [self.vr[n] for n in names]
+        if indices != list(range(indices[0], indices[0] + len(indices))):
+            raise ValueError(f"variables {names[0]} .. {names[-1]} are not consecutive rows of the table")
+        return slice(indices[0], indices[0] + len(indices))
+
     # -- registration -------------------------------------------------------
     def _make_variable(self, index: int, spec: Variable):
         kw = dict(causality=_CAUSALITY[spec.causality], description=spec.description)
