@@ -12,9 +12,12 @@ matrix is a diagonal plus a rank-one term,
 
 .. math::  S = \mathrm{diag}(J_{ei}/r_i) + m\,w w^T,\qquad w = (S_x C_y,\ S_y,\ 1),
 
-(:math:`w` is the rope direction seen by the drives) and Sherman-Morrison solves it in
-closed form.  A stuck drive is a constraint: its row and column are dropped, which
-keeps the rank-one form, so the same formula solves every stick/slip mode.
+(:math:`w` is the rope direction seen by the drives), and whose right-hand side is the drive
+force plus the rope's pull along :math:`w`.  Solved in closed form, each drive accelerates
+under its motor, friction and damping plus the rope tension :math:`\lambda` times
+:math:`w_i` (see :meth:`PlantModel._accelerations`).  A stuck drive is a constraint: its row
+and column are dropped, which keeps the form, so the same formula solves every stick/slip
+mode, and the friction that holds it is :math:`K_e u + r \lambda w_i`.
 
 Everything here is plain Python floats: a 5x5 numpy solve per evaluation costs more
 than the whole closed-form solve.
