@@ -71,14 +71,30 @@ def _config_from_args(args):
     return name, cfg
 
 
-def run_case(name, cfg, out_dir: Path, figures=True, quiet=False):
+ENGINES = ("fmpy", "libcosim")
+
+
+def make_master(cfg, engine: str = "fmpy"):
+    """The master of an engine: ours (fmpy) or libcosim's (Jacobi only)."""
+    if engine == "fmpy":
+        from .master import Master
+
+        return Master(cfg)
+    if engine == "libcosim":
+        from .libcosim_engine import LibcosimMaster
+
+        return LibcosimMaster(cfg)
+    raise ConfigError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
+
+
+def run_case(name, cfg, out_dir: Path, figures=True, quiet=False, engine="fmpy"):
     """Run one configuration into ``out_dir``; returns (results, metrics, written paths)."""
     from . import output, plots
-    from .master import Master, RunInterrupted, SimulationError
+    from .master import RunInterrupted, SimulationError
     from .metrics import compute
 
     out = output.prepare(out_dir)
-    master = Master(cfg)
+    master = make_master(cfg, engine)
     progress = Progress(name) if not quiet else None
     try:
         results = master.run(progress)
@@ -89,7 +105,7 @@ def run_case(name, cfg, out_dir: Path, figures=True, quiet=False):
         raise
     if progress:
         progress.close()
-    metrics = {"name": name, "coupling": cfg.coupling,
+    metrics = {"name": name, "engine": engine, "coupling": results.meta.get("coupling", cfg.coupling),
                "components": {k: str(v) for k, v in cfg.components.items()}, **compute(results)}
     staged = {out / output.RESULTS: output.write_csv(results, out / output.RESULTS),
               out / output.METRICS: output.write_json(metrics, out / output.METRICS)}
@@ -112,12 +128,65 @@ def _print_metrics(m: dict):
 
 
 def _cmd_run(args) -> int:
+    if args.ssp:
+        return _run_ssp(args)
     name, cfg = _config_from_args(args)
     out = Path(args.out) if args.out else DEFAULT_OUT / name
-    _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures)
+    _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures, engine=args.engine)
     _print_metrics(metrics)
     for path in written:
         print(f"  wrote {path}")
+    return 0
+
+
+def _run_ssp(args) -> int:
+    from .ssp import SspSystem
+
+    others = [flag for flag in ("trajectory", "scenario", "config", "plant", "controller", "planner")
+              if getattr(args, flag)]
+    if others:
+        raise ConfigError(f"--ssp describes the whole system; drop --{others[0]} (edit the SSD instead)")
+    with SspSystem(args.ssp, coupling=args.coupling) as system:
+        out = Path(args.out) if args.out else DEFAULT_OUT / system.name
+        _, metrics, written = run_case(system.name, system.config, out, figures=not args.no_figures,
+                                       engine=args.engine)
+    _print_metrics(metrics)
+    for path in written:
+        print(f"  wrote {path}")
+    return 0
+
+
+def _cmd_export_ssp(args) -> int:
+    from .ssp import export_ssp
+
+    name, cfg = _config_from_args(args)
+    path = export_ssp(cfg, Path(args.out), name=name)
+    print(path)
+    return 0
+
+
+def _cmd_export_osp(args) -> int:
+    from .osp import export_osp
+
+    name, cfg = _config_from_args(args)
+    path = export_osp(cfg, Path(args.out))
+    print(path)
+    return 0
+
+
+def _cmd_env(args) -> int:
+    """What a non-Python FMI tool needs in its environment to load these FMUs."""
+    import sysconfig
+
+    libdir = sysconfig.get_config_var("LIBDIR")
+    soname = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY")
+    libpython = Path(libdir) / soname
+    if not sysconfig.get_config_var("Py_ENABLE_SHARED") or not libpython.exists():
+        raise ConfigError(f"this Python ({sys.executable}) has no shared libpython to preload; "
+                          "FMI tools written in C/C++ need a Python built with --enable-shared")
+    site = sysconfig.get_paths()["purelib"]
+    print(f"export LD_PRELOAD={libpython}")
+    print(f"export PYTHONPATH={site}")
     return 0
 
 
@@ -225,6 +294,9 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--trajectory", choices=("fast", "slow"), help="paper trajectory (default fast)")
     r.add_argument("--scenario", choices=("I", "II", "III"), help="paper scenario (default III)")
     r.add_argument("--config", help="TOML scenario file")
+    r.add_argument("--ssp", help="run an SSP 1.0 archive (as written by crane export-ssp)")
+    r.add_argument("--engine", choices=ENGINES, default="fmpy",
+                   help="master: fmpy (ours, default) or libcosim (Jacobi)")
     for role in ("plant", "controller", "planner"):
         r.add_argument(f"--{role}", metavar="FMU", help=f"use this FMU as the {role}")
     run_options(r)
@@ -232,6 +304,26 @@ def make_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("compare", help="run the paper's six cases and tabulate them beside the paper")
     run_options(c)
     c.set_defaults(func=_cmd_compare)
+    e = sub.add_parser("export-ssp", help="write the system of a scenario as an SSP 1.0 archive")
+    e.add_argument("--trajectory", choices=("fast", "slow"), help="paper trajectory (default fast)")
+    e.add_argument("--scenario", choices=("I", "II", "III"), help="paper scenario (default III)")
+    e.add_argument("--config", help="TOML scenario file")
+    for role in ("plant", "controller", "planner"):
+        e.add_argument(f"--{role}", metavar="FMU", help=f"use this FMU as the {role}")
+    e.add_argument("--coupling", choices=("gauss-seidel", "jacobi"), help=argparse.SUPPRESS)
+    e.add_argument("--out", default="crane.ssp", help="archive to write (default crane.ssp)")
+    e.set_defaults(func=_cmd_export_ssp)
+    o = sub.add_parser("export-osp", help="write the system as an OspSystemStructure.xml (FMUs referenced)")
+    o.add_argument("--trajectory", choices=("fast", "slow"), help="paper trajectory (default fast)")
+    o.add_argument("--scenario", choices=("I", "II", "III"), help="paper scenario (default III)")
+    o.add_argument("--config", help="TOML scenario file")
+    for role in ("plant", "controller", "planner"):
+        o.add_argument(f"--{role}", metavar="FMU", help=f"use this FMU as the {role}")
+    o.add_argument("--coupling", choices=("gauss-seidel", "jacobi"), help=argparse.SUPPRESS)
+    o.add_argument("--out", default="OspSystemStructure.xml", help="file to write")
+    o.set_defaults(func=_cmd_export_osp)
+    en = sub.add_parser("env", help="print the environment a C/C++ FMI tool needs to load these FMUs")
+    en.set_defaults(func=_cmd_env)
     pl = sub.add_parser("plot", help="redraw the figures of a run folder")
     pl.add_argument("dir")
     pl.set_defaults(func=_cmd_plot)

@@ -25,12 +25,12 @@ from pathlib import Path
 from typing import Callable, Optional
 
 import numpy as np
-from fmpy import extract
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy import calloc, free
 
-from .system import ComponentInfo, ConfigError, Connection, connect, load_component
+from .archive import safe_extract
+from .system import ComponentInfo, ConfigError, Connection, connect, connect_explicit, load_component
 
 COUPLINGS = ("gauss-seidel", "jacobi")
 
@@ -87,6 +87,11 @@ class SystemConfig:
     start_time: float = 0.0
     stop_time: Optional[float] = None
     stop_when: Optional[tuple[str, str]] = None   # (component, Boolean output): stop once it is true
+    #: (component, output) read after initialization that estimates the end of the run: what an
+    #: exported system (SSP, OSP) uses as its fixed stop time when ``stop_when`` has none
+    stop_estimate: Optional[tuple[str, str]] = None
+    #: explicit connections (source, output, target, input), e.g. from an SSD; None: by name
+    connections: Optional[tuple[tuple[str, str, str, str], ...]] = None
     max_time: float = 3600.0
 
 
@@ -117,7 +122,7 @@ class _Instance:
         self.info = info
         self.name = info.name
         self.messages: list[tuple[int, str]] = []
-        self.unzip_dir = extract(str(info.path))
+        self.unzip_dir = safe_extract(info.path)
 
         def logger(_env, _instance, status, _category, message):
             if status >= 1:
@@ -166,7 +171,10 @@ class Master:
         self.infos = [load_component(name, path) for name, path in config.components.items()]
         schedule_targets = [s.target for s in config.schedules]
         free = set(config.free_inputs) | set(schedule_targets)
-        self.connections: list[Connection] = connect(self.infos, free, config.contract)
+        if config.connections is None:
+            self.connections: list[Connection] = connect(self.infos, free, config.contract)
+        else:
+            self.connections = connect_explicit(self.infos, config.connections, free)
         self._check_parameters()
         self._check_schedules()
 
@@ -201,6 +209,35 @@ class Master:
                 raise ConfigError(f"schedule for {s.target}: times and values must be non-empty and of equal length")
             if any(b < a for a, b in zip(s.times, s.times[1:])):
                 raise ConfigError(f"schedule for {s.target}: times must be increasing")
+
+    def initial_values(self) -> tuple[dict[str, dict[str, object]], Optional[float]]:
+        """Initialize every component once and report what a fixed description needs.
+
+        Returns the parameter values the initial-state links resolve to (``{component:
+        {parameter: value}}``, e.g. the plant's start where the planner's reference starts)
+        and the value of ``stop_estimate`` (None without one).  Every instance is freed.
+        """
+        cfg = self.config
+        instances = []
+        try:
+            for info in self.infos:
+                instances.append(_Instance(info))
+            self._initialize(instances, cfg.start_time)
+            by_name = {i.name: i for i in instances}
+            linked: dict[str, dict[str, object]] = {}
+            for src, out, dst, param in cfg.init_links:
+                value = _get_one(by_name[src], by_name[src].info.variable(out), cfg.start_time)
+                linked.setdefault(dst, {})[param] = value
+            stop = None
+            if cfg.stop_estimate is not None:
+                comp, name = cfg.stop_estimate
+                if comp not in by_name or by_name[comp].info.variable(name) is None:
+                    raise ConfigError(f"stop estimate {comp}.{name} does not exist")
+                stop = float(_get_one(by_name[comp], by_name[comp].info.variable(name), cfg.start_time))
+            return linked, stop
+        finally:
+            for inst in instances:
+                inst.close()
 
     # -- run ------------------------------------------------------------------------------
     def run(self, progress: Optional[Callable[[float, float], None]] = None) -> Results:

@@ -42,6 +42,7 @@ INIT_LINKS = (("planner", "x_ref", "plant", "x0"), ("planner", "y_ref", "plant",
               ("planner", "l_ref", "plant", "l0"))
 
 STOP_WHEN = ("planner", "finished")
+STOP_ESTIMATE = ("planner", "t_end")
 
 
 def default_fmus(fmu_dir: Path = FMU_DIR) -> dict[str, Path]:
@@ -79,7 +80,7 @@ def paper_case(trajectory: str = "fast", scenario: str = "III", fmus: Optional[d
     components.update(fmus or {})
     return SystemConfig(components=components, parameters=params, free_inputs=FREE_INPUTS,
                         init_links=INIT_LINKS, contract=contract(), coupling=coupling,
-                        stop_when=STOP_WHEN)
+                        stop_when=STOP_WHEN, stop_estimate=STOP_ESTIMATE)
 
 
 # -- TOML scenario files -------------------------------------------------------------------------

@@ -144,3 +144,40 @@ def connect(components: list[ComponentInfo], free_inputs=(), contract=None) -> l
                                   f"({by_name[src.component].path.name} -> {comp.path.name})")
             connections.append(Connection(src, port))
     return connections
+
+
+def connect_explicit(components: list[ComponentInfo], connections, free_inputs=()) -> list[Connection]:
+    """Validate a given connection list ``(source, output, target, input)`` (e.g. an SSD's).
+
+    Every named component and variable must exist with the right causality, type and unit;
+    no input may be fed twice.  Inputs that no connection feeds keep their start values
+    (or follow a schedule, ``free_inputs``).
+    """
+    by_name = {c.name: c for c in components}
+    scheduled = set(free_inputs)
+    out, fed = [], {}
+    for source, output, target, input_ in connections:
+        for comp in (source, target):
+            if comp not in by_name:
+                raise ConfigError(f"connection {source}.{output} -> {target}.{input_}: no component {comp!r}")
+        src = by_name[source].ports("output").get(output)
+        dst = by_name[target].ports("input").get(input_)
+        if src is None:
+            raise ConfigError(f"{source} FMU {by_name[source].path.name} has no output {output!r} "
+                              f"(connection {source}.{output} -> {target}.{input_})")
+        if dst is None:
+            raise ConfigError(f"{target} FMU {by_name[target].path.name} has no input {input_!r} "
+                              f"(connection {source}.{output} -> {target}.{input_})")
+        label = f"{target}.{input_}"
+        if label in fed:
+            raise ConfigError(f"input {label} is fed twice: by {fed[label]} and {src}")
+        if label in scheduled:
+            raise ConfigError(f"{label} follows a schedule but {src} feeds it")
+        if src.type != dst.type:
+            raise ConfigError(f"type mismatch: {src} is {src.type}, {label} is {dst.type}")
+        if src.unit != dst.unit:
+            raise ConfigError(f"unit mismatch: {src} [{src.unit}] feeds {label} [{dst.unit}] "
+                              f"({by_name[source].path.name} -> {by_name[target].path.name})")
+        fed[label] = src
+        out.append(Connection(src, dst))
+    return out
