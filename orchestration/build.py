@@ -89,6 +89,8 @@ def build_fmu(recipe: FmuRecipe, out_dir: Path = FMU_DIR) -> Path:
         files = [_copy_package(p, tmp) for p in recipe.packages()]
         target = out_dir / f"{recipe.model_name}.fmu"
         partial = out_dir / f".{recipe.model_name}.fmu.part"
+        (stage / "requirements.txt").write_text(requirements_text(recipe.packages()))
+        files.append(stage / "requirements.txt")
         raw = tmp / f"{recipe.model_name}.raw.fmu"
         # the builder imports the entry script to write the model description: let it find
         # the staged packages (already imported ones stay as they are)
@@ -100,6 +102,48 @@ def build_fmu(recipe: FmuRecipe, out_dir: Path = FMU_DIR) -> Path:
         _finish_archive(raw, partial, recipe.model_name, tmp)
         partial.replace(target)
     return target
+
+
+def imported_distributions(packages: list[Path]) -> dict[str, str]:
+    """``{top-level module: distribution}`` of what the shipped code imports from the host.
+
+    Standard-library modules, the shipped packages themselves and pythonfmu (which every
+    pythonfmu FMU ships) are left out.
+    """
+    import ast
+    import importlib.metadata
+
+    shipped = {p.name for p in packages} | {"pythonfmu"}
+    found = set()
+    for package in packages:
+        for source in sorted(package.rglob("*.py")):
+            for node in ast.walk(ast.parse(source.read_text(), str(source))):
+                if isinstance(node, ast.Import):
+                    found.update(alias.name.split(".")[0] for alias in node.names)
+                elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                    found.add(node.module.split(".")[0])
+    external = sorted(m for m in found if m not in shipped and m not in sys.stdlib_module_names
+                      and m != "__future__")
+    dists = importlib.metadata.packages_distributions()
+    missing = [m for m in external if m not in dists]
+    if missing:
+        raise BuildError(f"the FMU's code imports {', '.join(missing)}, which no installed distribution provides")
+    return {m: dists[m][0] for m in external}
+
+
+def requirements_text(packages: list[Path]) -> str:
+    """requirements.txt of an FMU: each imported distribution with the project's minimum version."""
+    import tomllib
+
+    declared = {}
+    for spec in tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]:
+        name = spec.split(">")[0].split("=")[0].split("<")[0].strip().lower()
+        declared[name] = spec
+    lines = ["# Python packages the FMU's code imports from the host environment",
+             "# (the FMU embeds no interpreter: it runs in the importing process's Python)"]
+    for dist in sorted(set(imported_distributions(packages).values()), key=str.lower):
+        lines.append(declared.get(dist.lower(), dist))
+    return "\n".join(lines) + "\n"
 
 
 def _compile_shim(model_name: str, inner_name: str, work: Path) -> Path:

@@ -36,3 +36,55 @@ def test_each_fmu_ships_its_package_whole(archives):
         for source in (ROOT / package).glob("*.py"):
             shipped = files.get(f"resources/{package}/{source.name}")
             assert shipped == source.read_bytes(), f"{role}: {source.name}"
+
+
+@pytest.mark.parametrize("role", ROLES)
+def test_model_description_hygiene(build, role):
+    from fmpy import read_model_description
+    from fmpy.validation import validate_fmu
+
+    path = build(role)
+    assert validate_fmu(str(path)) == []
+    md = read_model_description(str(path))
+    assert md.author and md.version and md.description and md.generationTool.startswith("crane-cosim")
+    units = {u.name for u in md.unitDefinitions}
+    for v in md.modelVariables:
+        assert v.description, v.name
+        if v.unit is not None:
+            assert v.unit in units, (v.name, v.unit)
+    # every input and output of a physical quantity carries a unit
+    for v in md.modelVariables:
+        if v.causality in ("input", "output") and v.type == "Real":
+            assert v.unit, v.name
+
+
+@pytest.mark.parametrize("role", ROLES)
+def test_requirements_list_what_the_code_imports(build, role):
+    import ast
+    import sys
+
+    with zipfile.ZipFile(build(role)) as z:
+        listed = {line.split(">")[0].split("=")[0].strip() for line in z.read("resources/requirements.txt").decode().splitlines()
+                  if line and not line.startswith("#")}
+        sources = {n: z.read(n).decode() for n in z.namelist() if n.startswith("resources/") and n.endswith(".py")}
+    shipped = {n.split("/")[1].removesuffix(".py") for n in sources}
+    imported = set()
+    for name, text in sources.items():
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, ast.Import):
+                imported |= {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                imported.add(node.module.split(".")[0])
+    external = {m for m in imported - shipped if m not in sys.stdlib_module_names and m != "__future__"}
+    assert external == listed
+    if role == "controller":
+        assert "numpy" in listed       # its start-up checks compute eigenvalues
+
+
+def test_build_is_reproducible(tmp_path):
+    from orchestration.build import build_fmu
+
+    for role in ROLES:
+        first = build_fmu(RECIPES[role], tmp_path / "a")
+        second = build_fmu(RECIPES[role], tmp_path / "b")
+        assert first.read_bytes() == second.read_bytes(), role
