@@ -174,6 +174,12 @@ def _cmd_export_osp(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    from .sweep import run_sweep_command
+
+    return run_sweep_command(args)
+
+
 def _cmd_env(args) -> int:
     """What a non-Python FMI tool needs in its environment to load these FMUs."""
     import sysconfig
@@ -322,6 +328,12 @@ def make_parser() -> argparse.ArgumentParser:
     o.add_argument("--coupling", choices=("gauss-seidel", "jacobi"), help=argparse.SUPPRESS)
     o.add_argument("--out", default="OspSystemStructure.xml", help="file to write")
     o.set_defaults(func=_cmd_export_osp)
+    sw = sub.add_parser("sweep", help="Monte Carlo study on Dask: one closed-loop run per sample")
+    sw.add_argument("--config", required=True, help="TOML sweep file")
+    sw.add_argument("--workers", type=int, default=None, help="local worker processes (default: cores)")
+    sw.add_argument("--scheduler", help="address of an existing Dask scheduler (instead of a local cluster)")
+    sw.add_argument("--out", help="output folder (default results/sweep-<name>)")
+    sw.set_defaults(func=_cmd_sweep)
     en = sub.add_parser("env", help="print the environment a C/C++ FMI tool needs to load these FMUs")
     en.set_defaults(func=_cmd_env)
     pl = sub.add_parser("plot", help="redraw the figures of a run folder")
