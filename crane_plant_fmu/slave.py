@@ -20,6 +20,9 @@ class CranePlant(TableSlave):
         self.model = None
         self._in = self.block(INPUTS)
         self._out = self.block(OUTPUTS)
+        # hosts such as libcosim read and pass on outputs in initialization mode: hold the default rig's
+        # valid state there, not zeros (the controller refuses l_meas = 0); exit_initialization_mode overwrites it
+        self.values[self._out] = PlantModel(PlantParameters.from_mapping(self.parameters())).outputs()
 
     def initialize(self, params):
         try:
