@@ -25,6 +25,7 @@ than the whole closed-form solve.
 from __future__ import annotations
 
 import math
+import random
 from dataclasses import dataclass, fields
 from typing import Mapping
 
@@ -58,6 +59,8 @@ class PlantParameters:
     m: float; g: float; u_max: float; encoder_ppr: int; friction: bool; max_substep: float
     x0: float; y0: float; l0: float; theta_x0: float; theta_y0: float
     omega_x0: float; omega_y0: float; v_l0: float
+    encoder_noise: float = 0.0; noise_seed: int = 0
+    sensor_fault: int = 0; sensor_fault_start: float = 0.0; sensor_fault_end: float = 0.0
 
     @classmethod
     def paper(cls, **overrides) -> "PlantParameters":
@@ -116,6 +119,14 @@ class PlantModel:
         self.origin = self.s[:5]   # incremental encoders count from the initial state
         self.check_state(0.0)
         self.time = 0.0
+        # sensor faults: Gaussian count noise (seeded) and a freeze/dropout window
+        self.noise_sigma = float(p.encoder_noise)
+        self._rng = random.Random(int(p.noise_seed))
+        self._noise = (0.0, 0.0, 0.0, 0.0, 0.0)
+        self.fault = (int(p.sensor_fault), float(p.sensor_fault_start), float(p.sensor_fault_end))
+        self._held = None                       # readings held while the fault window is open
+        self._lost = (0.0, 0.0, 0.0, 0.0, 0.0)  # motion missed by a dropout, kept as an offset
+        self._readings = self._measure()
         # a drive at rest under friction starts stuck; the first sub-step decides breakaway
         v0 = self.s[5:8]
         self.direction = [0 if (self.friction and v == 0.0) else (1 if v >= 0.0 else -1) for v in v0]
@@ -346,14 +357,23 @@ class PlantModel:
         # too many events in one sub-step: accept the remainder without splitting further
         self.s = self._rk4(self.s, remaining)
 
-    def step(self, h: float):
-        """Advance the plant by one communication step h [s] with the inputs held."""
+    def step(self, h: float, t: float = None):
+        """Advance the plant by one communication step h [s] with the inputs held.
+
+        ``t`` is the communication point the step starts from (the importer's time); without it
+        the plant counts its own time.
+        """
         n = max(1, int(math.ceil(h / self.p.max_substep - 1e-9)))
         hs = h / n
         for _ in range(n):
             self._advance(hs)
-        self.time += h
+        self.time = (self.time if t is None else t) + h
         self.check_state(self.time)
+        if self.noise_sigma > 0.0:
+            gauss, sigma = self._rng.gauss, self.noise_sigma
+            self._noise = (gauss(0.0, sigma), gauss(0.0, sigma), gauss(0.0, sigma), gauss(0.0, sigma),
+                           gauss(0.0, sigma))
+        self._readings = self._measure()
 
     # -- checks and outputs ---------------------------------------------------------------------
     def check_state(self, t: float):
@@ -383,14 +403,46 @@ class PlantModel:
         """Encoder readings (x, y, l, theta_x, theta_y): counts since start times resolution."""
         return self.outputs(s)[:5]
 
-    def outputs(self, s=None):
-        """All outputs in the order of ``variables.OUTPUTS``.
+    def set_time(self, t: float):
+        """The time of the current state [s] (the importer's start time at initialization)."""
+        self.time = float(t)
+        self._held = None
+        self._readings = self._measure()
 
-        Measurements are whole encoder counts since the initial state (incremental encoders,
-        rounded to the nearest count) times the resolution 2.pi.R_p/ppr or 2.pi/ppr.
-        """
-        x, y, l, tx, ty, vx, vy, vl, wx, wy = self.s if s is None else s
+    def _faulty(self, readings):
+        """Readings through the fault window of ``fault`` = (mode, start, end) at ``self.time``."""
+        mode, start, end = self.fault
+        inside = start <= self.time < end
+        if inside:
+            if self._held is None:
+                self._held = readings
+            return self._held
+        if self._held is not None:
+            if mode == 2:   # the counts missed while the window was open are never recovered
+                self._lost = tuple(lost + r - h for lost, r, h in zip(self._lost, readings, self._held))
+            self._held = None
+        if mode == 2:
+            return tuple(r - lost for r, lost in zip(readings, self._lost))
+        return readings
+
+    def _quantize(self, s, noise):
+        """Encoder readings of state ``s``: whole counts since the initial state (incremental
+        encoders; the count error ``noise`` added before rounding) times the resolution
+        2.pi.R_p/ppr or 2.pi/ppr."""
         (ox, oy, ol, otx, oty), (rx, ry, rl, rtx, rty) = self.origin, self.resolution
+        nx, ny, nl, ntx, nty = noise
+        return (ox + rx * _floor((s[0] - ox) / rx + nx + 0.5), oy + ry * _floor((s[1] - oy) / ry + ny + 0.5),
+                ol + rl * _floor((s[2] - ol) / rl + nl + 0.5), otx + rtx * _floor((s[3] - otx) / rtx + ntx + 0.5),
+                oty + rty * _floor((s[4] - oty) / rty + nty + 0.5))
+
+    def _measure(self):
+        """Readings of the current state with noise and faults; called once per step."""
+        readings = self._quantize(self.s, self._noise)
+        return self._faulty(readings) if self.fault[0] else readings
+
+    def outputs(self, s=None):
+        """All outputs in the order of ``variables.OUTPUTS`` (readings: those of the last step)."""
+        x, y, l, tx, ty, vx, vy, vl, wx, wy = self.s if s is None else s
         Sx, Cx, Sy, Cy = _sin(tx), _cos(tx), _sin(ty), _cos(ty)
         px = vx + vl * Sx * Cy + l * Cx * Cy * wx - l * Sx * Sy * wy
         py = vy + vl * Sy + l * Cy * wy
@@ -399,8 +451,7 @@ class PlantModel:
         m = self.m
         energy = (0.5 * (mx * vx * vx + my * vy * vy + ml * vl * vl)
                   + 0.5 * m * (px * px + py * py + pz * pz) - m * self.g * l * Cx * Cy)
-        return (ox + rx * _floor((x - ox) / rx + 0.5), oy + ry * _floor((y - oy) / ry + 0.5),
-                ol + rl * _floor((l - ol) / rl + 0.5), otx + rtx * _floor((tx - otx) / rtx + 0.5),
-                oty + rty * _floor((ty - oty) / rty + 0.5),
+        readings = self._readings if s is None else self._quantize(s, (0.0,) * 5)
+        return (*readings,
                 x, vx, y, vy, l, vl, tx, wx, ty, wy,
                 x + l * Sx * Cy, y + l * Sy, -l * Cx * Cy, energy)

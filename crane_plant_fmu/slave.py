@@ -24,11 +24,15 @@ class CranePlant(TableSlave):
         # valid state there, not zeros (the controller refuses l_meas = 0); exit_initialization_mode overwrites it
         self.values[self._out] = PlantModel(PlantParameters.from_mapping(self.parameters())).outputs()
 
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._start_time = float(start_time or 0.0)
+
     def initialize(self, params):
         try:
             self.model = PlantModel(PlantParameters.from_mapping(params))
         except PlantError as err:
             raise ModelError(str(err)) from None
+        self.model.set_time(getattr(self, "_start_time", 0.0))
         self._write_outputs()
 
     def _write_outputs(self):
@@ -39,7 +43,7 @@ class CranePlant(TableSlave):
         model = self.model
         model.set_inputs(*values[self._in])
         try:
-            model.step(h)
+            model.step(h, t)
         except PlantError as err:
             raise ModelError(str(err)) from None
         self._write_outputs()

@@ -79,6 +79,16 @@ VARIABLES: tuple[Variable, ...] = (
     parameter("omega_x0", 0.0, "rad/s", "initial swing rate X (0 for the paper's experiments)"),
     parameter("omega_y0", 0.0, "rad/s", "initial swing rate Y (0 for the paper's experiments)"),
     parameter("v_l0", 0.0, "m/s", "initial rope length rate (0 for the paper's experiments)"),
+    # -- sensor faults (beyond the paper) -------------------------------------------------
+    parameter("encoder_noise", 0.0, "1", "encoder noise: standard deviation in counts of a Gaussian error "
+              "added to every reading before rounding to whole counts (0: none)", min=0.0, max=1e6),
+    parameter("noise_seed", 0, None, "seed of the encoder noise (the same seed gives the same noise)",
+              type="Integer", min=0),
+    parameter("sensor_fault", 0, None, "encoder fault in [sensor_fault_start, sensor_fault_end): 0 none, "
+              "1 freeze (readings hold, then resume correctly), 2 dropout (pulses are lost: readings hold, "
+              "and after the window they keep the offset of the motion missed)", type="Integer", min=0, max=2),
+    parameter("sensor_fault_start", 0.0, "s", "start of the encoder fault window"),
+    parameter("sensor_fault_end", 0.0, "s", "end of the encoder fault window (empty when <= its start)"),
 )
 
 #: names of the outputs in the order ``PlantModel.outputs()`` returns them
