@@ -240,10 +240,14 @@ class Master:
                 inst.close()
 
     # -- run ------------------------------------------------------------------------------
-    def run(self, progress: Optional[Callable[[float, float], None]] = None) -> Results:
+    def run(self, progress: Optional[Callable[[float, float], None]] = None, sink=None,
+            window: int = 4096) -> Results:
         """Run to the stop time (or until ``stop_when``).
 
-        Every instance is freed whatever happens.  A component failure raises
+        With ``sink``, a callable ``sink(first_row, columns, data)``, the recorded rows are
+        handed over in blocks of ``window`` steps as the run goes (memory stays constant) and
+        the returned Results hold no rows.  Every instance is freed whatever happens.  A
+        component failure raises
         :class:`SimulationError`, an interrupt :class:`RunInterrupted`; both carry the partial
         results (``err.results``, marked incomplete).
         """
@@ -261,8 +265,9 @@ class Master:
             for info in self.infos:
                 instances.append(_Instance(info))
             self._initialize(instances, t0)
-            plan = _StepPlan(instances, self.connections, cfg, n_max).allocate(n_max)
-            k = plan.loop(t0, h, n_max, progress)
+            plan = _StepPlan(instances, self.connections, cfg, n_max)
+            plan.allocate(window + 1 if sink is not None else n_max + 1)
+            k = plan.loop(t0, h, n_max, progress, _deduplicated(sink) if sink is not None else None)
         except (SimulationError, KeyboardInterrupt) as err:
             k = plan.steps_done if plan is not None else 0
             if isinstance(err, KeyboardInterrupt):
@@ -275,8 +280,10 @@ class Master:
         return self._results(plan, t0, h, k, True, _time.perf_counter() - started, None)
 
     def _results(self, plan, t0, h, k, complete, wall, error):
-        if plan is not None and plan.real is not None:
+        if plan is not None and plan.real is not None and getattr(plan, "base", 0) == 0 and k < plan.real.shape[0]:
             columns, data = plan.data(k + 1)
+        elif plan is not None:
+            columns, data = plan.columns + plan.disc_columns, np.zeros((0, len(plan.columns + plan.disc_columns)))
         else:
             columns, data = [], np.zeros((0, 0))
         keep = _unique_columns(columns)
@@ -308,6 +315,14 @@ class Master:
             for name, value in values.items():
                 _set_one(inst, inst.info.variable(name), value, t0)
             _check(inst, t0, "fmi2ExitInitializationMode", inst.function("fmi2ExitInitializationMode")(comp))
+
+
+def _deduplicated(sink):
+    """The sink, handed each column once (an output feeding two components is recorded twice)."""
+    def forward(first, columns, data):
+        keep = _unique_columns(columns)
+        sink(first, [columns[i] for i in keep], data[:, keep])
+    return forward
 
 
 def _unique_columns(columns):
@@ -483,20 +498,25 @@ class _StepPlan:
         self.steps_done = 0
         self.real = self.discrete = None
 
-    def allocate(self, n_max):
-        # zero pages cost nothing until a step writes them, so the whole horizon is allocated
-        self.real = np.zeros((n_max + 1, max(1, self.width)))
-        self.discrete = np.zeros((n_max + 1, max(1, self.disc_width)), dtype=np.int32)
+    def allocate(self, rows):
+        # zero pages cost nothing until a step writes them, so a whole horizon can be allocated
+        self.real = np.zeros((rows, max(1, self.width)))
+        self.discrete = np.zeros((rows, max(1, self.disc_width)), dtype=np.int32)
         return self
 
-    def data(self, rows: int):
-        """(columns, array) of the first ``rows`` rows, discrete outputs as floats."""
-        real = self.real[:rows, : self.width]
-        disc = self.discrete[:rows, : self.disc_width].astype(float)
+    def data(self, rows: int, first: int = 0):
+        """(columns, array) of rows ``first`` to ``rows - 1``, discrete outputs as floats."""
+        real = self.real[first:rows, : self.width]
+        disc = self.discrete[first:rows, : self.disc_width].astype(float)
         return self.columns + self.disc_columns, np.hstack([real, disc])
 
-    def loop(self, t0, h, n_max, progress):
-        """Step until n_max or the stop condition; returns the number of steps taken."""
+    def loop(self, t0, h, n_max, progress, sink=None):
+        """Step until n_max or the stop condition; returns the number of steps taken.
+
+        Without a sink the arrays hold the whole run.  With one, they are a window of
+        ``len - 1`` steps: each time it is full its rows go to ``sink(first_row, columns,
+        data)`` and its last row becomes row 0 of the next window, so memory stays constant.
+        """
         insts = self.instances
         n = len(insts)
         dlls = [inst.fmu.dll for inst in insts]
@@ -528,9 +548,9 @@ class _StepPlan:
             if n_bool[i] and get_bool[i](comp, bool_vr[i], n_bool[i], at + 4 * n_int[i]) > 1:
                 _check(insts[i], t, "fmi2GetBoolean", 3)
 
-        def feed(i, k, t):
+        def feed(i, p, k, t):
             comp = comps[i]
-            previous = real_base + k * real_row
+            previous = real_base + p * real_row
             for dst, count, _s, off, this_step in inputs[i]:
                 if set_real[i](comp, dst, count, (previous + real_row if this_step else previous) + off) > 1:
                     _check(insts[i], t, "fmi2SetReal", 3)
@@ -546,30 +566,45 @@ class _StepPlan:
         discrete = self.discrete
         report_every = max(1, int(round(1.0 / h)))
         order = range(n)
-        k = 0
+        window = self.real.shape[0] - 1 if sink is not None else None
+        self.base = 0               # step number of row 0
+        flushed = 0                 # rows already given to the sink
+        k = p = 0                   # step number, and the row holding its state
         try:
             while k < n_max:
                 t = t0 + k * h
                 if jacobi:
                     for i in order:
-                        feed(i, k, t)
+                        feed(i, p, k, t)
                     for i in order:
                         if do_step[i](comps[i], t, h, 1) > 1:
                             _check(insts[i], t, "fmi2DoStep", 3)
                     for i in order:
-                        fetch(i, k + 1, t)
+                        fetch(i, p + 1, t)
                 else:
                     for i in order:
-                        feed(i, k, t)
+                        feed(i, p, k, t)
                         if do_step[i](comps[i], t, h, 1) > 1:
                             _check(insts[i], t, "fmi2DoStep", 3)
-                        fetch(i, k + 1, t)
+                        fetch(i, p + 1, t)
                 k += 1
+                p += 1
                 self.steps_done = k
                 if progress is not None and k % report_every == 0:
                     progress(t0 + k * h, t0 + n_max * h)
-                if stop is not None and discrete[k, stop[1]]:
+                if stop is not None and discrete[p, stop[1]]:
                     break
+                if p == window:
+                    first = 0 if flushed == 0 else 1
+                    sink(self.base + first, *self.data(p + 1, first))
+                    flushed += p + 1 - first
+                    self.real[0] = self.real[p]
+                    self.discrete[0] = self.discrete[p]
+                    self.base += p
+                    p = 0
         finally:
             self.steps_done = k
+            if sink is not None and p >= (0 if flushed == 0 else 1):
+                first = 0 if flushed == 0 else 1
+                sink(self.base + first, *self.data(p + 1, first))
         return k

@@ -86,3 +86,35 @@ def read_csv(path: Path) -> Results:
     step = float(time[1] - time[0]) if len(time) > 1 else 0.01
     return Results(time=time, columns=header[1:], data=data[:, 1:], complete=True, wall_time=0.0,
                    steps=len(time) - 1, meta={"step_size": round(step, 12)})
+
+
+class CsvSink:
+    """Streams a run's rows into a CSV under a temporary name (``Master.run(sink=...)``).
+
+    ``finish()`` renames it to its final name; an unfinished stream never looks complete.
+    """
+
+    def __init__(self, path, step_size: float, start_time: float = 0.0):
+        self.path = Path(path)
+        self.tmp = _tmp(self.path)
+        self.h, self.t0 = step_size, start_time
+        self.file = None
+        self.rows = 0
+
+    def __call__(self, first_row: int, columns, data):
+        if self.file is None:
+            self.file = open(self.tmp, "w")
+            self.file.write(",".join(["time"] + list(columns)) + "\n")
+        time = self.t0 + self.h * np.arange(first_row, first_row + data.shape[0])
+        np.savetxt(self.file, np.column_stack([time, data]), delimiter=",", fmt="%.17g")
+        self.rows += data.shape[0]
+
+    def finish(self) -> Path:
+        self.file.close()
+        os.replace(self.tmp, self.path)
+        return self.path
+
+    def abandon(self):
+        if self.file is not None:
+            self.file.close()
+        self.tmp.unlink(missing_ok=True)
