@@ -108,3 +108,54 @@ def compute(results: Results, g: float = 9.81) -> dict:
     metrics["us_per_step"] = float(1e6 * r.wall_time / max(1, r.steps))
     metrics["real_time_factor"] = float(metrics["simulated_time_s"] / r.wall_time) if r.wall_time > 0 else None
     return metrics
+
+
+def settling(results: Results, position_mm: float = 1.0, swing_deg: float | None = None,
+             g: float = 9.81) -> dict:
+    """Settling after each transition (used by ``crane sweep``).
+
+    For every transition that has a decelerating zone and a dwell after it, the settling time
+    is the time from the end of the decelerating zone (its first sample at the goal, the
+    sample of the end-of-transition error) until the trolley's XY position error
+    ``|(x, y) - (x_ref, y_ref)|`` stays within ``position_mm`` -- and, if ``swing_deg`` is
+    given, the swing amplitude ``max over X, Y of sqrt(theta^2 + (omega/w)^2)``, ``w =
+    sqrt(g/l)``, within ``swing_deg`` -- at every sample through the end of the dwell.  A
+    transition whose last dwell sample is outside the band has not settled (None).
+
+    Returns ``settling_time_s`` (the maximum over transitions; None if any transition did not
+    settle or none has a dwell), ``per_transition`` (list of seconds or None) and
+    ``residual_swing_deg``: the largest swing amplitude at the end of a dwell.  The dwell has
+    no swing damping (the trolley stands still), so the residual amplitude is what the
+    decelerating zone left; it is reported beside the settling time instead of inside it.
+    """
+    r = results
+    n = r.data.shape[0] - 1
+    if n < 1:
+        return {"settling_time_s": None, "per_transition": [], "residual_swing_deg": None}
+    h = float(r.meta.get("step_size", 0.01))
+    zone = r["planner.zone"][1:].astype(int)
+    transition = r["planner.transition"][1:].astype(int)
+    w = np.sqrt(g / r["plant.l"])
+    amp = np.degrees(np.maximum(np.hypot(r["plant.theta_x"], r["plant.omega_x"] / w),
+                                np.hypot(r["plant.theta_y"], r["plant.omega_y"] / w)))
+    x, y, x_ref, y_ref = r["plant.x"], r["plant.y"], r["planner.x_ref"], r["planner.y_ref"]
+    per, residual = [], []
+    for _index, (_first, _last, seg) in sorted(_segments(zone, transition).items()):
+        if ZONE_DECEL not in seg or ZONE_REST not in seg or seg[ZONE_REST][0] < seg[ZONE_DECEL][1]:
+            continue
+        start, end = seg[ZONE_DECEL][1] + 1, seg[ZONE_REST][1] + 1      # plant rows
+        rows = np.arange(start, end + 1)
+        ref_rows = np.minimum(rows + 1, n)                              # sample k's reference is row k+1
+        err_mm = 1e3 * np.hypot(x[rows] - x_ref[ref_rows], y[rows] - y_ref[ref_rows])
+        ok = err_mm <= position_mm
+        if swing_deg is not None:
+            ok &= amp[rows] <= swing_deg
+        residual.append(float(amp[end]))
+        if not ok[-1]:
+            per.append(None)
+            continue
+        bad = np.flatnonzero(~ok)
+        per.append(float((bad[-1] + 1) * h) if bad.size else 0.0)
+    settled = bool(per) and all(t is not None for t in per)
+    return {"settling_time_s": max(per) if settled else None, "per_transition": per,
+            "residual_swing_deg": max(residual) if residual else None}

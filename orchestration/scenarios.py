@@ -21,7 +21,7 @@ from typing import Optional
 
 from .build import FMU_DIR, RECIPES
 from .master import COUPLINGS, Schedule, SystemConfig
-from .system import ConfigError
+from .system import ConfigError, safe_name
 
 #: roles in dataflow (Gauss-Seidel) order: planner -> controller -> plant
 ROLES = ("planner", "controller", "plant")
@@ -153,4 +153,4 @@ def load_scenario_file(path, base: Optional[SystemConfig] = None) -> tuple[str, 
                   stop_time=float(stop_time) if stop_time is not None else None,
                   stop_when=None if stop_time is not None else cfg.stop_when,
                   max_time=float(data.get("max_time", cfg.max_time)))
-    return str(data.get("name", path.stem)), cfg
+    return safe_name(str(data.get("name", path.stem)), "scenario name"), cfg

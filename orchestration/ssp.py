@@ -24,7 +24,7 @@ from fmpy import read_model_description
 
 from .archive import safe_extract
 from .master import Master, SystemConfig
-from .system import ConfigError
+from .system import ConfigError, safe_name
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -212,7 +212,7 @@ class SspSystem:
         cfg = SystemConfig(components=components, parameters=params, connections=connections,
                            start_time=start, stop_time=stop, step_size=step,
                            coupling=coupling or "gauss-seidel")
-        return root.get("name") or self.path.stem, cfg
+        return safe_name(root.get("name") or self.path.stem, "SSP system name"), cfg
 
     def close(self):
         shutil.rmtree(self.folder, ignore_errors=True)

@@ -12,6 +12,7 @@ runs before the first step and raises :class:`ConfigError` with one readable lin
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
@@ -21,6 +22,21 @@ from fmpy import read_model_description
 
 class ConfigError(Exception):
     """A system, scenario or FMU that cannot run; the message is one readable line."""
+
+
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
+
+
+def safe_name(name: str, what: str = "name") -> str:
+    """``name`` if it can be a file name inside an output folder, else ConfigError.
+
+    Names from user files (scenario and SSP names) become folder names; a '/' or '..'
+    in one must not lead the tool to write elsewhere.
+    """
+    if not isinstance(name, str) or not _NAME.fullmatch(name) or ".." in name:
+        raise ConfigError(f"{what} {name!r} may only use letters, digits, '.', '_' and '-' "
+                          "(at most 64, starting with a letter or digit)")
+    return name
 
 
 @dataclass(frozen=True)
