@@ -118,12 +118,12 @@ class TableSlave(Fmi2Slave):
         self.vr: dict[str, int] = {}
         self._initialized = False
         self._failed = None
-        self._real_vrs = set()
+        self._real_vrs, self._int_vrs, self._bool_vrs = set(), set(), set()
         self._input_bounds: dict[int, tuple[float, float]] = {}
         for index, spec in enumerate(table):
             self.vr[spec.name] = index
+            {"Real": self._real_vrs, "Integer": self._int_vrs, "Boolean": self._bool_vrs}[spec.type].add(index)
             if spec.type == "Real":
-                self._real_vrs.add(index)
                 if spec.causality == "input":
                     self._input_bounds[index] = _closed_bounds(spec)
             self.register_variable(self._make_variable(index, spec))
@@ -209,11 +209,15 @@ class TableSlave(Fmi2Slave):
 
     @_guarded(default=lambda args: [0] * len(args[0]))
     def get_integer(self, vrs):
-        return super().get_integer(vrs)
+        if not self._int_vrs.issuperset(vrs):
+            raise ModelError(f"getInteger of value references that are not Integer: {self._names(vrs)}")
+        return list(map(self.values.__getitem__, vrs))
 
     @_guarded(default=lambda args: [False] * len(args[0]))
     def get_boolean(self, vrs):
-        return super().get_boolean(vrs)
+        if not self._bool_vrs.issuperset(vrs):
+            raise ModelError(f"getBoolean of value references that are not Boolean: {self._names(vrs)}")
+        return list(map(self.values.__getitem__, vrs))
 
     @_guarded()
     def set_integer(self, vrs, values):
