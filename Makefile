@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test build bench clean
+.PHONY: run test build bench clean system-packages
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -19,11 +19,19 @@ build: $(STAMP)
 run: build
 	$(BIN)/crane run
 
-test: build
+test: build system-packages
 	$(BIN)/python -m pytest
 
 bench: build
 	$(BIN)/python bench/bench_plant.py
+
+# ecos (ecospy, the interop tests) loads libtbb.so.12: install the Debian package when the
+# dynamic linker does not know it.  CI runs as root without sudo; elsewhere the step may fail,
+# and then only the ecos tests skip (they say why).
+system-packages:
+	@{ ldconfig -p || /sbin/ldconfig -p; } 2>/dev/null | grep -q 'libtbb\.so\.12' || \
+		{ apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libtbb12; } || \
+		echo "warning: could not install libtbb12 (needed by ecos); the ecos tests will be skipped"
 
 clean:
 	rm -rf $(VENV) fmus results

@@ -45,10 +45,8 @@ def system_structure(cfg: SystemConfig, resolved: Optional[tuple[dict, float]] =
 
     master = Master(cfg)
     params, stop = resolved if resolved is not None else resolved_parameters(cfg)
-    # the default namespace, as in libcosim's own examples: every element is in it
-    q = lambda tag: f"{{{OSP_NS}}}{tag}"  # noqa: E731
-    ET.register_namespace("", OSP_NS)
-    root = ET.Element(q("OspSystemStructure"), {"version": "0.1"})
+    q = str   # unqualified tags in the default namespace, as in libcosim's own examples
+    root = ET.Element("OspSystemStructure", {"xmlns": OSP_NS, "version": "0.1"})
     ET.SubElement(root, q("StartTime")).text = repr(float(cfg.start_time))
     ET.SubElement(root, q("EndTime")).text = repr(float(stop))
     ET.SubElement(root, q("BaseStepSize")).text = repr(float(cfg.step_size))
