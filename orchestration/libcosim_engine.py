@@ -20,9 +20,13 @@ Initialization
     libcosim runs ``N`` iterations in initialization mode that pass every output to the
     inputs it feeds, then exits initialization mode and passes them once more.  So at the
     first step every component reads the others' outputs *after* initialization, as in our
-    master; no row shift is needed.  Components must give valid outputs in initialization
-    mode, since libcosim feeds them on (an input refused there aborts libcosim's process:
-    the exception escapes its thread pool).
+    master; no row shift is needed.  Row 0 differs where a component computes an output at
+    initialization from its inputs: our master sets no input before initialization ends,
+    libcosim sets the others' initialization-mode outputs (the controller's observer
+    estimates start from them).  Components must give valid outputs in initialization mode,
+    since libcosim feeds them on, and an input refused there aborts libcosim's whole process
+    (the exception escapes its thread pool).  So the same sequence runs first with our own
+    instances, and a refusal is a :class:`~orchestration.master.SimulationError` instead.
 
 Schedules (inputs no component feeds) are applied with libcosim's override manipulator,
 queued before the step that starts at each change, which is when our master sets them.
@@ -34,10 +38,8 @@ import ctypes
 import shutil
 import tempfile
 import time as _time
-import zipfile
 from pathlib import Path
 from typing import Callable, Optional
-from xml.etree import ElementTree as ET
 
 import numpy as np
 
@@ -131,22 +133,64 @@ class LibcosimMaster:
         _nanoseconds(config.start_time, "start time")
 
     # -- the system as a file -------------------------------------------------------------
-    def _write_system(self, folder: Path) -> tuple[Path, float]:
-        """Write the system libcosim loads; returns (path, stop time)."""
+    def _write_system(self, folder: Path) -> tuple[Path, dict, float]:
+        """Write the system libcosim loads; returns (path, resolved parameters, stop time)."""
+        from .ssp import resolved_parameters
+
         cfg = self.config
+        params, stop = resolved_parameters(cfg)
         if self.source == "ssp":
             from .ssp import export_ssp
 
-            path = export_ssp(cfg, folder / "system.ssp")
-            with zipfile.ZipFile(path) as z:
-                root = ET.fromstring(z.read("SystemStructure.ssd"))
-            experiment = root.find("{http://ssp-standard.org/SSP1/SystemStructureDescription}DefaultExperiment")
-            return path, float(experiment.get("stopTime"))
+            return export_ssp(cfg, folder / "system.ssp"), params, stop
         from .osp import export_osp
-        from .ssp import resolved_parameters
 
-        params, stop = resolved_parameters(cfg)
-        return export_osp(cfg, folder / "OspSystemStructure.xml", resolved=(params, stop)), stop
+        return export_osp(cfg, folder / "OspSystemStructure.xml", resolved=(params, stop)), params, stop
+
+    def _preflight(self, params: dict):
+        """Initialize the system the way libcosim will, with our own instances, and free them.
+
+        libcosim passes outputs to inputs while its components are in initialization mode; an
+        input refused there escapes libcosim's thread pool and aborts the whole process.  So
+        the same sequence runs here first (parameters, enter initialization mode, as many
+        output-to-input passes as there are components, exit initialization mode), and a
+        refusal becomes a :class:`SimulationError` naming the component and the variable.
+        """
+        from .master import _Instance, _check, _get_one, _set_one
+
+        t0 = self.config.start_time
+        instances = {}
+        try:
+            for info in self._master.infos:
+                inst = instances[info.name] = _Instance(info)
+                try:
+                    inst.fmu.instantiate(callbacks=inst._callbacks, loggingOn=True)
+                except Exception:
+                    raise SimulationError(info.name, t0, "fmi2Instantiate", 4, inst.last_message()) from None
+                inst.instantiated = True
+                for name, value in params.get(info.name, {}).items():
+                    _set_one(inst, info.variable(name), value, t0)
+                comp = inst.fmu.component
+                _check(inst, t0, "fmi2SetupExperiment", inst.function("fmi2SetupExperiment")(comp, 0, 0.0, t0, 0, 0.0))
+                _check(inst, t0, "fmi2EnterInitializationMode", inst.function("fmi2EnterInitializationMode")(comp))
+            links = [(instances[c.source.component], instances[c.source.component].info.variable(c.source.name),
+                      instances[c.target.component], instances[c.target.component].info.variable(c.target.name))
+                     for c in self.connections]
+            try:
+                for _ in range(len(instances)):
+                    values = [_get_one(src, out, t0) for src, out, _, _ in links]
+                    for (_, _, dst, inp), value in zip(links, values):
+                        _set_one(dst, inp, value, t0)
+                for inst in instances.values():
+                    _check(inst, t0, "fmi2ExitInitializationMode",
+                           inst.function("fmi2ExitInitializationMode")(inst.fmu.component))
+            except SimulationError as err:
+                raise SimulationError(err.component, err.time, f"{err.function} in initialization mode", err.status,
+                                      f"{err.log} (libcosim passes outputs on in initialization mode; an FMU "
+                                      "must give valid outputs there)") from None
+        finally:
+            for inst in instances.values():
+                inst.close()
 
     def _execution(self, path: Path):
         from libcosimpy._internal import get_last_error_message
@@ -188,10 +232,11 @@ class LibcosimMaster:
         folder = Path(tempfile.mkdtemp(prefix="crane_libcosim_"))
         execution = series = booleans = manipulator = None
         try:
-            path, stop = self._write_system(folder)
+            path, params, stop = self._write_system(folder)
             n = int(round((stop - t0) / h))
             if n < 1:
                 raise ConfigError(f"stop time {stop} must be at least one step after the start {t0}")
+            self._preflight(params)
             execution = self._execution(path)
             index = {info.name.decode(): info.index for info in execution.slave_infos()}
             missing = [c for c in cfg.components if c not in index]

@@ -234,3 +234,22 @@ def test_crane_export_osp_runs_in_libcosim(fmus, tmp_path):
     assert sorted(s.name.decode() for s in execution.slave_infos()) == ["controller", "planner", "plant"]
     assert execution.step(100)
     assert execution.status().current_time == 1_000_000_000
+
+
+def test_input_refused_in_initialization_mode_is_an_error_not_an_abort(fmus, tmp_path):
+    """A plant whose outputs stay 0 (l_meas = 0, which the controller refuses) in initialization mode.
+
+    Inside libcosim that refusal would abort the process; the engine finds it first.  Run in a
+    subprocess all the same, so that a regression cannot take the test session down.
+    """
+    from tests.orchestration.fakes import build_fake_plant
+
+    fake = build_fake_plant(tmp_path, "zeros", doc="a plant whose outputs stay at their start values")
+    code, stdout, stderr = crane("run", "--engine", "libcosim", "--no-figures", "--out", tmp_path / "o",
+                                 *fmu_args({**fmus, "plant": fake}))
+    assert code == 1, (code, stderr)
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1, stderr
+    line = lines[0]
+    assert line.startswith("crane: error: controller failed at t = 0.00 s")
+    assert "in initialization mode" in line and "l_meas" in line
