@@ -267,12 +267,13 @@ class LibcosimMaster:
                 manipulator = CosimManipulator.create_override()
                 execution.add_manipulator(manipulator)
             done, error = self._loop(execution, manipulator, changes, n, progress)
-            wall = _time.perf_counter() - started
             columns, data = self._read_series(series, outputs, index, done + 1)
             # freeing the execution frees the FMU instances; freeing the file observer closes its CSV
             execution = booleans = None
             bool_columns, bool_data = _read_booleans(outputs, log_dir, done + 1)
             columns, data = columns + bool_columns, np.column_stack([data] + bool_data)
+            # like our master's: everything from loading to the recorded results
+            wall = _time.perf_counter() - started
             results = Results(time=t0 + h * np.arange(done + 1), columns=columns, data=data,
                               complete=error is None, wall_time=wall, steps=done,
                               error=None if error is None else str(error),
