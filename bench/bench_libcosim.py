@@ -1,13 +1,15 @@
 """µs per step of fast Scenario III in libcosim beside our master, in the same run.
 
-Three figures per engine, medians of ``--repeat`` runs:
+Per engine, medians of ``--repeat`` runs:
 
-* a whole ``run()`` (what ``crane run`` pays: load, initialize, step, record), divided by the
-  number of steps: our master with Gauss-Seidel and with Jacobi coupling, and
-  :class:`orchestration.libcosim_engine.LibcosimMaster` (SSP written, loaded by libcosim,
-  every output recorded);
+* whole run: ``run()`` (what ``crane run`` pays: load, initialize, step, record) divided by
+  the number of steps, for our master with Gauss-Seidel and with Jacobi coupling, and for
+  :class:`orchestration.libcosim_engine.LibcosimMaster` (SSP written, checked, loaded by
+  libcosim, every output recorded);
+* per step: the marginal cost, (run to 54 s - run to 14 s) / 4000 steps, which leaves out
+  every fixed cost (loading, initialization, writing the SSP);
 * libcosim's stepping alone: one ``step(n)`` call on an execution loaded from the same SSP,
-  without observers and with the time-series observer of every Real/Integer output.
+  without observers.
 
 The issue's target: our master at least 3x faster than libcosim.
 
@@ -30,13 +32,15 @@ from orchestration.scenarios import paper_case  # noqa: E402
 from orchestration.ssp import export_ssp  # noqa: E402
 
 
-def per_step_of_runs(make, repeat):
-    """Median µs per step of ``make().run()``, and the number of steps."""
-    costs = []
+def per_step_of_runs(make, cfg, repeat, short=14.0):
+    """Median µs per step of ``make(cfg).run()``: (whole run, marginal), and the number of steps."""
+    whole, marginal = [], []
     for _ in range(repeat):
-        results = make().run()
-        costs.append(1e6 * results.wall_time / results.steps)
-    return statistics.median(costs), results.steps
+        full = make(cfg).run()
+        part = make(replace(cfg, stop_time=short)).run()
+        whole.append(1e6 * full.wall_time / full.steps)
+        marginal.append(1e6 * (full.wall_time - part.wall_time) / (full.steps - part.steps))
+    return statistics.median(whole), statistics.median(marginal), full.steps
 
 
 def libcosim_stepping(ssp: Path, steps: int, observe: bool, repeat: int) -> float:
@@ -69,22 +73,26 @@ def main():
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
     case = paper_case("fast", "III")
-    gauss_seidel, steps = per_step_of_runs(lambda: Master(case), args.repeat)
     jacobi_cfg = replace(case, coupling="jacobi")
-    jacobi, _ = per_step_of_runs(lambda: Master(jacobi_cfg), args.repeat)
-    libcosim, lc_steps = per_step_of_runs(lambda: LibcosimMaster(jacobi_cfg), args.repeat)
+    rows = {}
+    for label, make, cfg in (("our master, Gauss-Seidel", Master, case), ("our master, Jacobi", Master, jacobi_cfg),
+                             ("libcosim (LibcosimMaster, SSP)", LibcosimMaster, jacobi_cfg)):
+        rows[label] = per_step_of_runs(make, cfg, args.repeat)
+    steps = rows["our master, Jacobi"][2]
     with tempfile.TemporaryDirectory() as tmp:
         ssp = export_ssp(jacobi_cfg, Path(tmp) / "crane.ssp")
-        bare = libcosim_stepping(ssp, lc_steps, False, args.repeat)
-        observed = libcosim_stepping(ssp, lc_steps, True, args.repeat)
+        bare = libcosim_stepping(ssp, steps, False, args.repeat)
     print(f"fast Scenario III, {steps} steps of 0.01 s, median of {args.repeat} runs, µs per step:")
-    print(f"  our master, Gauss-Seidel, whole run:        {gauss_seidel:7.1f}")
-    print(f"  our master, Jacobi, whole run:              {jacobi:7.1f}")
-    print(f"  libcosim (LibcosimMaster, SSP), whole run:  {libcosim:7.1f}")
-    print(f"  libcosim stepping only, no observer:        {bare:7.1f}")
-    print(f"  libcosim stepping only, outputs observed:   {observed:7.1f}")
-    print(f"  ratio libcosim / our master: {libcosim / jacobi:.1f}x (Jacobi), {libcosim / gauss_seidel:.1f}x "
-          f"(Gauss-Seidel); stepping only {bare / jacobi:.1f}x (target: our master at least 3x faster)")
+    print(f"  {'':32s} {'whole run':>10s} {'per step':>10s}")
+    for label, (whole, marginal, _) in rows.items():
+        print(f"  {label:32s} {whole:10.1f} {marginal:10.1f}")
+    print(f"  {'libcosim step(n) alone, no observer':32s} {'':10s} {bare:10.1f}")
+    lc_whole, lc_step, _ = rows["libcosim (LibcosimMaster, SSP)"]
+    for label in ("our master, Jacobi", "our master, Gauss-Seidel"):
+        whole, marginal, _ = rows[label]
+        print(f"  libcosim / {label}: {lc_whole / whole:.1f}x whole run, {lc_step / marginal:.1f}x per step, "
+              f"{bare / marginal:.1f}x against libcosim's bare stepping")
+    print("  (target: our master at least 3x faster)")
 
 
 if __name__ == "__main__":
