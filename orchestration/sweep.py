@@ -125,7 +125,7 @@ import numpy as np
 
 from .master import Schedule, SystemConfig
 from .scenarios import ROLES, load_scenario_file, paper_case
-from .system import ConfigError, load_component
+from .system import ConfigError, load_component, safe_name
 
 #: environment variable of the worker-crash test hook (see the module docstring)
 TEST_CRASH_ENV = "CRANE_SWEEP_TEST_CRASH"
@@ -421,9 +421,7 @@ def load_sweep_file(path) -> SweepSpec:
     plant = infos.get("plant")
     per_run_seed = (plant is not None and plant.variable("noise_seed") is not None
                     and "noise_seed" not in params.get("plant", {}))
-    name = data.get("name", path.stem)
-    if not isinstance(name, str) or not name or "/" in name or name in (".", ".."):
-        raise ConfigError(f"{path.name}: name must be a plain word (it names the output folder); got {name!r}")
+    name = safe_name(data.get("name", path.stem), f"{path.name}: sweep name")
     return SweepSpec(name=name, path=path, base=base, runs=runs, seed=seed, distributions=dists, gust=gust,
                      bounds=_options(path, data, "bounds", _BOUNDS),
                      settling=_options(path, data, "settling", _SETTLING),
@@ -653,7 +651,12 @@ def execute(tasks: list[dict], workers: Optional[int] = None, scheduler: Optiona
                                        silence_logs=logging.CRITICAL)
                 client = Client(cluster)
             address = client.scheduler.address
-            client.run(_warm_up)            # imports in every worker: part of the start-up, not of run 0
+            try:
+                client.run(_warm_up)        # imports in every worker: part of the start-up, not of run 0
+            except Exception as err:
+                client.close()
+                raise ConfigError(f"the Dask workers at {address} cannot load this package ({type(err).__name__}: "
+                                  f"{err}); install crane-cosim in their environment") from None
             startup = time.perf_counter() - started
             rows: dict[int, dict] = {}
             failed = crashed = 0

@@ -111,6 +111,7 @@ BAD = [
     ("runs = 2\n[bounds]\nend_error_mm = 1\nmax_u = 3\n", "[bounds] has unknown key(s) max_u"),
     ("runs = 2\n[parameters.crane]\nm = 1\n", "unknown role 'crane'"),
     ("runs = = 2\n", "is not valid TOML"),
+    ("name = \"../up\"\nruns = 2\n", "sweep name '../up' may only use"),
 ]
 
 
