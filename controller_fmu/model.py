@@ -41,6 +41,8 @@ _sin, _cos, _exp, _expm1, _isfinite = math.sin, math.cos, math.exp, math.expm1, 
 
 #: relative tolerance of "h is a whole multiple of T_s" (04-cosimulation.md)
 STEP_MULTIPLE_RTOL = 1e-9
+#: largest number of samples of one doStep (an absurd step size is refused, not run for hours)
+MAX_SAMPLES_PER_STEP = 1_000_000
 
 AXES = ("x", "y", "l")
 SWING_AXES = ("x", "y")
@@ -236,6 +238,9 @@ def stability_problems(p: ControllerParameters) -> list[str]:
     problems = []
 
     def check(where: str, label: str, matrix):
+        if not np.isfinite(matrix).all():   # eigvals would raise; a design beyond the floats
+            problems.append(f"{where}: {label} is not finite ({matrix.tolist()})")
+            return
         eig = np.linalg.eigvals(matrix)
         worst = eig[int(np.argmax(np.abs(eig)))]
         radius = float(abs(worst))
@@ -470,12 +475,15 @@ class ControllerModel:
     def samples_in(self, h: float) -> int:
         """Number n of samples in a communication step h = n T_s [s]; refuse anything else."""
         T_s = self.T_s
-        n = round(h / T_s) if _isfinite(h) else 0
+        n = round(h / T_s) if _isfinite(h / T_s) else 0
         if n < 1 or abs(h - n * T_s) > STEP_MULTIPLE_RTOL * abs(h):
             raise ControllerError(
                 f"step size h = {h!r} s is not a whole multiple of the sampling time T_s = {T_s!r} s "
                 f"(h/T_s = {h / T_s:.12g}, relative tolerance {STEP_MULTIPLE_RTOL:g}); "
                 "a discrete controller runs whole samples only")
+        if n > MAX_SAMPLES_PER_STEP:
+            raise ControllerError(f"step size h = {h!r} s is {n} samples of T_s = {T_s!r} s; "
+                                  f"at most {MAX_SAMPLES_PER_STEP} per doStep")
         return n
 
     def step(self, h: float, inputs: Sequence[float]) -> None:

@@ -38,7 +38,7 @@ class CraneController(TableSlave):
         self._write_outputs()
 
     def _write_outputs(self):
-        self.values[self._out] = self.model.outputs()
+        self.store_outputs(self._out, self.model.outputs())
 
     def step(self, t, h):
         values = self.values

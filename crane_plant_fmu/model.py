@@ -36,6 +36,8 @@ _sin, _cos, _floor, _isfinite = math.sin, math.cos, math.floor, math.isfinite
 
 #: largest number of stick/slip events handled inside one sub-step
 MAX_EVENTS_PER_SUBSTEP = 8
+#: largest number of RK4 sub-steps of one doStep (an absurd step size is refused, not run for hours)
+MAX_SUBSTEPS_PER_STEP = 1_000_000
 
 
 class PlantError(Exception):
@@ -103,6 +105,19 @@ class PlantModel:
         J = (p.J_ex, p.J_ey, p.J_el)
         B = (p.B_ex, p.B_ey, p.B_el)
         K = (p.K_ex, p.K_ey, p.K_el)
+        # each parameter is in its range, but their products and quotients can still leave the
+        # floats (r_g*R_p underflows to 0, J_e/r overflows): refuse that here, naming them
+        for i, a in enumerate("xyl"):
+            r, ratio = self.r[i], f"(r_g{a}*R_p{a})"
+            if not (_isfinite(r) and r > 0.0):
+                raise PlantError(f"drive ratio r_g{a}*R_p{a} = {r!r} m is not a finite number > 0")
+            for what, value, least in ((f"J_e{a}/{ratio}", J[i] / r, 0.0), (f"{ratio}/J_e{a}", r / J[i], 0.0),
+                                       (f"B_e{a}/{ratio}", B[i] / r, None), (f"K_e{a}/{ratio}", K[i] / r, 0.0),
+                                       (f"encoder resolution 2*pi*R_p{a}/encoder_ppr",
+                                        2.0 * math.pi * getattr(p, f"R_p{a}") / p.encoder_ppr, 0.0)):
+                if not _isfinite(value) or (least is not None and not value > least):
+                    raise PlantError(f"{what} = {value!r} is not a finite number "
+                                     f"{'> 0' if least is not None else '>= 0'}")
         self.mass = tuple(J[i] / self.r[i] for i in range(3))          # J_e/r  [kg]
         self.inv_mass = tuple(1.0 / mi for mi in self.mass)
         self.damp = tuple(B[i] / self.r[i] for i in range(3))          # B_e/r  [kg/s]
@@ -363,10 +378,22 @@ class PlantModel:
         ``t`` is the communication point the step starts from (the importer's time); without it
         the plant counts its own time.
         """
-        n = max(1, int(math.ceil(h / self.p.max_substep - 1e-9)))
+        if not (_isfinite(h) and h > 0.0):
+            raise PlantError(f"step size h = {h!r} s is not a finite number > 0")
+        ratio = h / self.p.max_substep
+        if not ratio <= MAX_SUBSTEPS_PER_STEP:
+            raise PlantError(f"step size h = {h!r} s would take {ratio:.6g} RK4 sub-steps of at most "
+                             f"max_substep = {self.p.max_substep!r} s; at most {MAX_SUBSTEPS_PER_STEP} per doStep")
+        n = max(1, int(math.ceil(ratio - 1e-9)))
         hs = h / n
-        for _ in range(n):
-            self._advance(hs)
+        try:
+            for _ in range(n):
+                self._advance(hs)
+        except (ValueError, ArithmeticError) as err:
+            # sin/cos of an infinite angle, a division by l = 0 within a stage: the state has
+            # left the floats (or the valid region) before check_state could see it
+            raise PlantError(f"state is no longer finite in the step from t = {self.time:.6g} s "
+                             f"(h = {h!r} s): {type(err).__name__}: {err}") from None
         self.time = (self.time if t is None else t) + h
         self.check_state(self.time)
         if self.noise_sigma > 0.0:

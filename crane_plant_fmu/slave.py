@@ -24,9 +24,6 @@ class CranePlant(TableSlave):
         # valid state there, not zeros (the controller refuses l_meas = 0); exit_initialization_mode overwrites it
         self.values[self._out] = PlantModel(PlantParameters.from_mapping(self.parameters())).outputs()
 
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        self._start_time = float(start_time or 0.0)
-
     def initialize(self, params):
         try:
             self.model = PlantModel(PlantParameters.from_mapping(params))
@@ -36,7 +33,7 @@ class CranePlant(TableSlave):
         self._write_outputs()
 
     def _write_outputs(self):
-        self.values[self._out] = self.model.outputs()
+        self.store_outputs(self._out, self.model.outputs())
 
     def step(self, t, h):
         values = self.values

@@ -118,6 +118,7 @@ class TableSlave(Fmi2Slave):
         self.vr: dict[str, int] = {}
         self._initialized = False
         self._failed = None
+        self._start_time = 0.0
         self._real_vrs, self._int_vrs, self._bool_vrs = set(), set(), set()
         self._input_bounds: dict[int, tuple[float, float]] = {}
         for index, spec in enumerate(table):
@@ -253,6 +254,23 @@ class TableSlave(Fmi2Slave):
     def _names(self, vrs) -> list:
         return [self.VARIABLES[vr].name if 0 <= vr < len(self.VARIABLES) else vr for vr in vrs]
 
+    def store_outputs(self, where: slice, values) -> None:
+        """Write ``values`` into the outputs ``self.values[where]``, unless one is NaN or inf.
+
+        A model pushed past the range of floats (absurd but valid parameters or inputs) must
+        not hand on NaN or inf as a valid output: the step is refused (ModelError naming the
+        outputs) and the outputs keep their last valid values.  A finite sum proves every
+        value finite, so the per-step cost is one ``sum``.
+        """
+        total = sum(values)
+        if total - total != 0.0:
+            bad = [f"{spec.name} = {value!r}" for spec, value in zip(self.VARIABLES[where], values)
+                   if not math.isfinite(value)]
+            if bad:
+                raise ModelError(f"output{'s' if len(bad) > 1 else ''} {', '.join(bad)} not finite: "
+                                 "the parameters or inputs drive the model beyond the range of floats")
+        self.values[where] = values
+
     # -- errors ---------------------------------------------------------------
     def _error(self, message: str):
         """Log ``message`` with status fmi2Error: the status shim makes the call return fmi2Error."""
@@ -262,6 +280,14 @@ class TableSlave(Fmi2Slave):
     def parameters(self) -> dict[str, Any]:
         """Current values of every parameter, by name."""
         return {v.name: self.values[i] for i, v in enumerate(self.VARIABLES) if v.causality == "parameter"}
+
+    @_guarded()
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        """Keep the experiment's start time in ``self._start_time``; refuse a non-finite one."""
+        start = float(start_time or 0.0)
+        if not math.isfinite(start):
+            raise ModelError(f"start time {start!r} s refused: not a finite time")
+        self._start_time = start
 
     @_guarded()
     def exit_initialization_mode(self):
@@ -287,6 +313,13 @@ class TableSlave(Fmi2Slave):
             self._error("doStep called before a successful exitInitializationMode")
             return False
         try:
+            # FMI 2.0: the communication step size is > 0; both are plain numbers, never NaN/inf
+            # (h = 0 is left to the model, whose message can say more, e.g. "not a multiple of T_s")
+            if not (math.isfinite(step_size) and step_size >= 0.0):
+                raise ModelError(f"step size h = {step_size!r} s refused: a communication step size "
+                                 "must be a finite number > 0")
+            if not math.isfinite(current_time):
+                raise ModelError(f"communication point t = {current_time!r} s refused: not a finite time")
             self.step(current_time, step_size)
         except Exception as err:
             detail = str(err) if isinstance(err, ModelError) else f"internal error {type(err).__name__}: {err}"

@@ -81,6 +81,8 @@ _sin, _cos = math.sin, math.cos
 
 #: ``length`` of the final rest phase: never reached by the counter
 _FOREVER = -1
+#: largest number of samples of one doStep (an absurd step size is refused, not run for hours)
+MAX_SAMPLES_PER_STEP = 1_000_000
 
 
 def swing_correction(k_x: float, k_y: float, theta_x: float, omega_x: float,
@@ -286,11 +288,14 @@ class Planner:
     def samples_in(self, h: float) -> int:
         """Number of samples n of a step h = n*T_s, or PlannerError."""
         T_s = self.T_s
-        n = round(h / T_s)
+        n = round(h / T_s) if math.isfinite(h / T_s) else 0
         if n < 1 or abs(h - n * T_s) > MULTIPLE_RTOL * abs(h):
             raise PlannerError(f"step size h = {h!r} s is not a whole multiple of the sampling time "
                                f"T_s = {T_s!r} s (h/T_s = {h / T_s:.12g}, relative tolerance "
                                f"{MULTIPLE_RTOL:g}); the planner is a discrete-time system")
+        if n > MAX_SAMPLES_PER_STEP:
+            raise PlannerError(f"step size h = {h!r} s is {n} samples of T_s = {T_s!r} s; "
+                               f"at most {MAX_SAMPLES_PER_STEP} per doStep")
         return n
 
     def check_time(self, t: float):

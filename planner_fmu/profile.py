@@ -92,6 +92,9 @@ def samples(name: str, value: float, T_s: float, multiple: int = 1, why: str = "
         Reason for the requirement, appended to the message.
     """
     unit = multiple * T_s
+    if not math.isfinite(value / unit):
+        raise PlannerError(f"{name} = {value!r} s is {value / unit!r} samples of T_s = {T_s!r} s: "
+                           "not a countable number of samples")
     n = round(value / unit)
     if abs(value - n * unit) > MULTIPLE_RTOL * max(abs(value), unit):
         what = "T_s" if multiple == 1 else f"{multiple}*T_s"

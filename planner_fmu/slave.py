@@ -42,10 +42,6 @@ class CranePlanner(TableSlave):
         self._step_slice = slice(vr[STEP_OUTPUTS[0]], vr[STEP_OUTPUTS[-1]] + 1)
         self._plan_slice = slice(vr[PLAN_OUTPUTS[0]], vr[PLAN_OUTPUTS[-1]] + 1)
 
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        # the experiment starts at the FMU's start time
-        self._start_time = float(start_time or 0.0)
-
     def initialize(self, params):
         try:
             core = Planner(PlannerParameters.from_mapping(params), t0=self._start_time)
@@ -55,8 +51,8 @@ class CranePlanner(TableSlave):
             self.log(message, Fmi2Status.warning)
         values = self.values
         i = self._in
-        values[self._plan_slice] = core.plan.outputs()
-        values[self._step_slice] = core.initial_outputs(values[i[0]], values[i[1]], values[i[2]], values[i[3]])
+        self.store_outputs(self._plan_slice, core.plan.outputs())
+        self.store_outputs(self._step_slice, core.initial_outputs(values[i[0]], values[i[1]], values[i[2]], values[i[3]]))
         self.core = core
 
     def step(self, t, h):
@@ -66,6 +62,6 @@ class CranePlanner(TableSlave):
         try:
             n = core.samples_in(h)
             core.check_time(t)
-            values[self._step_slice] = core.step(n, values[i[0]], values[i[1]], values[i[2]], values[i[3]])
+            self.store_outputs(self._step_slice, core.step(n, values[i[0]], values[i[1]], values[i[2]], values[i[3]]))
         except PlannerError as err:
             raise ModelError(str(err)) from None
