@@ -1,0 +1,155 @@
+"""Fuzzing each FMU through fmpy: hostile parameters, inputs, step sizes and times (issue 7).
+
+For each of the three FMUs, hypothesis draws ``EXAMPLES`` cases: a subset of the parameters
+overridden with values mixing NaN, +-inf, 0, negative, huge (1e300, DBL_MAX), tiny and
+subnormal numbers, the range boundaries and plausible values; some inputs set in
+initialization mode; a start time; then 1-5 doSteps, each with some inputs set and a step
+size that is usually the master's, sometimes an odd one (not a multiple of 0.01 s) and
+sometimes 0, negative, NaN, inf or huge, occasionally at a wrong or non-finite time.
+
+Every FMI call must return fmi2OK or fmi2Error (never fmi2Fatal: pythonfmu would have lost
+the instance and the next call would crash this process), every fmi2Error must come with a
+logged message that says what failed, and after every doStep the Real outputs must be finite
+(see ``harness`` for the full list of rules).  The run is deterministic (``derandomize``),
+so CI sees the same cases every time.  One instance per FMU is reused through fmi2Reset, and
+freed at the end: the process must still be alive and the instance free cleanly.
+"""
+from __future__ import annotations
+
+import os
+import time
+
+import pytest
+from hypothesis import HealthCheck, example, given, settings
+from hypothesis import strategies as st
+
+from controller_fmu.variables import VARIABLES as CONTROLLER_TABLE
+from crane_plant_fmu.variables import VARIABLES as PLANT_TABLE
+from planner_fmu.variables import VARIABLES as PLANNER_TABLE
+from tests.fmi_harness import FmuInstance
+
+from . import strategies as S
+from .harness import FmuFuzzer
+
+#: cases per FMU (issue 7 asks for at least 1000); CRANE_FUZZ_EXAMPLES overrides it for exploring
+EXAMPLES = int(os.environ.get("CRANE_FUZZ_EXAMPLES", 1000))
+
+TABLES = {"plant": PLANT_TABLE, "controller": CONTROLLER_TABLE, "planner": PLANNER_TABLE}
+
+FUZZ_SETTINGS = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
+                         suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
+                                                HealthCheck.filter_too_much])
+
+
+@pytest.fixture(scope="module")
+def fuzzers(build):
+    """``fuzzers(role)`` -> an FmuFuzzer on one instance of that FMU, freed after the module."""
+    cache = {}
+
+    def get(role):
+        if role not in cache:
+            cache[role] = FmuFuzzer(FmuInstance(build(role), f"fuzz-{role}"), TABLES[role])
+        return cache[role]
+
+    yield get
+    for fuzzer in cache.values():
+        fuzzer.inst.close()
+
+
+def cases(fuzzer: FmuFuzzer):
+    """(params, init_inputs, start_time, steps) for one FMU."""
+    late = S.weighted((9, st.just([])), (1, S.assignments(fuzzer.parameters, max_size=1)))
+    step = st.tuples(S.assignments(fuzzer.inputs, max_size=3), late, S.step_sizes(), S.step_times())
+    return st.tuples(
+        S.assignments(fuzzer.parameters, max_size=4),
+        S.assignments(fuzzer.inputs, max_size=2),
+        S.start_times(),
+        st.lists(step, min_size=1, max_size=8),
+    )
+
+
+BIG, NAN, INF = S.BIG, S.NAN, S.INF
+_STEP = ([], [], 0.01, None)
+
+#: cases that broke an FMU before it was fixed; hypothesis runs them first, every time
+REGRESSIONS = {
+    "plant": [
+        # doStep(h = 1e300): ~1e302 RK4 sub-steps, the host hung
+        ([], [], 0.0, [([], [], 1e300, None)]),
+        # h = NaN / inf: "internal error ValueError/OverflowError" instead of a reason
+        ([], [], 0.0, [([], [], NAN, None)]), ([], [], 0.0, [([], [], INF, None)]),
+        # h = 0 and h < 0 were accepted (integrating backwards); FMI wants h > 0
+        ([], [], 0.0, [([], [], 0.0, None)]), ([], [], 0.0, [([], [], -0.01, None)]),
+        # a DBL_MAX wind force: sin(inf) mid-step, "internal error ValueError: math domain error"
+        ([], [], 0.0, [([("f_wind_x", BIG)], [], 0.01, None)]),
+        # energy = -inf / NaN was output with fmi2OK (m, g, initial rates near DBL_MAX)
+        ([("m", BIG)], [], 0.0, [_STEP]), ([("g", BIG)], [], 0.0, [_STEP]),
+        ([("omega_x0", BIG)], [], 0.0, [_STEP]), ([("v_l0", 1e200)], [], 0.0, [_STEP]),
+        # r_g*R_p underflowing to 0 or overflowing: "initialization refused: float division by zero"
+        ([("R_px", S.DENORMAL)], [], 0.0, [_STEP]), ([("r_gy", 1e300), ("R_py", 1e300)], [], 0.0, [_STEP]),
+        # a non-finite start time was accepted
+        ([], [], NAN, [_STEP]),
+    ],
+    "controller": [
+        ([], [], 0.0, [([], [], 1e300, None)]), ([("T_s", 1e-6)], [], 0.0, [([], [], 1e300, None)]),
+        ([], [], 0.0, [([], [], NAN, None)]), ([], [], 0.0, [_STEP, ([], [], 0.01, INF)]),
+        ([("r_gx", BIG), ("R_px", BIG)], [], 0.0, [_STEP]),
+        # K_el = DBL_MAX: B*K = inf, numpy refused the eigenvalues ("Array must not contain infs")
+        ([("K_el", BIG)], [], 0.0, [_STEP]),
+    ],
+    "planner": [
+        # T_s = 1e-300: one 0.01 s doStep is 1e298 samples, the host hung; so did h = 1e300
+        ([("T_s", 1e-300)], [], 0.0, [_STEP]), ([], [], 0.0, [([], [], 1e300, None)]),
+        # T_s = DBL_MIN: t_b/T_s = inf, "cannot convert float infinity to integer"
+        ([("T_s", S.TINY)], [], 0.0, [_STEP]),
+        # h = NaN: "internal error ValueError: cannot convert float NaN to integer"
+        ([], [], 0.0, [([], [], NAN, None)]),
+        # start time NaN: t_end = NaN was output with fmi2OK
+        ([], [], NAN, [_STEP]),
+        # l_low near DBL_MAX: a_l_cmd, plan_v_lr, plan_a_lr = inf with fmi2OK
+        ([("l_low", BIG), ("swing_control", False)], [], 0.0, [_STEP]),
+        # k_theta_x * omega_x_est overflows: a_x_cmd = a_x_corr = inf with fmi2OK
+        ([("k_theta_x", BIG)], [], 0.0, [([("omega_x_est", BIG)], [], 0.01, None)]),
+    ],
+}
+
+
+def _fuzz(fuzzer: FmuFuzzer, role: str):
+    started = time.perf_counter()
+
+    def run(case):
+        fuzzer.run_case(*case)
+
+    for case in reversed(REGRESSIONS[role]):
+        run = example(case=case)(run)
+    run = FUZZ_SETTINGS(given(case=cases(fuzzer))(run))
+
+    run()
+    stats = fuzzer.stats
+    elapsed = time.perf_counter() - started
+    print(f"\n{fuzzer.inst.md.modelName}: {stats['cases']} cases in {elapsed:.1f} s; "
+          f"initialized {stats['initialized']}, refused {stats['init_refused']}; "
+          f"steps ok {stats['steps_ok']}, refused {stats['steps_error']}; sets refused {stats['sets_refused']}")
+    for key, count in sorted(stats["messages"].items(), key=lambda kv: -kv[1])[:25]:
+        print(f"  {count:5d}  {key}")
+    return stats
+
+
+@pytest.mark.parametrize("role", ["plant", "controller", "planner"])
+def test_fuzz_fmu(fuzzers, role):
+    """≥ 1000 hostile cases on the FMU: only fmi2OK or fmi2Error with a reason, never fatal or NaN.
+
+    Also checks that the fuzzing reached the model: a good share of the cases initialize
+    and step successfully, and a good share are refused (both outcomes are exercised).
+    """
+    fuzzer = fuzzers(role)
+    stats = _fuzz(fuzzer, role)
+    assert stats["cases"] >= EXAMPLES
+    assert stats["initialized"] >= EXAMPLES // 5, stats
+    assert stats["steps_ok"] >= EXAMPLES // 2 and stats["steps_error"] >= EXAMPLES // 10, stats
+    # the plant's parameters have no joint constraints, so its refusals happen at fmi2SetReal
+    assert stats["init_refused"] >= (1 if role == "plant" else EXAMPLES // 20), stats
+    # the instance survived everything: it still runs the default configuration
+    steps_ok = stats["steps_ok"]
+    fuzzer.run_case([], [], 0.0, [([], [], 0.01, None)] * 3)
+    assert fuzzer.stats["steps_ok"] == steps_ok + 3
