@@ -71,7 +71,8 @@ def cases(fuzzer: FmuFuzzer):
 BIG, NAN, INF = S.BIG, S.NAN, S.INF
 _STEP = ([], [], 0.01, None)
 
-#: cases that broke an FMU before it was fixed; hypothesis runs them first, every time
+#: cases that broke an FMU before it was fixed (each fails, or hangs, on the FMUs of commit
+#: f34d7b9); hypothesis runs them first, every time
 REGRESSIONS = {
     "plant": [
         # doStep(h = 1e300): ~1e302 RK4 sub-steps, the host hung
@@ -91,9 +92,12 @@ REGRESSIONS = {
         ([], [], NAN, [_STEP]),
     ],
     "controller": [
+        # doStep(h = 1e300): 1e302 samples, the host hung
         ([], [], 0.0, [([], [], 1e300, None)]), ([("T_s", 1e-6)], [], 0.0, [([], [], 1e300, None)]),
-        ([], [], 0.0, [([], [], NAN, None)]), ([], [], 0.0, [_STEP, ([], [], 0.01, INF)]),
-        ([("r_gx", BIG), ("R_px", BIG)], [], 0.0, [_STEP]),
+        # a doStep at t = inf was accepted
+        ([], [], 0.0, [_STEP, ([], [], 0.01, INF)]),
+        # (already refused cleanly before the fixes: kept as guards)
+        ([], [], 0.0, [([], [], NAN, None)]), ([("r_gx", BIG), ("R_px", BIG)], [], 0.0, [_STEP]),
         # K_el = DBL_MAX: B*K = inf, numpy refused the eigenvalues ("Array must not contain infs")
         ([("K_el", BIG)], [], 0.0, [_STEP]),
     ],

@@ -19,6 +19,7 @@ import time
 from dataclasses import replace
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
@@ -64,20 +65,22 @@ def test_fuzz_master(build):
     started = time.perf_counter()
 
     configs = st.fixed_dictionaries({
-        # each component keeps the paper's configuration half of the time
-        "parameters": st.fixed_dictionaries({role: st.one_of(st.just({}), _overrides(parameters[role]))
+        # each component keeps the paper's configuration two times out of three
+        "parameters": st.fixed_dictionaries({role: S.weighted((2, st.just({})), (1, _overrides(parameters[role])))
                                              for role in ROLES}),
         "stop_time": st.sampled_from((1.0, 2.0, 3.0)),
         "coupling": st.sampled_from(("gauss-seidel", "jacobi")),
-        "wind": st.one_of(st.none(), st.none(), st.tuples(st.floats(0.0, 2.0), S.real_values(0.0))),
+        # a wind gust from a random time on, hostile half of the time: failures in mid-run
+        "wind": S.weighted((1, st.none()), (1, st.tuples(st.floats(0.01, 1.0),
+                                                         st.one_of(S.real_values(0.0), st.sampled_from(S.SPECIAL))))),
     })
 
     @settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
     @given(case=configs)
-    # a NaN wind gust at 0.5 s: fmi2SetReal refused mid-run
+    # an infinite wind force from 0.5 s on: fmi2SetReal refused mid-run
     @example(case={"parameters": {r: {} for r in ROLES}, "stop_time": 1.0, "coupling": "gauss-seidel",
-                   "wind": (0.5, math.nan)})
+                   "wind": (0.5, math.inf)})
     # a DBL_MAX gust: the plant's state leaves the floats mid-step
     @example(case={"parameters": {r: {} for r in ROLES}, "stop_time": 1.0, "coupling": "jacobi",
                    "wind": (0.5, S.BIG)})
@@ -103,7 +106,7 @@ def test_fuzz_master(build):
     # every outcome is exercised, so each branch of the checks below ran
     assert all(count >= 5 for count in outcomes.values()), outcomes
     # and some failures happen mid-run (after steps were recorded), not only at initialization
-    assert len(midrun) >= 3, failures
+    assert len(midrun) >= 5, failures
 
 
 def _run_one(fmus, case):
@@ -146,3 +149,20 @@ def _run_one(fmus, case):
     bad = [c for c, ok in zip(results.columns, np.isfinite(results.data).all(axis=0)) if not ok]
     assert not bad, f"complete run with non-finite values in {bad}: {case}"
     return "complete", None
+
+
+@pytest.mark.xfail(strict=True, reason="orchestration/master.py replaces NaN in a schedule's values by the "
+                   "input's start value (NaN marks 'before the first time' in Schedule.sample), so a NaN "
+                   "that a scenario file asks for is silently dropped instead of refused")
+def test_a_nan_in_a_schedule_is_not_silently_dropped(build):
+    """A schedule value NaN (TOML allows ``nan``) must be refused (ConfigError or SimulationError).
+
+    Today the run completes with the wind at 0 N: the master's NaN sentinel for "before the
+    first time" swallows it.  Strict xfail: when the master is fixed, this turns into a failure
+    that asks for the marker to go.
+    """
+    fmus = {role: build(role) for role in ROLES}
+    cfg = replace(paper_case(fmus=fmus), schedules=[Schedule("plant.f_wind_x", [0.0, 0.5], [0.0, math.nan])],
+                  stop_time=1.0, stop_when=None)
+    with pytest.raises((ConfigError, SimulationError)):
+        Master(cfg).run()
