@@ -14,6 +14,7 @@ plain loop) / runs.  Per-run results are checked equal across the three (timing 
 Run:  .venv/bin/python bench/bench_sweep.py [--runs 200] [--repeat 1]
 """
 import argparse
+import os
 import statistics
 import sys
 import tempfile
@@ -59,6 +60,7 @@ def main():
         path.write_text(SWEEP.format(runs=args.runs, fmus=fmus))
         tasks = make_tasks(load_sweep_file(path))
     n = len(tasks)
+    load_before = os.getloadavg()[0]
     plain, one, two = [], [], []
     reference = None
     for _ in range(args.repeat):
@@ -89,6 +91,8 @@ def main():
     print(f"Dask overhead per run (1 worker - plain loop): {1e3 * (t1 - t_plain) / n:.1f} ms "
           f"({100 * (t1 - t_plain) / t_plain:.1f} % of a run; a run's own master time: {1e3 * per_run:.0f} ms)")
     print("per-run results identical in the plain loop, on 1 and on 2 workers")
+    print(f"1-minute load average: {load_before:.2f} before, {os.getloadavg()[0]:.2f} after "
+          f"(other processes on the {os.cpu_count()} cores distort the figures)")
 
 
 if __name__ == "__main__":

@@ -169,3 +169,18 @@ def test_noise_seed_of_is_31_bits_and_depends_on_seed_and_index():
     seeds = {noise_seed_of(s, i) for s in range(3) for i in range(100)}
     assert len(seeds) == 300 and all(0 <= x < 2 ** 31 for x in seeds)
     assert noise_seed_of(1, 5) == noise_seed_of(1, 5)
+
+
+def test_bounds_judge_complete_runs_only():
+    from orchestration.sweep import judge
+
+    bounds = {"end_error_mm": 1.0, "u_V": 24.0}
+    ok = judge({"status": "complete", "max_end_of_transition_error_mm": 0.07, "max_abs_u_V": 19.8}, bounds)
+    assert ok["within_bounds"] is True and ok["missed"] == ""
+    bad = judge({"status": "complete", "max_end_of_transition_error_mm": 1.4, "max_abs_u_V": 24.0}, bounds)
+    assert bad["within_bounds"] is False
+    assert bad["missed"] == "end-of-transition error 1.400 mm > 1 mm; max |u| 24.00 V reached the 24 V limit"
+    none = judge({"status": "complete", "max_end_of_transition_error_mm": None, "max_abs_u_V": 3.0}, bounds)
+    assert none["within_bounds"] is False and none["missed"] == "no transition ended"
+    failed = judge({"status": "failed"}, bounds)
+    assert failed["within_bounds"] is None
