@@ -3,9 +3,11 @@
 For each of the three FMUs, hypothesis draws ``EXAMPLES`` cases: a subset of the parameters
 overridden with values mixing NaN, +-inf, 0, negative, huge (1e300, DBL_MAX), tiny and
 subnormal numbers, the range boundaries and plausible values; some inputs set in
-initialization mode; a start time; then 1-5 doSteps, each with some inputs set and a step
-size that is usually the master's, sometimes an odd one (not a multiple of 0.01 s) and
-sometimes 0, negative, NaN, inf or huge, occasionally at a wrong or non-finite time.
+initialization mode; a start time; then 1-8 doSteps, each with some inputs set (now and then
+a parameter too, which must be refused once initialized) and a step size that is usually the
+master's, sometimes an odd one (not a multiple of 0.01 s) and sometimes 0, negative, NaN, inf
+or huge, occasionally at a wrong or non-finite time.  The cases that broke an FMU before it
+was fixed (``REGRESSIONS``) run first, every time.
 
 Every FMI call must return fmi2OK or fmi2Error (never fmi2Fatal: pythonfmu would have lost
 the instance and the next call would crash this process), every fmi2Error must come with a
