@@ -60,11 +60,15 @@ class Schedule:
     times: list[float]
     values: list[float]
 
-    def sample(self, t: np.ndarray) -> np.ndarray:
+    def sample(self, t: np.ndarray, before: float = np.nan) -> np.ndarray:
+        """Values at times ``t`` [s]; ``before`` until the first time (the input's start value).
+
+        The master refuses non-finite schedule values, so NaN can mark "before the first time".
+        """
         times = np.asarray(self.times, float)
         values = np.asarray(self.values, float)
         idx = np.searchsorted(times, t + 1e-9, side="right") - 1
-        return np.where(idx >= 0, values[np.clip(idx, 0, None)], np.nan)
+        return np.where(idx >= 0, values[np.clip(idx, 0, None)], before)
 
 
 @dataclass
@@ -209,6 +213,9 @@ class Master:
                 raise ConfigError(f"schedule for {s.target}: times and values must be non-empty and of equal length")
             if any(b < a for a, b in zip(s.times, s.times[1:])):
                 raise ConfigError(f"schedule for {s.target}: times must be increasing")
+            bad = [v for v in list(s.times) + list(s.values) if not np.isfinite(v)]
+            if bad:
+                raise ConfigError(f"schedule for {s.target}: times and values must be finite numbers, got {bad[0]}")
 
     def initial_values(self) -> tuple[dict[str, dict[str, object]], Optional[float]]:
         """Initialize every component once and report what a fixed description needs.
@@ -472,9 +479,8 @@ class _StepPlan:
             if not mine:
                 continue
             variables = [inst.info.variable(s.target.partition(".")[2]) for s in mine]
-            table = np.stack([s.sample(t) for s in mine], axis=1)
-            starts = np.array([float(v.start or 0.0) for v in variables])
-            table = np.ascontiguousarray(np.where(np.isnan(table), starts[None, :], table))
+            table = np.ascontiguousarray(np.stack(
+                [s.sample(t, float(v.start or 0.0)) for s, v in zip(mine, variables)], axis=1))
             self.sched[i] = (vr_array([v.valueReference for v in variables]), len(mine), table)
         # stop condition: a Boolean output
         self.stop = None

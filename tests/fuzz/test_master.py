@@ -127,6 +127,8 @@ def _run_one(fmus, case):
         message = str(err)
         assert message, "ConfigError without a message"
         named = [f"{role}.{name}" for role, values in case["parameters"].items() for name in values]
+        if case["wind"] is not None and not math.isfinite(case["wind"][1]):
+            named.append("plant.f_wind_x")       # a non-finite schedule value is refused up front
         assert any(n in message for n in named), f"ConfigError does not name a parameter of {named}: {message}"
         return "config", None
     try:
@@ -151,16 +153,8 @@ def _run_one(fmus, case):
     return "complete", None
 
 
-@pytest.mark.xfail(strict=True, reason="orchestration/master.py replaces NaN in a schedule's values by the "
-                   "input's start value (NaN marks 'before the first time' in Schedule.sample), so a NaN "
-                   "that a scenario file asks for is silently dropped instead of refused")
 def test_a_nan_in_a_schedule_is_not_silently_dropped(build):
-    """A schedule value NaN (TOML allows ``nan``) must be refused (ConfigError or SimulationError).
-
-    Today the run completes with the wind at 0 N: the master's NaN sentinel for "before the
-    first time" swallows it.  Strict xfail: when the master is fixed, this turns into a failure
-    that asks for the marker to go.
-    """
+    """A schedule value NaN (TOML allows ``nan``) must be refused (ConfigError or SimulationError)."""
     fmus = {role: build(role) for role in ROLES}
     cfg = replace(paper_case(fmus=fmus), schedules=[Schedule("plant.f_wind_x", [0.0, 0.5], [0.0, math.nan])],
                   stop_time=1.0, stop_when=None)
