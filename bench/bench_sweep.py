@@ -5,6 +5,8 @@ steps), load mass 0.2-2 kg, friction +-50 %, motor constants +-10 %, encoder noi
 The same tasks run
 
 - in a plain loop in this process (``orchestration.sweep.run_plain``: Master + metrics per run),
+- in two plain loops in two processes, half of the tasks each (no Dask: the machine's own
+  ceiling for two CPU-bound processes),
 - on a LocalCluster of 1 worker process, and of 2 (``orchestration.sweep.execute``).
 
 Reported: runs per second, the speed-up of 2 workers over 1, the start-up of a cluster
@@ -45,6 +47,48 @@ repetitions = 1
 """
 
 
+def cpu_of_others() -> dict:
+    """{pid: CPU seconds} of every process outside this one and its children."""
+    import psutil  # installed with distributed
+
+    me = os.getpid()
+    out = {}
+    for proc in psutil.process_iter():
+        try:
+            if proc.pid == me or any(p.pid == me for p in proc.parents()):
+                continue
+            t = proc.cpu_times()
+            out[proc.pid] = t.user + t.system
+        except psutil.Error:
+            pass
+    return out
+
+
+def others_since(before: dict) -> float:
+    """CPU seconds other processes used since ``before`` (those that ended meanwhile are missed)."""
+    return sum(v - before.get(pid, 0.0) for pid, v in cpu_of_others().items())
+
+
+def _warm(_):
+    time.sleep(0.5)                          # keeps this process busy so the other one starts too
+    from orchestration import master, metrics  # noqa: F401
+
+
+def two_plain_processes(tasks) -> float:
+    """Seconds for two plain loops in two processes (no Dask), each half of the tasks: what this
+    machine gives two CPU-bound processes at best (start-up excluded)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        list(pool.map(_warm, range(2)))
+        t = time.perf_counter()
+        halves = list(pool.map(run_plain, (tasks[0::2], tasks[1::2])))
+        elapsed = time.perf_counter() - t
+    assert len(halves[0]) + len(halves[1]) == len(tasks)
+    return elapsed, halves[0] + halves[1]
+
+
 def strip(rows):
     return [{k: v for k, v in r.items() if k not in TIMING_COLUMNS} for r in rows]
 
@@ -63,13 +107,27 @@ def main():
     load_before = os.getloadavg()[0]
     plain, one, two = [], [], []
     reference = None
+    others = {"plain": [], "pair": [], 1: [], 2: []}
+    pair = []
+    master_ms = {"plain": [], "pair": [], 1: [], 2: []}
     for _ in range(args.repeat):
+        before = cpu_of_others()
         t = time.perf_counter()
         rows = run_plain(tasks)
         plain.append(time.perf_counter() - t)
+        others["plain"].append(others_since(before))
+        master_ms["plain"].append(1e3 * statistics.mean(r["wall_time_s"] for r in rows))
         reference = strip(rows)
+        before = cpu_of_others()
+        elapsed, pair_rows = two_plain_processes(tasks)
+        pair.append(elapsed)
+        master_ms["pair"].append(1e3 * statistics.mean(r["wall_time_s"] for r in pair_rows))
+        others["pair"].append(others_since(before))
         for workers, store in ((1, one), (2, two)):
+            before = cpu_of_others()
             run = execute(tasks, workers=workers)
+            others[workers].append(others_since(before))
+            master_ms[workers].append(1e3 * statistics.mean(r["wall_time_s"] for r in run.rows))
             assert strip(run.rows) == reference, f"results on {workers} worker(s) differ from the plain loop"
             store.append(run)
     complete = sum(r["status"] == "complete" for r in reference)
@@ -78,18 +136,26 @@ def main():
     t2 = statistics.median(r.run_s for r in two)
     s1 = statistics.median(r.startup_s for r in one)
     s2 = statistics.median(r.startup_s for r in two)
-    per_run = statistics.median(r["wall_time_s"] for r in rows if r.get("wall_time_s") is not None)
     print(f"sweep of {n} runs (fast III, 1 repetition, 1800 steps each; {complete} complete), "
           f"median of {args.repeat}")
-    print(f"| what | runs/s | time [s] |")
-    print(f"|---|---|---|")
-    print(f"| plain loop, this process | {n / t_plain:.2f} | {t_plain:.1f} |")
-    print(f"| Dask, 1 worker | {n / t1:.2f} | {t1:.1f} (+ {s1:.1f} cluster start) |")
-    print(f"| Dask, 2 workers | {n / t2:.2f} | {t2:.1f} (+ {s2:.1f} cluster start) |")
+    med = statistics.median
+    print("| what | runs/s | time [s] | master time per run [ms] | CPU of other processes meanwhile [s] |")
+    print("|---|---|---|---|---|")
+    print(f"| plain loop, this process | {n / t_plain:.2f} | {t_plain:.1f} | {med(master_ms['plain']):.0f} "
+          f"| {med(others['plain']):.1f} |")
+    t_pair = statistics.median(pair)
+    print(f"| two plain loops in two processes, no Dask | {n / t_pair:.2f} | {t_pair:.1f} | {med(master_ms['pair']):.0f} | "
+          f"{med(others['pair']):.1f} |")
+    print(f"| Dask, 1 worker | {n / t1:.2f} | {t1:.1f} (+ {s1:.1f} cluster start) | {med(master_ms[1]):.0f} "
+          f"| {med(others[1]):.1f} |")
+    print(f"| Dask, 2 workers | {n / t2:.2f} | {t2:.1f} (+ {s2:.1f} cluster start) | {med(master_ms[2]):.0f} "
+          f"| {med(others[2]):.1f} |")
     print(f"speed-up 2 workers / 1 worker: {t1 / t2:.2f}x (runs only), "
-          f"{(t1 + s1) / (t2 + s2):.2f}x (with cluster start); target >= 1.8x")
+          f"{(t1 + s1) / (t2 + s2):.2f}x (with cluster start); target >= 1.8x. Two plain processes reach "
+          f"{t_plain / t_pair:.2f}x over one: Dask's 2 workers get {100 * t_pair / t2:.0f} % of that")
     print(f"Dask overhead per run (1 worker - plain loop): {1e3 * (t1 - t_plain) / n:.1f} ms "
-          f"({100 * (t1 - t_plain) / t_plain:.1f} % of a run; a run's own master time: {1e3 * per_run:.0f} ms)")
+          f"({100 * (t1 - t_plain) / t_plain:.1f} %), of which the run itself is slower in the worker by "
+          f"{med(master_ms[1]) - med(master_ms['plain']):.1f} ms")
     print("per-run results identical in the plain loop, on 1 and on 2 workers")
     print(f"1-minute load average: {load_before:.2f} before, {os.getloadavg()[0]:.2f} after "
           f"(other processes on the {os.cpu_count()} cores distort the figures)")

@@ -630,7 +630,13 @@ def execute(tasks: list[dict], workers: Optional[int] = None, scheduler: Optiona
     check_cluster_args(workers, scheduler)
     started = time.perf_counter()
     cluster = None
-    settings = {"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0}
+    # only the executing task is charged for a dead worker, and not retried (see the docstring);
+    # no statistical profiler, and less frequent housekeeping, in the worker processes: both
+    # take the GIL from the run (measured: 5-10 % of a run's time on this 2-core machine)
+    settings = {"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0,
+                "distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
+                "distributed.admin.tick.limit": "60s", "distributed.admin.system-monitor.interval": "5s",
+                "distributed.worker.memory.monitor-interval": "1s"}
     with dask.config.set(settings):
         try:
             if scheduler is not None:
