@@ -47,12 +47,21 @@ repetitions = 1
 """
 
 
+def _steal() -> float:
+    """CPU seconds the hypervisor took from this machine since boot (/proc/stat; 0 if unknown)."""
+    try:
+        fields = Path("/proc/stat").read_text().splitlines()[0].split()
+        return int(fields[8]) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return 0.0
+
+
 def cpu_of_others() -> dict:
-    """{pid: CPU seconds} of every process outside this one and its children."""
+    """{pid: CPU seconds} of every process outside this one and its children, and the steal."""
     import psutil  # installed with distributed
 
     me = os.getpid()
-    out = {}
+    out = {"steal": _steal()}
     for proc in psutil.process_iter():
         try:
             if proc.pid == me or any(p.pid == me for p in proc.parents()):
@@ -65,7 +74,8 @@ def cpu_of_others() -> dict:
 
 
 def others_since(before: dict) -> float:
-    """CPU seconds other processes used since ``before`` (those that ended meanwhile are missed)."""
+    """CPU seconds other processes (and the hypervisor's steal) took since ``before``; processes
+    that started and ended meanwhile are missed."""
     return sum(v - before.get(pid, 0.0) for pid, v in cpu_of_others().items())
 
 
@@ -139,7 +149,7 @@ def main():
     print(f"sweep of {n} runs (fast III, 1 repetition, 1800 steps each; {complete} complete), "
           f"median of {args.repeat}")
     med = statistics.median
-    print("| what | runs/s | time [s] | master time per run [ms] | CPU of other processes meanwhile [s] |")
+    print("| what | runs/s | time [s] | master time per run [ms] | CPU of other processes + steal meanwhile [s] |")
     print("|---|---|---|---|---|")
     print(f"| plain loop, this process | {n / t_plain:.2f} | {t_plain:.1f} | {med(master_ms['plain']):.0f} "
           f"| {med(others['plain']):.1f} |")
