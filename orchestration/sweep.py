@@ -99,7 +99,9 @@ crash in native code, ``os._exit``) makes its run a ``crashed`` row: the local c
 up with ``allowed-failures = 0`` and ``worker-saturation = 1.0``, so only the task that was
 executing is charged and it is not retried; the nanny restarts the worker and the sweep goes
 on.  (An existing cluster applies its own ``allowed-failures``.)  The crash is reported on
-stderr as it happens.
+stderr as it happens.  The local workers also run without Dask's statistical profiler and
+with slower housekeeping ticks: both take the GIL from the run.  Ctrl-C stops the sweep and
+leaves ``runs.partial.csv`` (the runs done so far) and ``error.txt``.
 
 Test hook: the environment variable ``CRANE_SWEEP_TEST_CRASH`` (read by the driver, for
 tests only) holds comma-separated run indices whose worker process calls ``os._exit(1)``
@@ -889,21 +891,34 @@ def prepare(out: Path) -> Path:
 def write_outputs(spec: SweepSpec, rows: list[dict], out: Path, run: Optional[SweepRun] = None) -> list[Path]:
     """Every output file, staged under temporary names and renamed at the end; runs.csv last."""
     header, flat = flat_rows(spec, rows)
-    staged = {out / FAILURES_CSV: _write_csv(out / FAILURES_CSV, header,
-                                             [r for r in flat if r["status"] != "complete" or not r["within_bounds"]])}
-    summary = summarize(spec, flat, run)
-    tmp = out / f".{SUMMARY_JSON}.tmp"
-    tmp.write_text(json.dumps(summary, indent=2) + "\n")
-    staged[out / SUMMARY_JSON] = tmp
-    tmp = out / f".{SWEEP_TOML}.tmp"
-    tmp.write_text(spec.text)
-    staged[out / SWEEP_TOML] = tmp
-    staged.update(_figures(spec, flat, out))
-    staged[out / RUNS_CSV] = _write_csv(out / RUNS_CSV, header, flat)
+    try:
+        staged = {out / FAILURES_CSV: _write_csv(out / FAILURES_CSV, header, [
+            r for r in flat if r["status"] != "complete" or not r["within_bounds"]])}
+        summary = summarize(spec, flat, run)
+        tmp = out / f".{SUMMARY_JSON}.tmp"
+        tmp.write_text(json.dumps(summary, indent=2) + "\n")
+        staged[out / SUMMARY_JSON] = tmp
+        tmp = out / f".{SWEEP_TOML}.tmp"
+        tmp.write_text(spec.text)
+        staged[out / SWEEP_TOML] = tmp
+        staged.update(_figures(spec, flat, out))
+        staged[out / RUNS_CSV] = _write_csv(out / RUNS_CSV, header, flat)
+    except BaseException:
+        for tmp in out.glob(".*.tmp"):
+            tmp.unlink(missing_ok=True)
+        raise
     order = sorted(staged, key=lambda p: p.name == RUNS_CSV)
     for final in order:
         os.replace(staged[final], final)
     return order
+
+
+def write_interrupted(spec: SweepSpec, rows: list[dict], out: Path, message: str) -> list[Path]:
+    """What an interrupted sweep leaves: the rows so far as runs.partial.csv, and error.txt."""
+    header, flat = flat_rows(spec, rows)
+    os.replace(_write_csv(out / PARTIAL_CSV, header, flat), out / PARTIAL_CSV)
+    (out / ERROR_TXT).write_text(message + "\n")
+    return [out / PARTIAL_CSV, out / ERROR_TXT]
 
 
 # -- the command -----------------------------------------------------------------------------------
@@ -919,11 +934,13 @@ def run_sweep_command(args) -> int:
     print(f"sweep {spec.name}: {spec.runs} runs on {where}", file=sys.stderr)
     run = execute(tasks, workers=args.workers, scheduler=args.scheduler, progress=progress)
     if run.interrupted:
-        header, flat = flat_rows(spec, run.rows)
-        os.replace(_write_csv(out / PARTIAL_CSV, header, flat), out / PARTIAL_CSV)
-        (out / ERROR_TXT).write_text(f"interrupted after {len(flat)} of {spec.runs} runs\n")
+        write_interrupted(spec, run.rows, out, f"interrupted after {len(run.rows)} of {spec.runs} runs")
         raise KeyboardInterrupt
-    written = write_outputs(spec, run.rows, out, run)
+    try:
+        written = write_outputs(spec, run.rows, out, run)
+    except KeyboardInterrupt:
+        write_interrupted(spec, run.rows, out, f"interrupted while writing the outputs of all {spec.runs} runs")
+        raise
     summary = json.loads((out / SUMMARY_JSON).read_text())
     c = summary["counts"]
     print(f"sweep {spec.name}: {c['runs']} runs in {run.run_s:.1f} s on {run.workers} workers "
