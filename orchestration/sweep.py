@@ -95,10 +95,16 @@ Failures
 --------
 A run that raises :class:`SimulationError` or :class:`ConfigError` (or anything else) in its
 worker is a ``failed`` row with the message as its cause.  A worker process that dies (a
-crash in native code, ``os._exit``) makes its run a ``crashed`` row: the local cluster is set
-up with ``allowed-failures = 0`` and ``worker-saturation = 1.0``, so only the task that was
-executing is charged and it is not retried; the nanny restarts the worker and the sweep goes
-on.  (An existing cluster applies its own ``allowed-failures``.)  The crash is reported on
+crash in native code, ``os._exit``) makes its run a ``crashed`` row.  The nanny restarts the
+worker and the sweep goes on.  The local cluster is set up with ``worker-saturation = 1.0`` (a
+worker holds only the task it is running, the rest wait at the scheduler) and
+``allowed-failures = 1``: a run is tried on a second worker after its first one died, and
+reported crashed when that one dies too.  So a run that happened to be assigned to a dying
+worker (possible in small sweeps, whose tasks the scheduler does not queue) is not blamed, and
+a run that crashes its worker crashes it twice.  (An existing cluster applies its own
+``allowed-failures``.  In a sweep of at most twice as many runs as worker threads the
+scheduler assigns every task at once; a run that shares a dying worker with a crashing one
+twice would be blamed too.)  The crash is reported on
 stderr as it happens.  The local workers also run without Dask's statistical profiler and
 with slower housekeeping ticks: both take the GIL from the run.  Ctrl-C stops the sweep and
 leaves ``runs.partial.csv`` (the runs done so far) and ``error.txt``.
@@ -604,8 +610,11 @@ def _warm_up():
 
 def _cause_of_crash(err) -> str:
     worker = getattr(getattr(err, "last_worker", None), "address", None)
-    where = f" ({worker})" if worker else ""
-    return f"worker crashed: the worker process running this run died{where}"
+    attempts = getattr(err, "allowed_failures", 0) + 1
+    where = f" (the last: {worker})" if worker else ""
+    if attempts == 1:
+        return f"worker crashed: the worker process running this run died{where}"
+    return f"worker crashed: {attempts} worker processes died running this run{where}"
 
 
 def check_cluster_args(workers: Optional[int], scheduler: Optional[str]):
@@ -632,10 +641,10 @@ def execute(tasks: list[dict], workers: Optional[int] = None, scheduler: Optiona
     check_cluster_args(workers, scheduler)
     started = time.perf_counter()
     cluster = None
-    # only the executing task is charged for a dead worker, and not retried (see the docstring);
+    # a run is reported crashed once two workers died while it was theirs (see the docstring);
     # no statistical profiler, and less frequent housekeeping, in the worker processes: both
     # take the GIL from the run (measured: 5-10 % of a run's time on this 2-core machine)
-    settings = {"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0,
+    settings = {"distributed.scheduler.allowed-failures": 1, "distributed.scheduler.worker-saturation": 1.0,
                 "distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s",
                 "distributed.admin.tick.limit": "60s", "distributed.admin.system-monitor.interval": "5s",
                 "distributed.worker.memory.monitor-interval": "1s"}
@@ -673,10 +682,11 @@ def execute(tasks: list[dict], workers: Optional[int] = None, scheduler: Optiona
                 progress.started = t0
                 progress.update(0, 0, 0, force=True)
             token = uuid.uuid4().hex[:10]
-            futures = {}
-            for task in tasks:
-                f = client.submit(run_one, task, key=f"crane-sweep-{token}-{task['index']}", pure=False, retries=0)
-                futures[f.key] = (f, task)
+            # one graph update for all tasks: the scheduler sees one large group of independent
+            # tasks and queues them (with worker-saturation 1.0, a worker holds only the task it runs)
+            submitted = client.map(run_one, tasks, key=[f"crane-sweep-{token}-{t['index']}" for t in tasks],
+                                   pure=False, retries=0)
+            futures = {f.key: (f, task) for f, task in zip(submitted, tasks)}
             interrupted = False
             try:
                 for future in as_completed([f for f, _ in futures.values()]):

@@ -61,7 +61,7 @@ def test_same_file_and_seed_same_runs_on_1_and_2_workers_and_in_a_plain_loop(swe
 
 @pytest.fixture(scope="module")
 def cli_sweep(fmus, tmp_path_factory):
-    """One ``crane sweep`` process on 2 workers; the worker running run 3 dies (the test hook)."""
+    """One ``crane sweep`` process on 2 workers; the workers running run 3 die (the test hook)."""
     folder = tmp_path_factory.mktemp("sweep")
     path = write_sweep(folder, fmus, BODY.format(runs=10))
     out = folder / "out"
@@ -80,7 +80,7 @@ def read_csv(path):
 def test_a_crashed_worker_is_reported_and_the_rest_finish(cli_sweep):
     proc, out = cli_sweep
     assert proc.returncode == 0, proc.stderr
-    assert "run 3: worker crashed: the worker process running this run died" in proc.stderr
+    assert "run 3: worker crashed: 2 worker processes died running this run" in proc.stderr
     rows = read_csv(out / "runs.csv")
     assert [int(r["index"]) for r in rows] == list(range(10))
     assert rows[3]["status"] == "crashed" and rows[3]["peak_swing_deg"] == ""
