@@ -22,8 +22,9 @@ run: build
 test: build system-packages
 	$(BIN)/python -m pytest
 
-bench: build
-	$(BIN)/python bench/bench_plant.py
+bench: build system-packages
+	for b in plant controller planner closed_loop libcosim endurance sweep; do \
+		$(BIN)/python bench/bench_$$b.py || exit 1; done
 
 # ecos (ecospy, the interop tests) loads libtbb.so.12: install the Debian package when the
 # dynamic linker does not know it.  CI runs as root without sudo; elsewhere the step may fail,
