@@ -31,10 +31,10 @@ start-up stability checks.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
-from typing import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Sequence
 
-from cranefmi.variables import defaults
+from cranefmi.variables import TableParameters
 from .variables import INPUTS, VARIABLES
 
 _sin, _cos, _exp, _expm1, _isfinite = math.sin, math.cos, math.exp, math.expm1, math.isfinite
@@ -53,7 +53,7 @@ class ControllerError(Exception):
 
 
 @dataclass
-class ControllerParameters:
+class ControllerParameters(TableParameters):
     """Everything the controller is configured with; defaults are the paper's (``variables.py``).
 
     Per drive axis i in {x, y, l}: the assumed model ``J_ei`` [kg.m], ``B_ei`` [kg.m/s],
@@ -74,19 +74,8 @@ class ControllerParameters:
     l1_theta_y: float; l2_theta_y: float
     m: float; g: float; u_max: float; feedforward: bool
 
-    @classmethod
-    def paper(cls, **overrides) -> "ControllerParameters":
-        """The paper's configuration, with optional overrides by name."""
-        values = dict(defaults(VARIABLES))
-        unknown = set(overrides) - set(values)
-        if unknown:
-            raise KeyError(f"unknown controller parameter(s): {sorted(unknown)}")
-        values.update(overrides)
-        return cls(**values)
-
-    @classmethod
-    def from_mapping(cls, values: Mapping) -> "ControllerParameters":
-        return cls(**{f.name: values[f.name] for f in fields(cls)})
+    TABLE = VARIABLES
+    KIND = "controller"
 
     def axis(self, name: str, axis: str):
         """Per-axis parameter, e.g. ``axis("J_e", "x")`` -> ``J_ex``, ``axis("k1", "x")`` -> ``k1_x``."""

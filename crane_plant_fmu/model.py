@@ -26,10 +26,9 @@ from __future__ import annotations
 
 import math
 import random
-from dataclasses import dataclass, fields
-from typing import Mapping
+from dataclasses import dataclass
 
-from cranefmi.variables import defaults
+from cranefmi.variables import TableParameters
 from .variables import VARIABLES
 
 _sin, _cos, _floor, _isfinite = math.sin, math.cos, math.floor, math.isfinite
@@ -45,7 +44,7 @@ class PlantError(Exception):
 
 
 @dataclass
-class PlantParameters:
+class PlantParameters(TableParameters):
     """Physical parameters of the rig; defaults are the paper's (see ``variables.py``).
 
     Per axis i in {x, y, l}: ``J_ei`` [kg.m], ``B_ei`` [kg.m/s], ``r_gi`` [-], ``R_pi`` [m],
@@ -64,19 +63,8 @@ class PlantParameters:
     encoder_noise: float = 0.0; noise_seed: int = 0
     sensor_fault: int = 0; sensor_fault_start: float = 0.0; sensor_fault_end: float = 0.0
 
-    @classmethod
-    def paper(cls, **overrides) -> "PlantParameters":
-        """The rig of the paper, with optional overrides by name."""
-        values = dict(defaults(VARIABLES))
-        unknown = set(overrides) - set(values)
-        if unknown:
-            raise KeyError(f"unknown plant parameter(s): {sorted(unknown)}")
-        values.update(overrides)
-        return cls(**values)
-
-    @classmethod
-    def from_mapping(cls, values: Mapping) -> "PlantParameters":
-        return cls(**{f.name: values[f.name] for f in fields(cls)})
+    TABLE = VARIABLES
+    KIND = "plant"
 
     def r(self, axis: str) -> float:
         """Drive ratio r_i = r_gi * R_pi [m]."""

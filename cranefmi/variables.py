@@ -6,8 +6,8 @@ written from it, and a master builds its connections from the names it carries.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Iterable, Optional, Union
+from dataclasses import dataclass, fields
+from typing import ClassVar, Iterable, Mapping, Optional, Union
 
 from .units import UNITS
 
@@ -118,3 +118,28 @@ def validate_table(table: Iterable[Variable]) -> None:
         if v.name in seen:
             raise ValueError(f"variable {v.name!r} appears twice in the table")
         seen.add(v.name)
+
+
+class TableParameters:
+    """Mixin of an FMU's parameter dataclass: the paper's values come from its variable table.
+
+    A subclass sets ``TABLE`` (its variable table) and ``KIND`` (a word for messages).
+    """
+
+    TABLE: ClassVar[tuple] = ()
+    KIND: ClassVar[str] = ""
+
+    @classmethod
+    def paper(cls, **overrides):
+        """The paper's configuration, with optional overrides by name (KeyError if unknown)."""
+        values = dict(defaults(cls.TABLE))
+        unknown = set(overrides) - set(values)
+        if unknown:
+            raise KeyError(f"unknown {cls.KIND} parameter(s): {sorted(unknown)}")
+        values.update(overrides)
+        return cls(**values)
+
+    @classmethod
+    def from_mapping(cls, values: Mapping):
+        """The fields of the dataclass, read by name from ``values``."""
+        return cls(**{f.name: values[f.name] for f in fields(cls)})

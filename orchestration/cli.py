@@ -291,40 +291,35 @@ def make_parser() -> argparse.ArgumentParser:
     b.add_argument("--out", help="output folder (default: fmus/ of the checkout)")
     b.set_defaults(func=_cmd_build)
 
+    def system_options(p):
+        p.add_argument("--trajectory", choices=("fast", "slow"), help="paper trajectory (default fast)")
+        p.add_argument("--scenario", choices=("I", "II", "III"), help="paper scenario (default III)")
+        p.add_argument("--config", help="TOML scenario file")
+        for role in ("plant", "controller", "planner"):
+            p.add_argument(f"--{role}", metavar="FMU", help=f"use this FMU as the {role}")
+
     def run_options(p):
         p.add_argument("--out", help="output folder")
         p.add_argument("--coupling", choices=("gauss-seidel", "jacobi"), help="default gauss-seidel")
         p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
 
     r = sub.add_parser("run", help="run one scenario")
-    r.add_argument("--trajectory", choices=("fast", "slow"), help="paper trajectory (default fast)")
-    r.add_argument("--scenario", choices=("I", "II", "III"), help="paper scenario (default III)")
-    r.add_argument("--config", help="TOML scenario file")
+    system_options(r)
     r.add_argument("--ssp", help="run an SSP 1.0 archive (as written by crane export-ssp)")
     r.add_argument("--engine", choices=ENGINES, default="fmpy",
                    help="master: fmpy (ours, default) or libcosim (Jacobi)")
-    for role in ("plant", "controller", "planner"):
-        r.add_argument(f"--{role}", metavar="FMU", help=f"use this FMU as the {role}")
     run_options(r)
     r.set_defaults(func=_cmd_run)
     c = sub.add_parser("compare", help="run the paper's six cases and tabulate them beside the paper")
     run_options(c)
     c.set_defaults(func=_cmd_compare)
     e = sub.add_parser("export-ssp", help="write the system of a scenario as an SSP 1.0 archive")
-    e.add_argument("--trajectory", choices=("fast", "slow"), help="paper trajectory (default fast)")
-    e.add_argument("--scenario", choices=("I", "II", "III"), help="paper scenario (default III)")
-    e.add_argument("--config", help="TOML scenario file")
-    for role in ("plant", "controller", "planner"):
-        e.add_argument(f"--{role}", metavar="FMU", help=f"use this FMU as the {role}")
+    system_options(e)
     e.add_argument("--coupling", choices=("gauss-seidel", "jacobi"), help=argparse.SUPPRESS)
     e.add_argument("--out", default="crane.ssp", help="archive to write (default crane.ssp)")
     e.set_defaults(func=_cmd_export_ssp)
     o = sub.add_parser("export-osp", help="write the system as an OspSystemStructure.xml (FMUs referenced)")
-    o.add_argument("--trajectory", choices=("fast", "slow"), help="paper trajectory (default fast)")
-    o.add_argument("--scenario", choices=("I", "II", "III"), help="paper scenario (default III)")
-    o.add_argument("--config", help="TOML scenario file")
-    for role in ("plant", "controller", "planner"):
-        o.add_argument(f"--{role}", metavar="FMU", help=f"use this FMU as the {role}")
+    system_options(o)
     o.add_argument("--coupling", choices=("gauss-seidel", "jacobi"), help=argparse.SUPPRESS)
     o.add_argument("--out", default="OspSystemStructure.xml", help="file to write")
     o.set_defaults(func=_cmd_export_osp)

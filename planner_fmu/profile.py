@@ -33,10 +33,9 @@ Everything here runs once, at initialization.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
-from typing import Mapping
+from dataclasses import dataclass
 
-from cranefmi.variables import defaults
+from cranefmi.variables import TableParameters
 from .variables import (EQ43_FACTOR, FROM_TRAJECTORY, MULTIPLE_RTOL, TABLE_2, TRAJECTORIES,
                         VARIABLES)
 
@@ -46,7 +45,7 @@ class PlannerError(Exception):
 
 
 @dataclass
-class PlannerParameters:
+class PlannerParameters(TableParameters):
     """Everything the planner is configured with; defaults are the paper's (``variables.py``).
 
     ``trajectory`` (0 slow, 1 fast) selects the row of Table 2; ``t_b``, ``t_f`` [s],
@@ -62,19 +61,8 @@ class PlannerParameters:
     swing_control: bool; k_theta_x: float; k_theta_y: float; enforce_eq43: bool
     v_max: float; a_max: float; T_s: float
 
-    @classmethod
-    def paper(cls, **overrides) -> "PlannerParameters":
-        """The paper's configuration (fast trajectory), with optional overrides by name."""
-        values = dict(defaults(VARIABLES))
-        unknown = set(overrides) - set(values)
-        if unknown:
-            raise KeyError(f"unknown planner parameter(s): {sorted(unknown)}")
-        values.update(overrides)
-        return cls(**values)
-
-    @classmethod
-    def from_mapping(cls, values: Mapping) -> "PlannerParameters":
-        return cls(**{f.name: values[f.name] for f in fields(cls)})
+    TABLE = VARIABLES
+    KIND = "planner"
 
 
 def samples(name: str, value: float, T_s: float, multiple: int = 1, why: str = "") -> int:

@@ -22,3 +22,20 @@ def build(fmu_dir):
         return cache[role]
 
     return _build
+
+
+@pytest.fixture
+def instances(build):
+    """``instances(role, name)`` -> a fresh FmuInstance of that role's FMU, closed after the test."""
+    from tests.fmi_harness import FmuInstance
+
+    made = []
+
+    def make(role: str, name: str = "instance"):
+        inst = FmuInstance(build(role), name)
+        made.append(inst)
+        return inst
+
+    yield make
+    for inst in made:
+        inst.close()

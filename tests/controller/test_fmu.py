@@ -21,17 +21,9 @@ LOGGING_OUTPUTS = {"x_est", "v_x_est", "y_est", "v_y_est", "l_est", "v_l_est", "
 
 
 @pytest.fixture
-def controller(build):
-    instances = []
-
-    def make(name="controller"):
-        inst = FmuInstance(build("controller"), name)
-        instances.append(inst)
-        return inst
-
-    yield make
-    for inst in instances:
-        inst.close()
+def controller(instances):
+    """``controller(name)`` -> a fresh instance of the controller FMU, closed after the test."""
+    return lambda name="controller": instances("controller", name)
 
 
 def test_validates_clean(build):

@@ -18,17 +18,9 @@ CONTRACT_OUTPUTS = {"x_ref", "v_x_ref", "y_ref", "v_y_ref", "l_ref", "v_l_ref", 
 
 
 @pytest.fixture
-def planner(build):
-    instances = []
-
-    def make(name="planner"):
-        inst = FmuInstance(build("planner"), name)
-        instances.append(inst)
-        return inst
-
-    yield make
-    for inst in instances:
-        inst.close()
+def planner(instances):
+    """``planner(name)`` -> a fresh instance of the planner FMU, closed after the test."""
+    return lambda name="planner": instances("planner", name)
 
 
 def test_validates_clean(build):

@@ -19,17 +19,9 @@ CONTRACT_PARAMETERS = {"x0", "y0", "l0", "theta_x0", "theta_y0", "m"}
 
 
 @pytest.fixture
-def plant(build):
-    instances = []
-
-    def make(name="plant"):
-        inst = FmuInstance(build("plant"), name)
-        instances.append(inst)
-        return inst
-
-    yield make
-    for inst in instances:
-        inst.close()
+def plant(instances):
+    """``plant(name)`` -> a fresh instance of the plant FMU, closed after the test."""
+    return lambda name="plant": instances("plant", name)
 
 
 def test_validates_clean(build):
