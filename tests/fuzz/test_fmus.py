@@ -1,4 +1,4 @@
-"""Fuzzing each FMU through fmpy: hostile parameters, inputs, step sizes and times (issue 7).
+"""Fuzzing each FMU through fmpy: hostile parameters, inputs, step sizes and times.
 
 For each of the three FMUs, hypothesis draws ``EXAMPLES`` cases: a subset of the parameters
 overridden with values mixing NaN, +-inf, 0, negative, huge (1e300, DBL_MAX), tiny and
@@ -33,7 +33,7 @@ from tests.fmi_harness import FmuInstance
 from . import strategies as S
 from .harness import FmuFuzzer
 
-#: cases per FMU (issue 7 asks for at least 1000); CRANE_FUZZ_EXAMPLES overrides it for exploring
+#: cases per FMU (at least 1000); CRANE_FUZZ_EXAMPLES overrides it for exploring
 EXAMPLES = int(os.environ.get("CRANE_FUZZ_EXAMPLES", 1000))
 
 TABLES = {"plant": PLANT_TABLE, "controller": CONTROLLER_TABLE, "planner": PLANNER_TABLE}

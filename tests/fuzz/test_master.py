@@ -1,6 +1,6 @@
 """Fuzzing the master: random parameter overrides (and a hostile wind schedule) on the paper's loop.
 
-Every run must end in exactly one of three ways (issue 7):
+Every run must end in exactly one of three ways:
 
 * a complete run: every step taken, every recorded value finite;
 * ``ConfigError`` before the first step, for a value of the wrong type, whose message names
