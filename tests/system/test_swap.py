@@ -1,4 +1,4 @@
-"""Component swap (issue 6): the closed loop with an independent, linearized plant FMU.
+"""Component swap: the closed loop with an independent, linearized plant FMU.
 
 ``tests/system/linear_crane_plant`` is a second plant built from the contract's names only:
 small angles, no friction, decoupled axes, swing about the initial rope length, exact

@@ -1,4 +1,4 @@
-"""An independent, linearized crane plant: the component-swap test double of issue 6.
+"""An independent, linearized crane plant: the component-swap test double.
 
 A second implementation of the plant role of ``04-cosimulation.md``, deliberately simpler
 than ``crane_plant_fmu``: small angles, no friction, decoupled axes, swing about a fixed
