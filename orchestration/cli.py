@@ -17,14 +17,18 @@ DEFAULT_OUT = Path("results")
 
 
 class Progress:
-    """A one-line progress bar on stderr, shown only once a run has taken a second."""
+    """A one-line progress bar on stderr, shown on a terminal once a run has taken a second."""
 
-    def __init__(self, label: str, stream=sys.stderr):
-        self.label, self.stream = label, stream
+    def __init__(self, label: str, stream=None):
+        self.label, self.stream = label, stream if stream is not None else sys.stderr
         self.started = time.perf_counter()
         self.shown = False
+        isatty = getattr(self.stream, "isatty", None)
+        self.enabled = bool(isatty and isatty())      # a log file gets no carriage returns
 
     def __call__(self, t: float, horizon: float):
+        if not self.enabled:
+            return
         elapsed = time.perf_counter() - self.started
         if elapsed < 1.0:
             return
@@ -116,8 +120,9 @@ def run_case(name, cfg, out_dir: Path, figures=True, quiet=False, engine="fmpy")
 
 
 def _print_metrics(m: dict):
-    print(f"{m['name']}: {m['steps']} steps, {m['simulated_time_s']:.2f} s simulated in {m['wall_time_s']:.2f} s "
-          f"({m['real_time_factor']:.0f}x real time, {m['us_per_step']:.1f} us/step, {m['coupling']})")
+    startup = f", {m['startup_s']:.2f} s of it loading the FMUs" if m.get("startup_s") is not None else ""
+    print(f"{m['name']}: {m['steps']} steps, {m['simulated_time_s']:.2f} s simulated in {m['wall_time_s']:.2f} s"
+          f"{startup} ({m['real_time_factor']:.0f}x real time, {m['us_per_step']:.1f} us per step, {m['coupling']})")
     print(f"  peak swing {m['peak_swing_deg']:.2f} deg (x {m['peak_swing_x_deg']:.2f}, y {m['peak_swing_y_deg']:.2f}); "
           f"swing amplitude at the end of constant zones <= {m['max_swing_amplitude_end_constant_deg']:.2f} deg")
     print(f"  end-of-transition error <= {m['max_end_of_transition_error_mm']:.3f} mm; RMS tracking error while "

@@ -266,6 +266,7 @@ class Master:
             raise ConfigError(f"stop time {horizon} must be at least one step after the start {t0}")
         instances = []
         started = _time.perf_counter()
+        self.startup_time = None
         plan = None
         k = 0
         try:
@@ -274,6 +275,7 @@ class Master:
             self._initialize(instances, t0)
             plan = _StepPlan(instances, self.connections, cfg, n_max)
             plan.allocate(window + 1 if sink is not None else n_max + 1)
+            self.startup_time = _time.perf_counter() - started
             k = plan.loop(t0, h, n_max, progress, _deduplicated(sink) if sink is not None else None)
         except (SimulationError, KeyboardInterrupt) as err:
             k = plan.steps_done if plan is not None else 0
@@ -297,7 +299,9 @@ class Master:
         return Results(time=t0 + h * np.arange(data.shape[0]), columns=[columns[i] for i in keep],
                        data=data[:, keep], complete=complete, wall_time=wall, steps=k, error=error,
                        meta={"coupling": self.config.coupling, "step_size": h,
-                             "components": {i.name: str(i.path) for i in self.infos}})
+                             "components": {i.name: str(i.path) for i in self.infos},
+                             # unpacking, loading and initializing the FMUs, before the first step
+                             "startup_s": self.startup_time})
 
     def _initialize(self, instances: list[_Instance], t0: float):
         cfg = self.config

@@ -105,7 +105,11 @@ def compute(results: Results, g: float = 9.81) -> dict:
     metrics["max_swing_amplitude_end_constant_deg"] = float(max(amps)) if amps else None
     metrics["replan_count"] = int(r["planner.replan_count"][-1])
     metrics["wall_time_s"] = float(r.wall_time)
-    metrics["us_per_step"] = float(1e6 * r.wall_time / max(1, r.steps))
+    startup = r.meta.get("startup_s")
+    metrics["startup_s"] = float(startup) if startup is not None else None
+    # the cost of stepping alone: loading and initializing the FMUs is paid once per run
+    stepping = r.wall_time - (startup or 0.0)
+    metrics["us_per_step"] = float(1e6 * stepping / max(1, r.steps))
     metrics["real_time_factor"] = float(metrics["simulated_time_s"] / r.wall_time) if r.wall_time > 0 else None
     return metrics
 

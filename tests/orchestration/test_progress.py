@@ -4,10 +4,15 @@ import io
 from orchestration import cli
 
 
+class Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
 def test_progress_is_silent_for_a_second_then_draws(monkeypatch):
     clock = iter([100.0, 100.5, 101.5, 102.0])
     monkeypatch.setattr(cli.time, "perf_counter", lambda: next(clock))
-    stream = io.StringIO()
+    stream = Terminal()
     bar = cli.Progress("fast-III", stream)          # started at 100.0 s
     bar(10.0, 54.0)                                 # 0.5 s later: nothing yet
     assert stream.getvalue() == ""
@@ -16,3 +21,13 @@ def test_progress_is_silent_for_a_second_then_draws(monkeypatch):
     assert "t =   27.00 s" in stream.getvalue()
     bar.close()
     assert stream.getvalue().endswith("\n")
+
+
+def test_no_progress_bar_into_a_log_file(monkeypatch):
+    clock = iter([100.0, 105.0])
+    monkeypatch.setattr(cli.time, "perf_counter", lambda: next(clock))
+    stream = io.StringIO()
+    bar = cli.Progress("fast-III", stream)
+    bar(27.0, 54.0)
+    bar.close()
+    assert stream.getvalue() == ""
