@@ -1,8 +1,8 @@
 """Variable table of the CraneController FMU: inputs, outputs and parameters.
 
 Parameter start values are the paper's (Khatamianfar & Savkin 2019): the drive model of
-Table 1 (read as in ``01-plant.md``), the gains of Table 3, T_s = 0.01 s, m = 0.8 kg,
-g = 9.81 m/s^2 and the 24 V drive limit.  This table is the only place they are written.
+Table 1 (from ``cranefmi.rig``, shared with the plant), the gains of Table 3, T_s = 0.01 s,
+m = 0.8 kg, g = 9.81 m/s^2 and the 24 V drive limit, the others written only here.
 
 The drive parameters here are the controller's *assumed* model (the one it designs its
 ZOH model, observer and feedforward with).  They carry the same names as the plant's
@@ -11,17 +11,10 @@ configuration: a controller with a mismatched model is a legitimate experiment.
 """
 import math
 
+from cranefmi.rig import AXES as _AXES, drive_parameters
 from cranefmi.variables import Variable, input_, output, parameter
 
-_AXES = {"x": "travelling (X)", "y": "traversing (Y)", "l": "hoisting"}
 _SWING = {"x": "X", "y": "Y"}
-
-#: Table 1: axis -> (J_e [kg.m], B_e [kg.m/s], r_g [-], R_p [m], K_e [N.m/V], alpha1 [N.m], alpha2 [N.m])
-TABLE_1 = {
-    "x": (75e-4, 96.3e-3, 13e-3, 37.5e-3, 14e-4, 23e-4, 21e-4),
-    "y": (40e-4, 97.5e-3, 13e-3, 37.5e-3, 14e-4, 14e-4, 11e-4),
-    "l": (66e-4, 24.5e-2, 13e-3, 13.5e-3, 14e-4, 13e-4, 14e-4),
-}
 
 #: Table 3: axis -> (k1 [V/m], k2 [V.s/m], l1 [-], l2 [1/s])
 TABLE_3_AXES = {
@@ -46,25 +39,6 @@ U_MAX = 24.0
 L_MEAS_START = 0.20
 
 _HALF_PI = math.pi / 2
-
-
-def _drive_parameters(axis: str) -> list[Variable]:
-    je, be, rg, rp, ke, a1, a2 = TABLE_1[axis]
-    name = _AXES[axis]
-    return [
-        parameter(f"J_e{axis}", je, "kg.m", f"assumed equivalent inertia of the {name} drive (eq. 7-9)",
-                  min=0.0, min_open=True),
-        parameter(f"B_e{axis}", be, "kg.m/s", f"assumed equivalent viscous damping of the {name} drive", min=0.0),
-        parameter(f"r_g{axis}", rg, "1", f"assumed gear ratio of the {name} drive (r = r_g*R_p)", min=0.0, min_open=True),
-        parameter(f"R_p{axis}", rp, "m", f"assumed pulley radius of the {name} drive (r = r_g*R_p)",
-                  min=0.0, min_open=True),
-        parameter(f"K_e{axis}", ke, "N.m/V", f"assumed voltage-to-torque constant of the {name} drive",
-                  min=0.0, min_open=True),
-        parameter(f"alpha1_{axis}", a1, "N.m",
-                  f"assumed Coulomb friction of the {name} drive for v_ref > 0 (f_cf = +alpha1, eq. 15)", min=0.0),
-        parameter(f"alpha2_{axis}", a2, "N.m",
-                  f"assumed Coulomb friction of the {name} drive for v_ref < 0 (f_cf = -alpha2, eq. 15)", min=0.0),
-    ]
 
 
 def _gain_parameters(axis: str) -> list[Variable]:
@@ -132,9 +106,9 @@ VARIABLES: tuple[Variable, ...] = (
     output("f_d_hat_l", "N.m", "computed load disturbance of the hoist of sample k, r_l F_l + f_cfl (eqs. 14, 15)"),
     # -- parameters ---------------------------------------------------------------------------
     parameter("T_s", T_S, "s", "sampling time; a doStep must be a whole multiple of it", min=0.0, min_open=True),
-    *_drive_parameters("x"),
-    *_drive_parameters("y"),
-    *_drive_parameters("l"),
+    *drive_parameters("x", "assumed "),
+    *drive_parameters("y", "assumed "),
+    *drive_parameters("l", "assumed "),
     *_gain_parameters("x"),
     *_gain_parameters("y"),
     *_gain_parameters("l"),

@@ -1,35 +1,13 @@
 """Variable table of the CranePlant FMU: inputs, outputs and the rig's parameters.
 
-Parameter start values are the paper's (Khatamianfar & Savkin 2019, Table 1, read as in
-``01-plant.md``); this table is the only place they are written.
+Parameter start values are the paper's (Khatamianfar & Savkin 2019): the drives of Table 1
+come from ``cranefmi.rig`` (shared with the controller's assumed model), every other value is
+written only here.
 """
 import math
 
+from cranefmi.rig import drive_parameters
 from cranefmi.variables import input_, output, parameter, Variable
-
-_AXES = {"x": "travelling (X)", "y": "traversing (Y)", "l": "hoisting"}
-
-#: Table 1: axis -> (J_e [kg.m], B_e [kg.m/s], r_g [-], R_p [m], K_e [N.m/V], alpha1 [N.m], alpha2 [N.m])
-TABLE_1 = {
-    "x": (75e-4, 96.3e-3, 13e-3, 37.5e-3, 14e-4, 23e-4, 21e-4),
-    "y": (40e-4, 97.5e-3, 13e-3, 37.5e-3, 14e-4, 14e-4, 11e-4),
-    "l": (66e-4, 24.5e-2, 13e-3, 13.5e-3, 14e-4, 13e-4, 14e-4),
-}
-
-
-def _axis_parameters(axis: str) -> list[Variable]:
-    je, be, rg, rp, ke, a1, a2 = TABLE_1[axis]
-    name = _AXES[axis]
-    return [
-        parameter(f"J_e{axis}", je, "kg.m", f"equivalent inertia of the {name} drive (motor side, eq. 7-9)", min=0.0, min_open=True),
-        parameter(f"B_e{axis}", be, "kg.m/s", f"equivalent viscous damping of the {name} drive", min=0.0),
-        parameter(f"r_g{axis}", rg, "1", f"gear ratio of the {name} drive", min=0.0, min_open=True),
-        parameter(f"R_p{axis}", rp, "m", f"pulley radius of the {name} drive", min=0.0, min_open=True),
-        parameter(f"K_e{axis}", ke, "N.m/V", f"voltage-to-torque constant of the {name} drive", min=0.0, min_open=True),
-        parameter(f"alpha1_{axis}", a1, "N.m", f"Coulomb friction of the {name} drive, positive direction (eq. 15)", min=0.0),
-        parameter(f"alpha2_{axis}", a2, "N.m", f"Coulomb friction of the {name} drive, negative direction (eq. 15)", min=0.0),
-    ]
-
 
 _HALF_PI = math.pi / 2
 
@@ -62,9 +40,9 @@ VARIABLES: tuple[Variable, ...] = (
     output("load_z", "m", "load position Z (up; the trolley is at z = 0)"),
     output("energy", "J", "total mechanical energy: drives, load kinetic, load potential (z = 0 at the trolley)"),
     # -- parameters --------------------------------------------------------------------
-    *_axis_parameters("x"),
-    *_axis_parameters("y"),
-    *_axis_parameters("l"),
+    *drive_parameters("x"),
+    *drive_parameters("y"),
+    *drive_parameters("l"),
     parameter("m", 0.8, "kg", "load mass", min=0.0, min_open=True),
     parameter("g", 9.81, "m/s2", "gravitational acceleration", min=0.0, min_open=True),
     parameter("u_max", 24.0, "V", "drive limit: inputs are clipped to +-u_max", min=0.0, min_open=True),
