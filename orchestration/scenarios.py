@@ -89,6 +89,28 @@ _TOP_KEYS = {"name", "description", "trajectory", "scenario", "coupling", "stop_
 _SCHEDULE_KEYS = {"input", "times", "values"}
 
 
+def read_toml(path: Path, what: str, known: set[str]) -> tuple[dict, str]:
+    """The TOML file ``path`` as (data, text), or ConfigError; keys outside ``known`` are errors.
+
+    ``what`` names the kind of file in the messages ("scenario", "sweep").
+    """
+    try:
+        text = Path(path).read_text()
+    except FileNotFoundError:
+        raise ConfigError(f"{what} file {path} does not exist") from None
+    except OSError as err:
+        raise ConfigError(f"{what} file {path} cannot be read: {err.strerror}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"{what} file {path} is not valid TOML: {err}") from None
+    unknown = set(data) - known
+    if unknown:
+        raise ConfigError(f"{Path(path).name}: unknown key(s) {', '.join(sorted(unknown))}; "
+                          f"known: {', '.join(sorted(known))}")
+    return data, text
+
+
 def load_scenario_file(path, base: Optional[SystemConfig] = None) -> tuple[str, SystemConfig]:
     """Read a TOML scenario file; returns (name, SystemConfig).
 
@@ -99,16 +121,7 @@ def load_scenario_file(path, base: Optional[SystemConfig] = None) -> tuple[str, 
     and ``values`` (held from each time on).
     """
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError(f"scenario file {path} does not exist") from None
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"scenario file {path} is not valid TOML: {err}") from None
-    unknown = set(data) - _TOP_KEYS
-    if unknown:
-        raise ConfigError(f"{path.name}: unknown key(s) {', '.join(sorted(unknown))}; "
-                          f"known: {', '.join(sorted(_TOP_KEYS))}")
+    data, _ = read_toml(path, "scenario", _TOP_KEYS)
     fmus = data.get("fmus", {})
     if not isinstance(fmus, dict):
         raise ConfigError(f"{path.name}: [fmus] must be a table of role = path")

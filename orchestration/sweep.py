@@ -123,7 +123,6 @@ import math
 import os
 import sys
 import time
-import tomllib
 import uuid
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -132,7 +131,7 @@ from typing import Any, Callable, Optional
 import numpy as np
 
 from .master import Schedule, SystemConfig
-from .scenarios import ROLES, load_scenario_file, paper_case
+from .scenarios import ROLES, load_scenario_file, paper_case, read_toml
 from .system import ConfigError, load_component, safe_name
 
 #: environment variable of the worker-crash test hook (see the module docstring)
@@ -294,20 +293,7 @@ def _flatten_distributions(path: Path, table: dict) -> list[tuple[str, Any]]:
 def load_sweep_file(path) -> SweepSpec:
     """Read and check a sweep file against the FMUs' model descriptions (nothing is run)."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise ConfigError(f"sweep file {path} does not exist") from None
-    except OSError as err:
-        raise ConfigError(f"sweep file {path} cannot be read: {err.strerror}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"sweep file {path} is not valid TOML: {err}") from None
-    unknown = set(data) - _TOP_KEYS
-    if unknown:
-        raise ConfigError(f"{path.name}: unknown key(s) {', '.join(sorted(unknown))}; "
-                          f"known: {', '.join(sorted(_TOP_KEYS))}")
+    data, text = read_toml(path, "sweep", _TOP_KEYS)
     # -- base case
     if "scenario_file" in data:
         if "trajectory" in data or "scenario" in data:
