@@ -138,11 +138,11 @@ class LibcosimMaster:
         from .ssp import resolved_parameters
 
         cfg = self.config
-        params, stop = resolved_parameters(cfg)
+        params, stop = resolved_parameters(cfg, self._master)
         if self.source == "ssp":
             from .ssp import export_ssp
 
-            return export_ssp(cfg, folder / "system.ssp"), params, stop
+            return export_ssp(cfg, folder / "system.ssp", resolved=(params, stop)), params, stop
         from .osp import export_osp
 
         return export_osp(cfg, folder / "OspSystemStructure.xml", resolved=(params, stop)), params, stop

@@ -44,7 +44,7 @@ def system_structure(cfg: SystemConfig, resolved: Optional[tuple[dict, float]] =
     from .ssp import resolved_parameters
 
     master = Master(cfg)
-    params, stop = resolved if resolved is not None else resolved_parameters(cfg)
+    params, stop = resolved if resolved is not None else resolved_parameters(cfg, master)
     q = str   # unqualified tags in the default namespace, as in libcosim's own examples
     root = ET.Element("OspSystemStructure", {"xmlns": OSP_NS, "version": "0.1"})
     ET.SubElement(root, q("StartTime")).text = repr(float(cfg.start_time))

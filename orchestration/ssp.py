@@ -50,9 +50,12 @@ def _value_text(kind: str, value) -> str:
     return repr(float(value))
 
 
-def resolved_parameters(cfg: SystemConfig) -> tuple[dict[str, dict], float]:
-    """Every parameter value the run sets, initial-state links resolved, and the stop time."""
-    master = Master(cfg)
+def resolved_parameters(cfg: SystemConfig, master: Optional[Master] = None) -> tuple[dict[str, dict], float]:
+    """Every parameter value the run sets, initial-state links resolved, and the stop time.
+
+    This initializes every component once; ``master`` is ``Master(cfg)`` if the caller has one.
+    """
+    master = master if master is not None else Master(cfg)
     linked, estimate = master.initial_values()
     params = {name: dict(values) for name, values in cfg.parameters.items()}
     for comp, values in linked.items():
@@ -64,10 +67,14 @@ def resolved_parameters(cfg: SystemConfig) -> tuple[dict[str, dict], float]:
     return params, float(stop)
 
 
-def system_description(cfg: SystemConfig, name: str, sources: dict[str, str]) -> ET.Element:
-    """The ``SystemStructureDescription`` element of ``cfg``; ``sources`` maps component -> FMU path in the archive."""
+def system_description(cfg: SystemConfig, name: str, sources: dict[str, str],
+                       resolved: Optional[tuple[dict, float]] = None) -> ET.Element:
+    """The ``SystemStructureDescription`` element of ``cfg``; ``sources`` maps component -> FMU path in the archive.
+
+    ``resolved`` is what :func:`resolved_parameters` returns for ``cfg``, if the caller has it.
+    """
     master = Master(cfg)
-    params, stop = resolved_parameters(cfg)
+    params, stop = resolved if resolved is not None else resolved_parameters(cfg, master)
     root = ET.Element(_q("ssd", "SystemStructureDescription"), {"version": "1.0", "name": name})
     system = ET.SubElement(root, _q("ssd", "System"), {"name": name})
     elements = ET.SubElement(system, _q("ssd", "Elements"))
@@ -121,13 +128,17 @@ def system_description(cfg: SystemConfig, name: str, sources: dict[str, str]) ->
     return root
 
 
-def export_ssp(cfg: SystemConfig, path, name: str = "crane") -> Path:
-    """Write ``cfg`` as an SSP archive at ``path`` (temporary name, renamed when complete)."""
+def export_ssp(cfg: SystemConfig, path, name: str = "crane",
+               resolved: Optional[tuple[dict, float]] = None) -> Path:
+    """Write ``cfg`` as an SSP archive at ``path`` (temporary name, renamed when complete).
+
+    ``resolved``: what :func:`resolved_parameters` returns for ``cfg``, if the caller has it.
+    """
     path = Path(path)
     sources = {comp: f"resources/{Path(fmu).name}" for comp, fmu in cfg.components.items()}
     if len(set(sources.values())) != len(sources):
         raise ConfigError("two components use FMU files of the same name; rename one to export an SSP")
-    root = system_description(cfg, name, sources)
+    root = system_description(cfg, name, sources, resolved)
     ET.indent(root)
     xml = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
     path.parent.mkdir(parents=True, exist_ok=True)
