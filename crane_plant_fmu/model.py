@@ -199,22 +199,6 @@ class PlantModel:
         rho_y = (Cy * fwy - Sx * Sy * fwx) / m - (2.0 * vl * wy + l * Cy * Sy * wx * wx + g * Cx * Sy)
         return (ax, ay, al, (rho_x - Cx * ax) / (l * Cy), (rho_y - Cy * ay + Sx * Sy * ax) / l, tension)
 
-    def holding_torques(self, s=None, acc=None):
-        """Friction torque [N.m] each drive needs to stay still in the current mode.
-
-        For a stuck drive i (velocity 0, no sliding friction in its drive term):
-        ``f_i = r_i.(K_ei.u_i/r_i + lambda.w_i)``, the motor torque plus the rope tension's pull.
-        Zero for sliding drives.
-        """
-        s = self.s if s is None else s
-        x, y, l, tx, ty, vx, vy, vl, wx, wy = s
-        if acc is None:
-            acc = self._accelerations(l, tx, ty, vx, vy, vl, wx, wy)
-        tension = acc[5]
-        w = (_sin(tx) * _cos(ty), _sin(ty), 1.0)
-        return tuple(self.r[i] * (self._drive[i] + tension * w[i]) if self.direction[i] == 0 else 0.0
-                     for i in range(3))
-
     def _rk4(self, s, h, a1=None):
         """One classical Runge-Kutta step of size h [s] in the current mode.
 
@@ -259,7 +243,8 @@ class PlantModel:
         for _ in range(3):
             s = self.s
             acc = self._accelerations(s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9])
-            # holding torque of stuck drive i: r_i (K_ei u_i / r_i + lambda w_i), see holding_torques
+            # friction torque stuck drive i needs to stay still (velocity 0, no sliding friction in
+            # its drive term): r_i (K_ei u_i / r_i + lambda w_i), the motor plus the rope's pull
             tension, drive = acc[5], self._drive
             w = (_sin(s[3]) * _cos(s[4]), _sin(s[4]), 1.0)
             # release the drive that is furthest past its breakaway level first; releasing it
@@ -403,12 +388,6 @@ class PlantModel:
             if abs(angle) >= 0.5 * math.pi:
                 raise PlantError(f"swing angle {name} = {angle:.6g} rad left the valid region "
                                  f"|{name}| < pi/2 at t = {t:.6g} s")
-
-    def load_position(self, s=None):
-        """Load position (x, y, z) [m], z up with the trolley at z = 0."""
-        x, y, l, tx, ty = (self.s if s is None else s)[:5]
-        Sx, Cx, Sy, Cy = _sin(tx), _cos(tx), _sin(ty), _cos(ty)
-        return (x + l * Sx * Cy, y + l * Sy, -l * Cx * Cy)
 
     def energy(self, s=None) -> float:
         """Total energy [J]: sum (J_ei/r_i) d_i'^2/2 + m |p'|^2/2 + m g p_z."""

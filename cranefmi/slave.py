@@ -369,8 +369,3 @@ class TableSlave(Fmi2Slave):
                 start = typed.attrib.pop("start")
                 typed.set("start", start)
         return root
-
-
-def finite(value: float) -> bool:
-    """True for a finite float (not NaN, not inf)."""
-    return math.isfinite(value)
