@@ -26,6 +26,11 @@ from typing import Optional
 #: the roles, in dataflow (Gauss-Seidel) order: planner -> controller -> plant
 ROLES: tuple[str, ...] = ("planner", "controller", "plant")
 
+#: the roles in the order a host that initializes one FMU after the other should use: the
+#: plant's measurements come from its state, the planner's references from its parameters
+#: and time, and the controller computes from both
+SOURCES_FIRST: tuple[str, ...] = ("plant", "planner", "controller")
+
 #: producer of a signal that no FMU produces: the scenario's schedules (start value otherwise)
 SCENARIO = "scenario"
 

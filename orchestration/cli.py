@@ -46,15 +46,48 @@ class Progress:
 
 # -- commands ---------------------------------------------------------------------------------
 def _cmd_build(args) -> int:
-    from .build import FMU_DIR, build_all
+    from .build import FMU_DIR
 
-    for path in build_all(Path(args.out) if args.out else FMU_DIR):
+    out = Path(args.out) if args.out else FMU_DIR
+    if args.examples:
+        from .build_examples import build_examples
+
+        paths = build_examples(out / "examples")
+    else:
+        from .build import build_all
+
+        paths = build_all(out)
+    for path in paths:
         print(path)
     return 0
 
 
+def _parse_set(items) -> dict[str, dict[str, object]]:
+    """``["plant.m=1.2", ...]`` -> ``{"plant": {"m": 1.2}}``; values are TOML values."""
+    import tomllib
+
+    from .scenarios import ROLES
+
+    out: dict[str, dict[str, object]] = {}
+    for item in items:
+        left, sep, text = str(item).partition("=")
+        role, dot, name = left.strip().partition(".")
+        if not sep or not dot or not name:
+            raise ConfigError(f"--set {item!r}: write ROLE.PARAMETER=VALUE, e.g. plant.m=1.2")
+        if role not in ROLES:
+            raise ConfigError(f"--set {item!r}: unknown role {role!r}; roles are {', '.join(ROLES)}")
+        try:
+            value = tomllib.loads(f"v = {text.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            raise ConfigError(f"--set {item!r}: {text.strip()!r} is not a value (a number, true/false, "
+                              "or a quoted string)") from None
+        out.setdefault(role, {})[name.strip()] = value
+    return out
+
+
 def _config_from_args(args):
-    from .scenarios import load_scenario_file, paper_case
+    """(run name, SystemConfig) of the command line; the name says what runs."""
+    from .scenarios import load_scenario_file, paper_case, parse_rename
 
     if args.config:
         name, cfg = load_scenario_file(args.config)
@@ -64,14 +97,33 @@ def _config_from_args(args):
         trajectory, scenario = args.trajectory or "fast", args.scenario or "III"
         cfg = paper_case(trajectory, scenario)
         name = f"{trajectory}-{scenario}"
-    swaps = {role: Path(getattr(args, role)).resolve() for role in ("plant", "controller", "planner")
+    swaps = {role: Path(getattr(args, role)).resolve() for role in ("planner", "controller", "plant")
              if getattr(args, role)}
     if swaps:
         components = dict(cfg.components)
         components.update(swaps)
         cfg = replace(cfg, components=components)
+        name += "".join(f"-{role}-{path.stem}" for role, path in swaps.items())
+    if getattr(args, "set", None):
+        params = {role: dict(v) for role, v in cfg.parameters.items()}
+        for role, values in _parse_set(args.set).items():
+            params.setdefault(role, {}).update(values)
+        cfg = replace(cfg, parameters=params)
+    if getattr(args, "rename", None):
+        renames = {role: dict(v) for role, v in cfg.renames.items()}
+        for role, mapping in parse_rename(args.rename).items():
+            renames.setdefault(role, {}).update(mapping)
+        cfg = replace(cfg, renames=renames)
+    if getattr(args, "stop_time", None) is not None:
+        cfg = replace(cfg, stop_time=args.stop_time, stop_when=None)
     if args.coupling:
         cfg = replace(cfg, coupling=args.coupling)
+    if cfg.coupling != "gauss-seidel" and not args.config:
+        name += f"-{cfg.coupling}"
+    elif args.coupling and args.config:
+        name += f"-{cfg.coupling}"
+    if getattr(args, "engine", "fmpy") != "fmpy":
+        name += f"-{args.engine}"
     return name, cfg
 
 
@@ -91,14 +143,36 @@ def make_master(cfg, engine: str = "fmpy"):
     raise ConfigError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
 
 
+class PostProcessingError(Exception):
+    """The run completed and its results are kept, but a metric or a figure failed."""
+
+
+def _report_system(master, stream=None) -> None:
+    """The warnings of a system and the presets it skipped, on stderr."""
+    stream = stream if stream is not None else sys.stderr
+    report = master.report()
+    for warning in report["warnings"]:
+        print(f"crane: warning: {warning}", file=stream)
+    if report["presets_skipped"]:
+        items = ", ".join(f"{s['preset']} ({s['reason']})" for s in report["presets_skipped"])
+        print(f"crane: note: presets skipped: {items}", file=stream)
+
+
 def run_case(name, cfg, out_dir: Path, figures=True, quiet=False, engine="fmpy"):
-    """Run one configuration into ``out_dir``; returns (results, metrics, written paths)."""
+    """Run one configuration into ``out_dir``; returns (results, metrics, written paths).
+
+    The system is validated before the folder is touched.  ``results.csv`` is committed as
+    soon as the run completes, before any metric or figure: a failure in post-processing
+    keeps it, writes ``error.txt`` and raises :class:`PostProcessingError`.
+    """
     from . import output, plots
     from .master import RunInterrupted, SimulationError
     from .metrics import compute
 
-    out = output.prepare(out_dir)
     master = make_master(cfg, engine)
+    if not quiet:
+        _report_system(master)
+    out = output.prepare(out_dir)
     progress = Progress(name) if not quiet else None
     try:
         results = master.run(progress)
@@ -109,13 +183,24 @@ def run_case(name, cfg, out_dir: Path, figures=True, quiet=False, engine="fmpy")
         raise
     if progress:
         progress.close()
-    metrics = {"name": name, "engine": engine, "coupling": results.meta.get("coupling", cfg.coupling),
-               "components": {k: str(v) for k, v in cfg.components.items()}, **compute(results)}
-    staged = {out / output.RESULTS: output.write_csv(results, out / output.RESULTS),
-              out / output.METRICS: output.write_json(metrics, out / output.METRICS)}
-    if figures:
-        staged.update(plots.figures(results, out, title=f"({name})"))
-    written = output.commit(staged)
+    written = output.commit({out / output.RESULTS: output.write_csv(results, out / output.RESULTS)})
+    try:
+        system = master.report()
+        metrics = {"name": name, "engine": engine, "coupling": results.meta.get("coupling", cfg.coupling),
+                   "components": {k: str(v) for k, v in cfg.components.items()},
+                   "warnings": system["warnings"], "presets_skipped": system["presets_skipped"],
+                   "renames": system["renames"], "stop_rule": system["stop"], **compute(results)}
+        staged = {out / output.METRICS: output.write_json(metrics, out / output.METRICS)}
+        if figures:
+            drawn = plots.figures(results, out, title=f"({name})")
+            staged.update(drawn[0] if isinstance(drawn, tuple) else drawn)
+    except Exception as err:  # the completed run stays; the failure is reported, not hidden
+        for tmp in out.glob(".*.tmp"):
+            tmp.unlink()
+        message = f"post-processing failed ({type(err).__name__}: {err}); {out / output.RESULTS} is complete"
+        (out / output.ERROR).write_text(message + "\n")
+        raise PostProcessingError(message) from None
+    written = output.commit(staged) + written
     return results, metrics, written
 
 
@@ -147,14 +232,25 @@ def _cmd_run(args) -> int:
 def _run_ssp(args) -> int:
     from .ssp import SspSystem
 
-    others = [flag for flag in ("trajectory", "scenario", "config", "plant", "controller", "planner")
+    others = [flag for flag in ("trajectory", "scenario", "config", "plant", "controller", "planner", "rename")
               if getattr(args, flag)]
     if others:
         raise ConfigError(f"--ssp describes the whole system; drop --{others[0]} (edit the SSD instead)")
     with SspSystem(args.ssp, coupling=args.coupling) as system:
-        out = Path(args.out) if args.out else DEFAULT_OUT / system.name
-        _, metrics, written = run_case(system.name, system.config, out, figures=not args.no_figures,
-                                       engine=args.engine)
+        cfg, name = system.config, system.name
+        if args.set:
+            params = {role: dict(v) for role, v in cfg.parameters.items()}
+            for role, values in _parse_set(args.set).items():
+                params.setdefault(role, {}).update(values)
+            cfg = replace(cfg, parameters=params)
+        if args.stop_time is not None:
+            cfg = replace(cfg, stop_time=args.stop_time)
+        if args.coupling and args.coupling != "gauss-seidel":
+            name += f"-{args.coupling}"
+        if args.engine != "fmpy":
+            name += f"-{args.engine}"
+        out = Path(args.out) if args.out else DEFAULT_OUT / name
+        _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures, engine=args.engine)
     _print_metrics(metrics)
     for path in written:
         print(f"  wrote {path}")
@@ -281,6 +377,17 @@ def _cmd_plot(args) -> int:
     return 0
 
 
+def _seconds(text: str) -> float:
+    """A ``--stop-time`` value: a finite number of seconds (the master checks its range)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if value != value or value in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number of seconds")
+    return value
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error (the usage is one ``crane -h`` away)."""
 
@@ -294,6 +401,8 @@ def make_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     b = sub.add_parser("build", help="build the three FMUs into fmus/")
     b.add_argument("--out", help="output folder (default: fmus/ of the checkout)")
+    b.add_argument("--examples", action="store_true",
+                   help="build the third-party examples of examples/ into <out>/examples instead")
     b.set_defaults(func=_cmd_build)
 
     def system_options(p):
@@ -302,6 +411,14 @@ def make_parser() -> argparse.ArgumentParser:
         p.add_argument("--config", help="TOML scenario file")
         for role in ("plant", "controller", "planner"):
             p.add_argument(f"--{role}", metavar="FMU", help=f"use this FMU as the {role}")
+        p.add_argument("--rename", action="append", metavar="ROLE.NAME=CONTRACT",
+                       help="map an FMU's own variable name to the contract's, e.g. controller.voltage_x=u_x "
+                            "(repeatable)")
+        p.add_argument("--set", action="append", metavar="ROLE.PARAMETER=VALUE",
+                       help="set a parameter, e.g. plant.m=1.2 (repeatable; an error if the FMU lacks it)")
+        p.add_argument("--stop-time", type=_seconds, metavar="SECONDS",
+                       help="end of the run (default: when the planner reports `finished`, else the "
+                            "planner FMU's DefaultExperiment stopTime)")
 
     def run_options(p):
         p.add_argument("--out", help="output folder")
@@ -352,7 +469,7 @@ def main(argv=None) -> int:
     except ConfigError as err:
         print(f"crane: error: {err}", file=sys.stderr)
         return 2
-    except (SimulationError, RunInterrupted) as err:
+    except (SimulationError, RunInterrupted, PostProcessingError) as err:
         print(f"crane: error: {err}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

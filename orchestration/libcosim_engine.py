@@ -173,8 +173,8 @@ class LibcosimMaster:
                 comp = inst.fmu.component
                 _check(inst, t0, "fmi2SetupExperiment", inst.function("fmi2SetupExperiment")(comp, 0, 0.0, t0, 0, 0.0))
                 _check(inst, t0, "fmi2EnterInitializationMode", inst.function("fmi2EnterInitializationMode")(comp))
-            links = [(instances[c.source.component], instances[c.source.component].info.variable(c.source.name),
-                      instances[c.target.component], instances[c.target.component].info.variable(c.target.name))
+            links = [(instances[c.source.component], instances[c.source.component].info.variable(c.source.key),
+                      instances[c.target.component], instances[c.target.component].info.variable(c.target.key))
                      for c in self.connections]
             try:
                 for _ in range(len(instances)):
@@ -247,7 +247,9 @@ class LibcosimMaster:
                      CosimVariableType.BOOLEAN.value: "Boolean"}
             outputs: dict[str, list[tuple[str, str, int]]] = {}
             for comp in cfg.components:
-                outputs[comp] = [(v.name.decode(), kinds[v.type], v.reference)
+                # recorded under their system names (renames applied), as in our master
+                keys = self._master.renames.get(comp, {})
+                outputs[comp] = [(keys.get(v.name.decode(), v.name.decode()), kinds[v.type], v.reference)
                                  for v in execution.slave_variables(index[comp])
                                  if v.causality == CosimVariableCausality.OUTPUT.value and v.type in kinds]
             series = CosimObserver.create_time_series()
@@ -335,7 +337,8 @@ class LibcosimMaster:
             for k in np.flatnonzero(~np.isnan(values)):
                 # NaN before the first time: the input keeps its start value, as in our master
                 if values[k] != previous:
-                    changes.setdefault(int(k), []).append((index[comp], refs[name], float(values[k])))
+                    own = {i.name: i for i in self._master.infos}[comp].variable(name).name
+                    changes.setdefault(int(k), []).append((index[comp], refs[own], float(values[k])))
                     previous = values[k]
         return changes
 

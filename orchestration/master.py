@@ -30,7 +30,8 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 from fmpy import calloc, free
 
 from .archive import safe_extract
-from .system import ComponentInfo, ConfigError, Connection, connect, connect_explicit, load_component
+from .system import (ComponentInfo, ConfigError, Connection, apply_renames, connect, connect_explicit,
+                     infer_renames, load_component)
 
 COUPLINGS = ("gauss-seidel", "jacobi")
 
@@ -75,26 +76,36 @@ class Schedule:
 class SystemConfig:
     """Everything a run needs, as data.
 
-    ``components`` is ordered in dataflow (Gauss-Seidel) order.  ``init_links`` copy an
-    output of an initialized component into a parameter of a later one before it
-    initializes, e.g. the plant starts where the planner's reference starts.
+    ``components`` is ordered in dataflow (Gauss-Seidel) order.  ``parameters`` are set
+    explicitly (a component that lacks one is an error); ``presets`` are soft: each applies
+    only where the FMU declares it (the paper's switches), and the run records the ones it
+    skipped.  ``init_links`` copy an output of an initialized component into a parameter of a
+    later one before it initializes, e.g. the plant starts where the planner's reference
+    starts; they are soft like presets.  ``renames`` map, per component, an FMU's own variable
+    names to system (contract) names.
     """
 
     components: dict[str, Path]
     parameters: dict[str, dict[str, object]] = field(default_factory=dict)
+    presets: dict[str, dict[str, object]] = field(default_factory=dict)
+    renames: dict[str, dict[str, str]] = field(default_factory=dict)
     free_inputs: tuple[str, ...] = ()
     init_links: tuple[tuple[str, str, str, str], ...] = ()
-    contract: tuple[tuple[str, str, str], ...] = ()
+    #: check the components that fill a role against the contract (cranefmi.contract)
+    use_contract: bool = True
     schedules: list[Schedule] = field(default_factory=list)
     coupling: str = "gauss-seidel"
     step_size: float = 0.01
     start_time: float = 0.0
     stop_time: Optional[float] = None
-    stop_when: Optional[tuple[str, str]] = None   # (component, Boolean output): stop once it is true
+    #: (component, Boolean output): stop once it is true.  Without that output the run ends at
+    #: the component's DefaultExperiment stopTime, and without one it cannot start.
+    stop_when: Optional[tuple[str, str]] = None
     #: (component, output) read after initialization that estimates the end of the run: what an
     #: exported system (SSP, OSP) uses as its fixed stop time when ``stop_when`` has none
     stop_estimate: Optional[tuple[str, str]] = None
-    #: explicit connections (source, output, target, input), e.g. from an SSD; None: by name
+    #: explicit connections (source, output, target, input) by the FMUs' own names, e.g. from an
+    #: SSD; None: by system name
     connections: Optional[tuple[tuple[str, str, str, str], ...]] = None
     max_time: float = 3600.0
 
@@ -172,50 +183,142 @@ class Master:
         if not config.step_size > 0:
             raise ConfigError(f"step size must be positive, got {config.step_size}")
         self.config = config
-        self.infos = [load_component(name, path) for name, path in config.components.items()]
+        infos = [load_component(name, path) for name, path in config.components.items()]
+        renames = {comp: dict(m) for comp, m in config.renames.items()}
+        if config.connections is not None:
+            for comp, mapping in infer_renames(infos, config.connections).items():
+                renames.setdefault(comp, {}).update(mapping)
+        self.infos, problems = apply_renames(infos, renames)
+        self.renames = {c.name: dict(c.renames) for c in self.infos if c.renames}
         schedule_targets = [s.target for s in config.schedules]
         free = set(config.free_inputs) | set(schedule_targets)
-        if config.connections is None:
-            self.connections: list[Connection] = connect(self.infos, free, config.contract)
-        else:
-            self.connections = connect_explicit(self.infos, config.connections, free)
-        self._check_parameters()
-        self._check_schedules()
+        try:
+            if config.connections is None:
+                wiring = connect(self.infos, free, config.use_contract)
+            else:
+                wiring = connect_explicit(self.infos, config.connections, free, config.use_contract)
+        except ConfigError as err:
+            problems += err.problems
+            wiring = None
+        #: what the run reports about its system: warnings, presets and links skipped, stop rule
+        self.warnings: list[str] = list(wiring.warnings) if wiring else []
+        self.connections: list[Connection] = wiring.connections if wiring else []
+        self.skipped: list[dict] = []
+        problems += self._check_parameters()
+        problems += self._check_schedules()
+        problems += self._resolve_stop()
+        if problems:
+            raise ConfigError(list(dict.fromkeys(problems)))
 
     # -- start-up validation ------------------------------------------------------------
-    def _check_parameters(self):
+    def _check_parameters(self) -> list[str]:
+        """Explicit parameters must exist; presets and init links apply where they can."""
         by_name = {i.name: i for i in self.infos}
+        problems = []
+        self.parameters: dict[str, dict[str, object]] = {}
+        for comp, params in self.config.presets.items():
+            for name, value in params.items():
+                reason = self._preset_refusal(by_name.get(comp), comp, name, value)
+                if reason:
+                    self.skipped.append({"preset": f"{comp}.{name}", "value": value, "reason": reason})
+                else:
+                    self.parameters.setdefault(comp, {})[name] = value
         for comp, params in self.config.parameters.items():
             if comp not in by_name:
-                raise ConfigError(f"parameters given for unknown component {comp!r}")
+                problems.append(f"parameters given for unknown component {comp!r}")
+                continue
             for name, value in params.items():
                 var = by_name[comp].variable(name)
                 if var is None:
-                    raise ConfigError(f"{comp} ({by_name[comp].path.name}) has no variable {name!r}")
-                if var.causality != "parameter":
-                    raise ConfigError(f"{comp}.{name} is a {var.causality}, not a parameter")
-                _coerce(var, value, f"{comp}.{name}")
-        for src, out, dst, param in self.config.init_links:
-            for comp, name, causality in ((src, out, "output"), (dst, param, "parameter")):
-                var = by_name[comp].variable(name) if comp in by_name else None
-                if var is None or var.causality != causality:
-                    raise ConfigError(f"initial-state link {src}.{out} -> {dst}.{param}: {comp} has no "
-                                      f"{causality} {name!r}")
+                    problems.append(f"{comp} ({by_name[comp].path.name}) has no variable {name!r}")
+                elif var.causality != "parameter":
+                    problems.append(f"{comp}.{name} is a {var.causality}, not a parameter")
+                else:
+                    try:
+                        _coerce(var, value, f"{comp}.{name}")
+                    except ConfigError as err:
+                        problems.append(str(err))
+                    self.parameters.setdefault(comp, {})[name] = value
+        self.init_links = []
+        for link in self.config.init_links:
+            src, out, dst, param = link
+            missing = [f"{comp} has no {causality} {name!r}" for comp, name, causality in
+                       ((src, out, "output"), (dst, param, "parameter"))
+                       if not (comp in by_name and by_name[comp].variable(name) is not None
+                               and by_name[comp].variable(name).causality == causality)]
+            if missing:
+                self.skipped.append({"preset": f"{dst}.{param} = {src}.{out}", "value": None,
+                                     "reason": "; ".join(missing)})
+            else:
+                self.init_links.append(link)
+        return problems
 
-    def _check_schedules(self):
+    @staticmethod
+    def _preset_refusal(info: Optional[ComponentInfo], comp: str, name: str, value) -> Optional[str]:
+        """Why a preset does not apply to ``info`` (None: it applies)."""
+        if info is None:
+            return f"no component {comp!r}"
+        var = info.variable(name)
+        if var is None or var.causality != "parameter":
+            return f"{info.path.name} has no parameter {name!r}"
+        try:
+            _coerce(var, value, f"{comp}.{name}")
+        except ConfigError:
+            return f"{info.path.name} declares {name!r} as {var.type}"
+        return None
+
+    def _check_schedules(self) -> list[str]:
         by_name = {i.name: i for i in self.infos}
+        problems = []
         for s in self.config.schedules:
             comp, _, name = s.target.partition(".")
             var = by_name[comp].variable(name) if comp in by_name else None
             if var is None or var.causality != "input" or var.type != "Real":
-                raise ConfigError(f"schedule target {s.target} is not a Real input of a component")
-            if len(s.times) != len(s.values) or not s.times:
-                raise ConfigError(f"schedule for {s.target}: times and values must be non-empty and of equal length")
-            if any(b < a for a, b in zip(s.times, s.times[1:])):
-                raise ConfigError(f"schedule for {s.target}: times must be increasing")
-            bad = [v for v in list(s.times) + list(s.values) if not np.isfinite(v)]
-            if bad:
-                raise ConfigError(f"schedule for {s.target}: times and values must be finite numbers, got {bad[0]}")
+                problems.append(f"schedule target {s.target} is not a Real input of a component")
+            elif len(s.times) != len(s.values) or not s.times:
+                problems.append(f"schedule for {s.target}: times and values must be non-empty and of equal length")
+            elif any(b < a for a, b in zip(s.times, s.times[1:])):
+                problems.append(f"schedule for {s.target}: times must be increasing")
+            else:
+                bad = [v for v in list(s.times) + list(s.values) if not np.isfinite(v)]
+                if bad:
+                    problems.append(f"schedule for {s.target}: times and values must be finite numbers, "
+                                    f"got {bad[0]}")
+        return problems
+
+    def _resolve_stop(self) -> list[str]:
+        """The run's end: the stop time, else a Boolean output, else a DefaultExperiment stopTime."""
+        cfg = self.config
+        self.stop_time, self.stop_when, self.stop_estimate = cfg.stop_time, None, None
+        by_name = {i.name: i for i in self.infos}
+        if cfg.stop_estimate is not None:
+            comp, name = cfg.stop_estimate
+            if comp in by_name and by_name[comp].variable(name) is not None:
+                self.stop_estimate = cfg.stop_estimate
+        if cfg.stop_time is not None:
+            self.stop_rule = f"stop time {cfg.stop_time:g} s"
+            return check_stop_time(cfg.stop_time, cfg.start_time, cfg.step_size)
+        if cfg.stop_when is None:
+            self.stop_rule = f"at most {cfg.max_time:g} s"
+            return []
+        comp, name = cfg.stop_when
+        info = by_name.get(comp)
+        if info is None:
+            return [f"stop condition names unknown component {comp!r}"]
+        var = info.variable(name)
+        if var is not None and var.causality == "output" and var.type == "Boolean":
+            self.stop_when = cfg.stop_when
+            self.stop_rule = f"when {comp}.{name} becomes true (at most {cfg.max_time:g} s)"
+            return []
+        experiment = info.model_description.defaultExperiment
+        stop = getattr(experiment, "stopTime", None) if experiment is not None else None
+        if stop is not None:
+            self.stop_time = float(stop)
+            self.stop_rule = f"the DefaultExperiment stopTime {self.stop_time:g} s of {info.label}"
+            return [f"{info.label}: DefaultExperiment {p}" for p in
+                    check_stop_time(self.stop_time, cfg.start_time, cfg.step_size)]
+        return [f"{info.label} has no Boolean output {name!r} and no DefaultExperiment stopTime: "
+                "give the stop time (--stop-time SECONDS, or stop_time in a scenario file)"]
 
     def initial_values(self) -> tuple[dict[str, dict[str, object]], Optional[float]]:
         """Initialize every component once and report what a fixed description needs.
@@ -232,14 +335,12 @@ class Master:
             self._initialize(instances, cfg.start_time)
             by_name = {i.name: i for i in instances}
             linked: dict[str, dict[str, object]] = {}
-            for src, out, dst, param in cfg.init_links:
+            for src, out, dst, param in self.init_links:
                 value = _get_one(by_name[src], by_name[src].info.variable(out), cfg.start_time)
                 linked.setdefault(dst, {})[param] = value
             stop = None
-            if cfg.stop_estimate is not None:
-                comp, name = cfg.stop_estimate
-                if comp not in by_name or by_name[comp].info.variable(name) is None:
-                    raise ConfigError(f"stop estimate {comp}.{name} does not exist")
+            if self.stop_estimate is not None:
+                comp, name = self.stop_estimate
                 stop = float(_get_one(by_name[comp], by_name[comp].info.variable(name), cfg.start_time))
             return linked, stop
         finally:
@@ -260,7 +361,7 @@ class Master:
         """
         cfg = self.config
         h, t0 = cfg.step_size, cfg.start_time
-        horizon = cfg.stop_time if cfg.stop_time is not None else cfg.max_time
+        horizon = self.stop_time if self.stop_time is not None else cfg.max_time
         n_max = int(round((horizon - t0) / h))
         if n_max < 1:
             raise ConfigError(f"stop time {horizon} must be at least one step after the start {t0}")
@@ -273,7 +374,7 @@ class Master:
             for info in self.infos:
                 instances.append(_Instance(info))
             self._initialize(instances, t0)
-            plan = _StepPlan(instances, self.connections, cfg, n_max)
+            plan = _StepPlan(instances, self.connections, cfg, n_max, self.stop_when)
             plan.allocate(window + 1 if sink is not None else n_max + 1)
             self.startup_time = _time.perf_counter() - started
             k = plan.loop(t0, h, n_max, progress, _deduplicated(sink) if sink is not None else None)
@@ -301,7 +402,12 @@ class Master:
                        meta={"coupling": self.config.coupling, "step_size": h,
                              "components": {i.name: str(i.path) for i in self.infos},
                              # unpacking, loading and initializing the FMUs, before the first step
-                             "startup_s": self.startup_time})
+                             "startup_s": self.startup_time, **self.report()})
+
+    def report(self) -> dict:
+        """What the run records about its system: warnings, skipped presets, name mappings, stop rule."""
+        return {"warnings": list(self.warnings), "presets_skipped": [dict(s) for s in self.skipped],
+                "renames": {c: dict(m) for c, m in self.renames.items()}, "stop": self.stop_rule}
 
     def _initialize(self, instances: list[_Instance], t0: float):
         cfg = self.config
@@ -317,8 +423,8 @@ class Master:
             _check(inst, t0, "fmi2SetupExperiment",
                    inst.function("fmi2SetupExperiment")(comp, 0, 0.0, t0, 0, 0.0))
             _check(inst, t0, "fmi2EnterInitializationMode", inst.function("fmi2EnterInitializationMode")(comp))
-            values = dict(cfg.parameters.get(inst.name, {}))
-            for src, out, dst, param in cfg.init_links:
+            values = dict(self.parameters.get(inst.name, {}))
+            for src, out, dst, param in self.init_links:
                 if dst == inst.name and param not in values:
                     source = by_name[src]
                     var = source.info.variable(out)
@@ -326,6 +432,23 @@ class Master:
             for name, value in values.items():
                 _set_one(inst, inst.info.variable(name), value, t0)
             _check(inst, t0, "fmi2ExitInitializationMode", inst.function("fmi2ExitInitializationMode")(comp))
+
+
+#: the most steps one run may take (a larger stop time is a typing error, not an experiment)
+MAX_STEPS = 10 ** 8
+
+
+def check_stop_time(stop_time, start_time: float, step_size: float) -> list[str]:
+    """Problems of a stop time [s]: it must be a finite number after the start, at most MAX_STEPS steps."""
+    if isinstance(stop_time, bool) or not isinstance(stop_time, (int, float)) or not np.isfinite(stop_time):
+        return [f"stop_time = {stop_time!r} must be a finite number of seconds in "
+                f"({start_time:g}, {start_time + MAX_STEPS * step_size:g}] s"]
+    steps = (stop_time - start_time) / step_size
+    if not 1 <= round(steps) <= MAX_STEPS:
+        return [f"stop_time = {stop_time:g} s is outside its valid range "
+                f"[{start_time + step_size:g}, {start_time + MAX_STEPS * step_size:g}] s "
+                f"(at least one and at most {MAX_STEPS:.0e} steps of {step_size:g} s)"]
+    return []
 
 
 def _deduplicated(sink):
@@ -351,20 +474,21 @@ def _check(inst: _Instance, t: float, function: str, status: int):
 
 
 def _coerce(var, value, label):
-    try:
-        if var.type == "Real":
-            return float(value)
-        if var.type == "Integer":
-            if isinstance(value, bool) or int(value) != value:
-                raise ValueError
-            return int(value)
-        if var.type == "Boolean":
-            if not isinstance(value, bool):
-                raise ValueError
-            return value
-    except (TypeError, ValueError):
-        pass
-    raise ConfigError(f"{label} is {var.type}; {value!r} is not a valid value")
+    """``value`` as the FMI type of ``var``; ConfigError unless it has that type already.
+
+    A Real takes integers and floats (never strings or booleans); Integer and Boolean take
+    only their own type.  numpy scalars count as the Python type they hold.
+    """
+    if isinstance(value, np.generic):
+        value = value.item()
+    if var.type == "Real" and isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    if var.type in ("Integer", "Enumeration") and isinstance(value, int) and not isinstance(value, bool):
+        return int(value)
+    if var.type == "Boolean" and isinstance(value, bool):
+        return value
+    kind = "a number" if var.type == "Real" else ("an integer" if var.type == "Integer" else "true or false")
+    raise ConfigError(f"{label} is {var.type}: it takes {kind}, not {value!r}")
 
 
 def _set_one(inst: _Instance, var, value, t):
@@ -413,7 +537,7 @@ class _StepPlan:
     previous one.
     """
 
-    def __init__(self, instances, connections, cfg: SystemConfig, n_max: int):
+    def __init__(self, instances, connections, cfg: SystemConfig, n_max: int, stop_when=None):
         self.instances = instances
         self.cfg = cfg
         n = len(instances)
@@ -434,11 +558,11 @@ class _StepPlan:
                 if conns:
                     starts[j] = len(names)
                     for c in conns:
-                        names.append(c.source.name)
+                        names.append(c.source.key)
                         vrs.append(c.source.value_reference)
             for port in inst.info.ports("output").values():
-                if port.type == "Real" and port.name not in names:
-                    names.append(port.name)
+                if port.type == "Real" and port.key not in names:
+                    names.append(port.key)
                     vrs.append(port.value_reference)
             self.out_names.append(names)
             out_vrs.append(vrs)
@@ -488,12 +612,12 @@ class _StepPlan:
             self.sched[i] = (vr_array([v.valueReference for v in variables]), len(mine), table)
         # stop condition: a Boolean output
         self.stop = None
-        if cfg.stop_when is not None:
-            comp, name = cfg.stop_when
+        if stop_when is not None:
+            comp, name = stop_when
             if comp not in index:
                 raise ConfigError(f"stop condition names unknown component {comp!r}")
             i = index[comp]
-            bools = [p.name for p in self.disc_ports[i] if p.type == "Boolean"]
+            bools = [p.key for p in self.disc_ports[i] if p.type == "Boolean"]
             if name not in bools:
                 raise ConfigError(f"stop condition: {comp} has no Boolean output {name!r}")
             self.stop = (i, self.disc_offsets[i] + self.n_int[i] + bools.index(name))
@@ -504,7 +628,7 @@ class _StepPlan:
         for i, inst in enumerate(instances):
             ports = ([p for p in self.disc_ports[i] if p.type == "Integer"]
                      + [p for p in self.disc_ports[i] if p.type == "Boolean"])
-            self.disc_columns += [f"{inst.name}.{p.name}" for p in ports]
+            self.disc_columns += [f"{inst.name}.{p.key}" for p in ports]
         self.steps_done = 0
         self.real = self.discrete = None
 

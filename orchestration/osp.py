@@ -58,7 +58,7 @@ def system_structure(cfg: SystemConfig, resolved: Optional[tuple[dict, float]] =
         initial = ET.SubElement(sim, q("InitialValues"))
         for name, value in params.get(info.name, {}).items():
             var = info.variable(name)
-            node = ET.SubElement(initial, q("InitialValue"), {"variable": name})
+            node = ET.SubElement(initial, q("InitialValue"), {"variable": var.name})   # the FMU's own name
             ET.SubElement(node, q(var.type), {"value": _value(var.type, value)})
     connections = ET.SubElement(root, q("Connections"))
     for c in master.connections:

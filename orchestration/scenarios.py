@@ -19,12 +19,14 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Optional
 
+from cranefmi import contract
+
 from .build import FMU_DIR, RECIPES
 from .master import COUPLINGS, Schedule, SystemConfig
 from .system import ConfigError, safe_name
 
 #: roles in dataflow (Gauss-Seidel) order: planner -> controller -> plant
-ROLES = ("planner", "controller", "plant")
+ROLES = contract.ROLES
 
 TRAJECTORIES = {"slow": 0, "fast": 1}            # values of the planner's `trajectory` parameter
 
@@ -35,7 +37,7 @@ PAPER_CASES = {
 }
 
 #: inputs no component feeds: the scenario's schedules drive them (start value otherwise)
-FREE_INPUTS = ("plant.f_wind_x", "plant.f_wind_y")
+FREE_INPUTS = tuple(f"{s.consumers[0]}.{s.name}" for s in contract.scenario_inputs())
 
 #: the plant starts where the planner's reference starts (its outputs after initialization)
 INIT_LINKS = (("planner", "x_ref", "plant", "x0"), ("planner", "y_ref", "plant", "y0"),
@@ -46,46 +48,47 @@ STOP_ESTIMATE = ("planner", "t_end")
 
 
 def default_fmus(fmu_dir: Path = FMU_DIR) -> dict[str, Path]:
+    """{role: path} of the project's own FMUs in ``fmu_dir``."""
     return {role: Path(fmu_dir) / f"{RECIPES[role].model_name}.fmu" for role in ROLES}
-
-
-def contract() -> tuple[tuple[str, str, str], ...]:
-    """Connections of the reference system, from the three variable tables (no name typed here)."""
-    from controller_fmu.variables import VARIABLES as controller
-    from crane_plant_fmu.variables import VARIABLES as plant
-    from planner_fmu.variables import VARIABLES as planner
-
-    tables = {"planner": planner, "controller": controller, "plant": plant}
-    out = []
-    for target, table in tables.items():
-        for var in table:
-            if var.causality != "input":
-                continue
-            for source, other in tables.items():
-                if source != target and any(v.name == var.name and v.causality == "output" for v in other):
-                    out.append((source, target, var.name))
-    return tuple(out)
 
 
 def paper_case(trajectory: str = "fast", scenario: str = "III", fmus: Optional[dict] = None,
                coupling: str = "gauss-seidel") -> SystemConfig:
-    """The SystemConfig of one of the paper's six cases."""
+    """The SystemConfig of one of the paper's six cases.
+
+    The scenario's switches and the trajectory are *presets*: they apply to the FMUs that
+    declare them, so a third-party controller or planner runs the same case without them.
+    """
     if trajectory not in TRAJECTORIES:
         raise ConfigError(f"unknown trajectory {trajectory!r}; choose one of {', '.join(TRAJECTORIES)}")
     if scenario not in PAPER_CASES:
         raise ConfigError(f"unknown scenario {scenario!r}; choose one of {', '.join(PAPER_CASES)}")
-    params = {role: dict(values) for role, values in PAPER_CASES[scenario].items()}
-    params.setdefault("planner", {})["trajectory"] = TRAJECTORIES[trajectory]
+    presets = {role: dict(values) for role, values in PAPER_CASES[scenario].items()}
+    presets.setdefault("planner", {})["trajectory"] = TRAJECTORIES[trajectory]
     components = default_fmus()
     components.update(fmus or {})
-    return SystemConfig(components=components, parameters=params, free_inputs=FREE_INPUTS,
-                        init_links=INIT_LINKS, contract=contract(), coupling=coupling,
+    return SystemConfig(components=components, presets=presets, free_inputs=FREE_INPUTS,
+                        init_links=INIT_LINKS, coupling=coupling,
                         stop_when=STOP_WHEN, stop_estimate=STOP_ESTIMATE)
+
+
+def parse_rename(items, where: str = "--rename") -> dict[str, dict[str, str]]:
+    """``["controller.voltage_x=u_x", ...]`` -> ``{"controller": {"voltage_x": "u_x"}}``."""
+    out: dict[str, dict[str, str]] = {}
+    for item in items:
+        left, sep, new = str(item).partition("=")
+        role, dot, own = left.strip().partition(".")
+        if not sep or not dot or not own or not new.strip():
+            raise ConfigError(f"{where} {item!r}: write ROLE.FMU_NAME=CONTRACT_NAME, e.g. controller.voltage_x=u_x")
+        if role not in ROLES:
+            raise ConfigError(f"{where} {item!r}: unknown role {role!r}; roles are {', '.join(ROLES)}")
+        out.setdefault(role, {})[own.strip()] = new.strip()
+    return out
 
 
 # -- TOML scenario files -------------------------------------------------------------------------
 _TOP_KEYS = {"name", "description", "trajectory", "scenario", "coupling", "stop_time", "max_time",
-             "fmus", "parameters", "schedule"}
+             "fmus", "parameters", "rename", "schedule"}
 _SCHEDULE_KEYS = {"input", "times", "values"}
 
 
@@ -111,59 +114,105 @@ def read_toml(path: Path, what: str, known: set[str]) -> tuple[dict, str]:
     return data, text
 
 
+def _number(value) -> bool:
+    """A TOML integer or float (a boolean is not a number here)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _tables(path: Path, data: dict, key: str, problems: list[str]) -> dict[str, dict]:
+    """``[key.<role>]`` tables of a scenario file, checked for roles and shape."""
+    tables = data.get(key, {})
+    if not isinstance(tables, dict):
+        problems.append(f"{path.name}: [{key}] must hold one table per role")
+        return {}
+    out = {}
+    for role, values in tables.items():
+        if role not in ROLES:
+            problems.append(f"{path.name}: [{key}.{role}] names unknown role {role!r}; roles are {', '.join(ROLES)}")
+        elif not isinstance(values, dict):
+            problems.append(f"{path.name}: [{key}.{role}] must be a table of name = value")
+        else:
+            out[role] = values
+    return out
+
+
+def _schedules(path: Path, entries, problems: list[str]) -> list[Schedule]:
+    schedules = []
+    if not isinstance(entries, list):
+        problems.append(f"{path.name}: [[schedule]] entries must be tables")
+        return schedules
+    for i, entry in enumerate(entries):
+        where = f"{path.name}: schedule entry {i + 1}"
+        if not isinstance(entry, dict):
+            problems.append(f"{where} must be a table")
+            continue
+        bad, missing = set(entry) - _SCHEDULE_KEYS, _SCHEDULE_KEYS - set(entry)
+        if bad or missing:
+            problems.append(f"{where}: " + (f"unknown key(s) {', '.join(sorted(bad))}" if bad else
+                                            f"missing {', '.join(sorted(missing))}"))
+            continue
+        times, values = entry["times"], entry["values"]
+        if not (isinstance(times, list) and isinstance(values, list)
+                and all(_number(v) for v in times + values)) or not isinstance(entry["input"], str):
+            problems.append(f"{where}: input must be a string, times and values lists of numbers")
+            continue
+        schedules.append(Schedule(entry["input"], [float(t) for t in times], [float(v) for v in values]))
+    return schedules
+
+
 def load_scenario_file(path, base: Optional[SystemConfig] = None) -> tuple[str, SystemConfig]:
     """Read a TOML scenario file; returns (name, SystemConfig).
 
     Keys: ``name``, ``description``, ``trajectory`` ("slow"/"fast"), ``scenario`` ("I"/"II"/
-    "III"), ``coupling``, ``stop_time`` [s] (default: until the planner has finished),
-    ``max_time`` [s], ``[fmus]`` role = path (relative to the file), ``[parameters.<role>]``
-    name = value, and ``[[schedule]]`` tables with ``input`` ("plant.f_wind_x"), ``times`` [s]
-    and ``values`` (held from each time on).
+    "III"), ``coupling``, ``stop_time`` [s] (default: until the planner has finished, else the
+    planner FMU's DefaultExperiment stopTime), ``max_time`` [s], ``[fmus]`` role = path
+    (relative to the file), ``[parameters.<role>]`` name = value, ``[rename.<role>]``
+    fmu_name = "contract_name", and ``[[schedule]]`` tables with ``input`` ("plant.f_wind_x"),
+    ``times`` [s] and ``values`` (held from each time on).  Every problem of the file is
+    reported at once.
     """
     path = Path(path)
     data, _ = read_toml(path, "scenario", _TOP_KEYS)
+    problems: list[str] = []
+    for key in ("name", "description", "trajectory", "scenario", "coupling"):
+        if key in data and not isinstance(data[key], str):
+            problems.append(f"{path.name}: {key} must be a string, got {data[key]!r}")
+    for key in ("stop_time", "max_time"):
+        if key in data and not _number(data[key]):
+            problems.append(f"{path.name}: {key} must be a number of seconds, got {data[key]!r}")
     fmus = data.get("fmus", {})
     if not isinstance(fmus, dict):
-        raise ConfigError(f"{path.name}: [fmus] must be a table of role = path")
-    for role in fmus:
+        problems.append(f"{path.name}: [fmus] must be a table of role = path")
+        fmus = {}
+    for role, fmu in list(fmus.items()):
         if role not in ROLES:
-            raise ConfigError(f"{path.name}: [fmus] names unknown role {role!r}; roles are {', '.join(ROLES)}")
-    fmus = {role: (path.parent / p).resolve() for role, p in fmus.items()}
-    cfg = base or paper_case(str(data.get("trajectory", "fast")), str(data.get("scenario", "III")))
+            problems.append(f"{path.name}: [fmus] names unknown role {role!r}; roles are {', '.join(ROLES)}")
+        elif not isinstance(fmu, str):
+            problems.append(f"{path.name}: [fmus] {role} must be a path string")
+    overrides = _tables(path, data, "parameters", problems)
+    renames = _tables(path, data, "rename", problems)
+    for role, mapping in renames.items():
+        for own, new in mapping.items():
+            if not isinstance(new, str):
+                problems.append(f"{path.name}: [rename.{role}] {own} must map to a contract name string")
+    schedules = _schedules(path, data.get("schedule", []), problems)
+    coupling = data.get("coupling", base.coupling if base else "gauss-seidel")
+    if isinstance(coupling, str) and coupling not in COUPLINGS:
+        problems.append(f"{path.name}: unknown coupling {coupling!r}; choose one of {', '.join(COUPLINGS)}")
+    if problems:
+        raise ConfigError(problems)
+    cfg = base or paper_case(data.get("trajectory", "fast"), data.get("scenario", "III"))
     components = dict(cfg.components)
-    components.update(fmus)
+    components.update({role: (path.parent / p).resolve() for role, p in fmus.items()})
     params = {role: dict(v) for role, v in cfg.parameters.items()}
-    overrides = data.get("parameters", {})
-    if not isinstance(overrides, dict):
-        raise ConfigError(f"{path.name}: [parameters] must hold one table per role")
     for role, values in overrides.items():
-        if role not in ROLES:
-            raise ConfigError(f"{path.name}: [parameters.{role}] names unknown role {role!r}")
-        if not isinstance(values, dict):
-            raise ConfigError(f"{path.name}: [parameters.{role}] must be a table of name = value")
         params.setdefault(role, {}).update(values)
-    schedules = []
-    for i, entry in enumerate(data.get("schedule", [])):
-        if not isinstance(entry, dict):
-            raise ConfigError(f"{path.name}: schedule entry {i + 1} must be a table")
-        bad = set(entry) - _SCHEDULE_KEYS
-        missing = _SCHEDULE_KEYS - set(entry)
-        if bad or missing:
-            raise ConfigError(f"{path.name}: schedule entry {i + 1}: "
-                              + (f"unknown key(s) {', '.join(sorted(bad))}" if bad else
-                                 f"missing {', '.join(sorted(missing))}"))
-        try:
-            times = [float(t) for t in entry["times"]]
-            values = [float(v) for v in entry["values"]]
-        except (TypeError, ValueError):
-            raise ConfigError(f"{path.name}: schedule entry {i + 1}: times and values must be numbers") from None
-        schedules.append(Schedule(str(entry["input"]), times, values))
-    coupling = str(data.get("coupling", cfg.coupling))
-    if coupling not in COUPLINGS:
-        raise ConfigError(f"{path.name}: unknown coupling {coupling!r}; choose one of {', '.join(COUPLINGS)}")
+    names = {role: dict(v) for role, v in cfg.renames.items()}
+    for role, mapping in renames.items():
+        names.setdefault(role, {}).update(mapping)
     stop_time = data.get("stop_time")
-    cfg = replace(cfg, components=components, parameters=params, schedules=schedules, coupling=coupling,
-                  stop_time=float(stop_time) if stop_time is not None else None,
+    cfg = replace(cfg, components=components, parameters=params, renames=names, schedules=schedules,
+                  coupling=coupling, stop_time=float(stop_time) if stop_time is not None else None,
                   stop_when=None if stop_time is not None else cfg.stop_when,
                   max_time=float(data.get("max_time", cfg.max_time)))
     return safe_name(str(data.get("name", path.stem)), "scenario name"), cfg

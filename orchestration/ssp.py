@@ -22,6 +22,8 @@ from xml.etree import ElementTree as ET
 
 from fmpy import read_model_description
 
+from cranefmi import contract
+
 from .archive import safe_extract
 from .master import Master, SystemConfig
 from .system import ConfigError, safe_name
@@ -50,6 +52,17 @@ def _value_text(kind: str, value) -> str:
     return repr(float(value))
 
 
+def sources_first(infos: list) -> list:
+    """Components in the order a host that initializes one after the other needs.
+
+    Roles follow :data:`cranefmi.contract.SOURCES_FIRST` (the plant's measurements come from
+    its state, the planner's references from its parameters, the controller needs both);
+    other components keep their place after them.
+    """
+    rank = {role: i for i, role in enumerate(contract.SOURCES_FIRST)}
+    return sorted(infos, key=lambda c: rank.get(c.role, len(rank)))
+
+
 def resolved_parameters(cfg: SystemConfig, master: Optional[Master] = None) -> tuple[dict[str, dict], float]:
     """Every parameter value the run sets, initial-state links resolved, and the stop time.
 
@@ -57,11 +70,11 @@ def resolved_parameters(cfg: SystemConfig, master: Optional[Master] = None) -> t
     """
     master = master if master is not None else Master(cfg)
     linked, estimate = master.initial_values()
-    params = {name: dict(values) for name, values in cfg.parameters.items()}
+    params = {name: dict(values) for name, values in master.parameters.items()}
     for comp, values in linked.items():
         for name, value in values.items():
             params.setdefault(comp, {}).setdefault(name, value)
-    stop = cfg.stop_time if cfg.stop_time is not None else estimate
+    stop = master.stop_time if master.stop_time is not None else estimate
     if stop is None:
         raise ConfigError("the system has no stop time to export (no stop_time, no stop estimate)")
     return params, float(stop)
@@ -79,7 +92,7 @@ def system_description(cfg: SystemConfig, name: str, sources: dict[str, str],
     system = ET.SubElement(root, _q("ssd", "System"), {"name": name})
     elements = ET.SubElement(system, _q("ssd", "Elements"))
     units: dict[str, dict] = {}
-    for info in master.infos:
+    for info in sources_first(master.infos):
         md = info.model_description
         for u in md.unitDefinitions:
             base = u.baseUnit
@@ -103,8 +116,8 @@ def system_description(cfg: SystemConfig, name: str, sources: dict[str, str],
             pset = ET.SubElement(values, _q("ssv", "ParameterSet"), {"version": "1.0", "name": f"{info.name}-{name}"})
             plist = ET.SubElement(pset, _q("ssv", "Parameters"))
             for pname, value in mine.items():
-                var = info.variable(pname)
-                p = ET.SubElement(plist, _q("ssv", "Parameter"), {"name": pname})
+                var = info.variable(pname)      # bound under the FMU's own name
+                p = ET.SubElement(plist, _q("ssv", "Parameter"), {"name": var.name})
                 attrs = {"value": _value_text(var.type, value)}
                 if var.type == "Real" and var.unit:
                     attrs["unit"] = var.unit
@@ -210,6 +223,10 @@ class SspSystem:
                     params.setdefault(name, {})[p.get("name")] = _typed_value(p)[1]
         connections = tuple((c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
                             for c in system.findall("ssd:Connections/ssd:Connection", NS))
+        # the SSD lists sources first (for hosts that initialize in document order); our
+        # master steps the roles in dataflow order, the others after them in document order
+        rank = {role: i for i, role in enumerate(contract.ROLES)}
+        components = dict(sorted(components.items(), key=lambda item: rank.get(item[0], len(rank))))
         experiment = root.find("ssd:DefaultExperiment", NS)
         start, stop, step = 0.0, None, 0.01
         if experiment is not None:

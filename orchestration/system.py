@@ -1,27 +1,43 @@
-"""The co-simulation system as data: components, connections by name, start-up validation.
+"""The co-simulation system as data: components, connections, and the rules of an FMI importer.
 
-A connection joins an output and an input that carry the same name (``04-cosimulation.md``),
-so the connection table is computed from the model descriptions, never typed.  Validation
-runs before the first step and raises :class:`ConfigError` with one readable line:
+A connection joins an output and an input that carry the same *system name*: an FMU's own
+variable name, or the contract name it is mapped to (``renames``: ``voltage_x = "u_x"``).  The
+connection table is computed from the model descriptions (or read from an SSD), never typed.
+Validation runs before the first step and follows the rules of :mod:`cranefmi.contract`:
 
-* every input is fed by exactly one output of another component, or is explicitly left
-  to the scenario (``free_inputs``, e.g. the wind force on the load);
-* output and input agree in type and unit;
-* the system keeps every connection of the reference system (the contract), so a
-  replacement FMU lacking ``theta_x_meas`` is named as such.
+* a required signal missing from the role that must declare it is an error naming the role,
+  the FMU and the signal;
+* an input that no other component feeds keeps its start value, with a warning (unless a
+  schedule of the scenario drives it); an output that nothing consumes is simply recorded;
+* an input fed by two outputs, a type mismatch, and declared units that differ are errors; a
+  missing unit on either side is compatible, with a warning;
+* every problem of a system is reported at once, in one :class:`ConfigError`.
 """
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional
+from typing import Iterable, Mapping, Optional
 
+from cranefmi import contract
 from fmpy import read_model_description
 
 
 class ConfigError(Exception):
-    """A system, scenario or FMU that cannot run; the message is one readable line."""
+    """A system, scenario or FMU that cannot run; the message is one readable line.
+
+    ``problems`` lists every problem found (the message joins them).
+    """
+
+    def __init__(self, problems):
+        self.problems = [problems] if isinstance(problems, str) else list(problems)
+        if len(self.problems) == 1:
+            text = self.problems[0]
+        else:
+            text = (f"{len(self.problems)} problems: "
+                    + "; ".join(f"({i}) {p}" for i, p in enumerate(self.problems, 1)))
+        super().__init__(text)
 
 
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
@@ -39,9 +55,18 @@ def safe_name(name: str, what: str = "name") -> str:
     return name
 
 
+def unit_text(unit: Optional[str]) -> str:
+    """A unit for messages: ``[V]``, or ``(none)`` for a variable that declares no unit."""
+    return f"[{unit}]" if unit else "(none)"
+
+
 @dataclass(frozen=True)
 class Port:
-    """One variable of one component."""
+    """One variable of one component.
+
+    ``name`` is the FMU's own variable name (what its value reference belongs to), ``key`` the
+    name it has in the system: the contract name it is mapped to, or its own.
+    """
 
     component: str
     name: str
@@ -49,9 +74,15 @@ class Port:
     unit: Optional[str]
     value_reference: int
     causality: str
+    key: str = ""
+
+    def __post_init__(self):
+        if not self.key:
+            object.__setattr__(self, "key", self.name)
 
     def __str__(self):
-        return f"{self.component}.{self.name}"
+        own = f" ({self.name})" if self.key != self.name else ""
+        return f"{self.component}.{self.key}{own}"
 
 
 @dataclass(frozen=True)
@@ -62,25 +93,44 @@ class Connection:
 
 @dataclass
 class ComponentInfo:
-    """A component: its role name, FMU file and what its model description declares."""
+    """A component: its name, FMU file, model description, role and name mapping.
+
+    ``role`` is the contract role it fills (None: not a role of the contract); ``renames``
+    maps the FMU's own variable names to system names.
+    """
 
     name: str
     path: Path
     model_description: object = field(repr=False)
+    role: Optional[str] = None
+    renames: dict[str, str] = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.role is None and self.name in contract.ROLES:
+            self.role = self.name
+        self._by_key = {self.renames.get(v.name, v.name): v for v in self.model_description.modelVariables}
 
     @property
     def model_identifier(self) -> str:
         return self.model_description.coSimulation.modelIdentifier
 
-    def ports(self, causality: str) -> dict[str, Port]:
-        return {v.name: Port(self.name, v.name, v.type, _unit(v), v.valueReference, v.causality)
-                for v in self.model_description.modelVariables if v.causality == causality}
+    @property
+    def label(self) -> str:
+        """``planner FMU ZVPlanner.fmu``: how messages name the component."""
+        return f"{self.name} FMU {self.path.name}"
 
-    def variable(self, name: str):
-        for v in self.model_description.modelVariables:
-            if v.name == name:
-                return v
-        return None
+    def ports(self, causality: str) -> dict[str, Port]:
+        """``{system name: Port}`` of the variables of one causality."""
+        return {key: Port(self.name, v.name, v.type, _unit(v), v.valueReference, v.causality, key)
+                for key, v in self._by_key.items() if v.causality == causality}
+
+    def variable(self, key: str):
+        """The fmpy ScalarVariable of system name ``key``, or None."""
+        return self._by_key.get(key)
+
+    def with_renames(self, renames: Mapping[str, str]) -> "ComponentInfo":
+        """A copy of this component with ``renames`` (own name -> system name) applied."""
+        return ComponentInfo(self.name, self.path, self.model_description, self.role, dict(renames))
 
 
 def _unit(variable) -> Optional[str]:
@@ -91,7 +141,7 @@ def _unit(variable) -> Optional[str]:
     return None
 
 
-def load_component(name: str, path) -> ComponentInfo:
+def load_component(name: str, path, role: Optional[str] = None) -> ComponentInfo:
     """Read the model description of ``path``; ConfigError if it is not a co-simulation FMU."""
     path = Path(path)
     if not path.exists():
@@ -102,98 +152,263 @@ def load_component(name: str, path) -> ComponentInfo:
         raise ConfigError(f"{name}: {path} is not a readable FMU ({err})") from None
     if md.fmiVersion != "2.0" or md.coSimulation is None:
         raise ConfigError(f"{name}: {path} is not an FMI 2.0 co-simulation FMU")
-    return ComponentInfo(name, path, md)
+    return ComponentInfo(name, path, md, role)
 
 
-def connect(components: list[ComponentInfo], free_inputs=(), contract=None) -> list[Connection]:
-    """The connection table of ``components`` by shared names, validated.
+def apply_renames(components: list[ComponentInfo], renames: Mapping[str, Mapping[str, str]]
+                  ) -> tuple[list[ComponentInfo], list[str]]:
+    """The components with their name mappings applied, and the problems found in the mappings.
+
+    A mapping must name an existing variable of the FMU, give it a valid name, and must not
+    give two variables of one FMU the same system name.
+    """
+    by_name = {c.name: c for c in components}
+    problems = []
+    out = list(components)
+    for comp, mapping in renames.items():
+        if comp not in by_name:
+            problems.append(f"rename: no component {comp!r} (components: {', '.join(by_name)})")
+            continue
+        info = by_name[comp]
+        own_names = {v.name for v in info.model_description.modelVariables}
+        good = {}
+        for own, new in mapping.items():
+            if own not in own_names:
+                problems.append(f"rename {comp}.{own} = {new!r}: {info.label} has no variable {own!r}")
+            elif not isinstance(new, str) or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.\[\]]*", new):
+                problems.append(f"rename {comp}.{own}: {new!r} is not a variable name")
+            else:
+                good[own] = new
+        keys: dict[str, list[str]] = {}
+        for v in info.model_description.modelVariables:
+            keys.setdefault(good.get(v.name, v.name), []).append(v.name)
+        for key, owners in keys.items():
+            if len(owners) > 1:
+                problems.append(f"rename: {info.label} would have two variables named {key!r}: "
+                                f"{', '.join(owners)}")
+        out[out.index(info)] = info.with_renames(good)
+    return out, problems
+
+
+@dataclass
+class Wiring:
+    """The validated connection table of a system and what a run should report about it."""
+
+    connections: list[Connection]
+    #: readable warnings (missing units, inputs kept at their start value)
+    warnings: list[str] = field(default_factory=list)
+    #: inputs no connection feeds, that keep their start value ("component.input")
+    unfed: list[str] = field(default_factory=list)
+
+
+def _role_problems(info: ComponentInfo, connected: set[Port]) -> list[str]:
+    """What the contract asks of a role and ``info`` does not give (connected ports aside)."""
+    problems = []
+    if info.role is None:
+        return problems
+    for sig in contract.for_role(info.role):
+        causality = sig.causality_for(info.role)
+        port = info.ports(causality).get(sig.name)
+        if port is None:
+            var = info.variable(sig.name)
+            if var is not None:
+                problems.append(f"{info.label}: {info.name}.{sig.name} is a {var.causality}; the contract "
+                                f"needs an {causality}")
+            elif info.role in sig.required_by:
+                problems.append(f"{info.label} lacks required {causality} {sig.name!r} of the contract "
+                                f"(role {info.role})")
+            continue
+        if port.type != sig.type:
+            problems.append(f"type mismatch: {port} is {port.type}, the contract's {sig.name} is {sig.type}")
+        elif port not in connected and port.unit and sig.unit and port.unit != sig.unit:
+            problems.append(f"unit mismatch: {port} {unit_text(port.unit)}, the contract's {sig.name} is "
+                            f"{unit_text(sig.unit)} ({info.path.name})")
+    return problems
+
+
+def _pair_checks(src: Port, dst: Port, by_name, problems: list[str], unchecked: list[Connection]) -> None:
+    """Type and unit rules of one connection; unit-less Real pairs go to ``unchecked``."""
+    if src.type != dst.type:
+        problems.append(f"type mismatch: {src} is {src.type}, {dst} is {dst.type}")
+        return
+    if src.unit and dst.unit:
+        if src.unit != dst.unit:
+            files = f"({by_name[src.component].path.name} -> {by_name[dst.component].path.name})"
+            problems.append(f"unit mismatch: {src} {unit_text(src.unit)} feeds {dst} {unit_text(dst.unit)} {files}")
+    elif src.type == "Real" and (src.unit or dst.unit):
+        unchecked.append(Connection(src, dst))
+
+
+def _unit_warnings(unchecked: list[Connection], by_name) -> list[str]:
+    """One warning per pair of components whose connections could not be unit-checked."""
+    groups: dict[tuple[str, str], list[Connection]] = {}
+    for c in unchecked:
+        groups.setdefault((c.source.component, c.target.component), []).append(c)
+    out = []
+    for (src, dst), conns in groups.items():
+        unitless = sorted({by_name[c.source.component if not c.source.unit else c.target.component].path.name
+                           for c in conns})
+        pairs = ", ".join(f"{c.source} {unit_text(c.source.unit)} -> {c.target} {unit_text(c.target.unit)}"
+                          for c in conns)
+        out.append(f"units not checked, {' and '.join(unitless)} declares none: {pairs}")
+    return out
+
+
+def _unfed_warnings(unfed: list[Port], by_name) -> list[str]:
+    """One warning per component whose inputs have no producer and keep their start values."""
+    groups: dict[str, list[Port]] = {}
+    for port in unfed:
+        groups.setdefault(port.component, []).append(port)
+    out = []
+    for comp, ports in groups.items():
+        values = []
+        for port in ports:
+            start = getattr(by_name[comp].variable(port.key), "start", None)
+            values.append(f"{port} = {start if start is not None else '(no start value)'}")
+        out.append(f"no producer, kept at the start value: {', '.join(values)} ({by_name[comp].path.name})")
+    return out
+
+
+def _check_free(components: list[ComponentInfo], free: set[str], problems: list[str]) -> None:
+    known = {f"{c.name}.{k}" for c in components for k in c.ports("input")}
+    for item in sorted(free - known):
+        problems.append(f"free input {item} does not exist (no such component input)")
+
+
+def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), use_contract: bool = True) -> Wiring:
+    """The connection table of ``components`` by shared system names, validated.
 
     Parameters
     ----------
     components : list of ComponentInfo
+        In dataflow order; their ``renames`` already applied.
     free_inputs : iterable of "component.input"
-        Inputs deliberately fed by the scenario (or left at their start value).
-    contract : iterable of (source component, target component, variable name), optional
-        Connections the system must contain.
+        Inputs driven by the scenario (schedules) or deliberately left at their start value.
+    use_contract : bool
+        Check every component that fills a role against :mod:`cranefmi.contract`.
+
+    Raises
+    ------
+    ConfigError
+        Listing every problem of the system.
     """
     names = [c.name for c in components]
     if len(set(names)) != len(names):
         raise ConfigError(f"component names must be unique: {names}")
+    problems: list[str] = []
+    warnings: list[str] = []
     free = set(free_inputs)
-    known_inputs = {f"{c.name}.{n}" for c in components for n in c.ports("input")}
-    for item in sorted(free - known_inputs):
-        raise ConfigError(f"free input {item} does not exist (no such component input)")
+    _check_free(components, free, problems)
+    by_name = {c.name: c for c in components}
     outputs: dict[str, list[Port]] = {}
     for comp in components:
         for port in comp.ports("output").values():
-            outputs.setdefault(port.name, []).append(port)
-    by_name = {c.name: c for c in components}
-    # the contract first: its message names the FMU that lacks a variable
-    for source, target, name in contract or ():
-        if source not in by_name or target not in by_name:
-            continue
-        if name not in by_name[source].ports("output"):
-            raise ConfigError(f"{source} FMU {by_name[source].path.name} lacks output {name!r} of the contract "
-                              f"({source}.{name} -> {target}.{name})")
-        if name not in by_name[target].ports("input"):
-            raise ConfigError(f"{target} FMU {by_name[target].path.name} lacks input {name!r} of the contract "
-                              f"({source}.{name} -> {target}.{name})")
-    connections = []
+            outputs.setdefault(port.key, []).append(port)
+    scenario = {s.name for s in contract.scenario_inputs()}
+    connections, unfed, quiet_unfed, unchecked = [], [], [], []
     for comp in components:
         for port in comp.ports("input").values():
-            sources = [p for p in outputs.get(port.name, []) if p.component != comp.name]
-            label = f"{comp.name}.{port.name}"
+            sources = [p for p in outputs.get(port.key, []) if p.component != comp.name]
+            label = f"{comp.name}.{port.key}"
             if label in free:
                 if sources:
-                    raise ConfigError(f"{label} is declared free but {sources[0]} feeds it")
+                    problems.append(f"{label} follows the scenario but {sources[0]} feeds it")
+                continue
+            if len(sources) > 1:
+                problems.append(f"input {port} is fed twice: by {sources[0]} and {sources[1]}")
                 continue
             if not sources:
-                raise ConfigError(f"input {label} of {comp.path.name} is not fed: no other component has an "
-                                  f"output named {port.name!r}")
-            if len(sources) > 1:
-                raise ConfigError(f"input {label} is fed twice: by {sources[0]} and {sources[1]}")
-            src = sources[0]
-            if src.type != port.type:
-                raise ConfigError(f"type mismatch: {src} is {src.type}, {label} is {port.type}")
-            if src.unit != port.unit:
-                raise ConfigError(f"unit mismatch: {src} [{src.unit}] feeds {label} [{port.unit}] "
-                                  f"({by_name[src.component].path.name} -> {comp.path.name})")
-            connections.append(Connection(src, port))
-    return connections
+                # a scenario input (wind) without a schedule is the normal case: no warning
+                (quiet_unfed if comp.role and port.key in scenario else unfed).append(port)
+                continue
+            _pair_checks(sources[0], port, by_name, problems, unchecked)
+            connections.append(Connection(sources[0], port))
+    if use_contract:
+        connected = {c.source for c in connections} | {c.target for c in connections}
+        for comp in components:
+            problems += _role_problems(comp, connected)
+    if problems:
+        raise ConfigError(_ordered(problems))
+    warnings = _unit_warnings(unchecked, by_name) + _unfed_warnings(unfed, by_name)
+    return Wiring(connections, warnings, [f"{p.component}.{p.key}" for p in unfed + quiet_unfed])
 
 
-def connect_explicit(components: list[ComponentInfo], connections, free_inputs=()) -> list[Connection]:
-    """Validate a given connection list ``(source, output, target, input)`` (e.g. an SSD's).
+def infer_renames(components: list[ComponentInfo], connections) -> dict[str, dict[str, str]]:
+    """Name mappings implied by explicit connections (an SSD's) whose one end has a contract name.
+
+    A connection ``controller.voltage_x -> plant.u_x`` tells that the controller's
+    ``voltage_x`` is the contract's ``u_x``: post-processing then finds it under that name.
+    """
+    by_name = {c.name: c for c in components}
+    out: dict[str, dict[str, str]] = {}
+    for source, output, target, input_ in connections:
+        src, dst = by_name.get(source), by_name.get(target)
+        if src is None or dst is None or output == input_:
+            continue
+        for here, own, there, theirs in ((src, output, dst, input_), (dst, input_, src, output)):
+            if here.role is None or not contract.is_signal(theirs) or contract.is_signal(own):
+                continue
+            sig = contract.signal(theirs)
+            if sig.causality_for(here.role) and sig.causality_for(there.role or ""):
+                out.setdefault(here.name, {})[own] = theirs
+    return out
+
+
+def connect_explicit(components: list[ComponentInfo], connections, free_inputs: Iterable[str] = (),
+                     use_contract: bool = True) -> Wiring:
+    """Validate a given connection list ``(source, output, target, input)`` (an SSD's), by own names.
 
     Every named component and variable must exist with the right causality, type and unit;
     no input may be fed twice.  Inputs that no connection feeds keep their start values
-    (or follow a schedule, ``free_inputs``).
+    (or follow a schedule, ``free_inputs``).  Components that fill a role are checked against
+    the contract under their system names (``renames``, e.g. from :func:`infer_renames`).
     """
     by_name = {c.name: c for c in components}
     scheduled = set(free_inputs)
+    problems: list[str] = []
+    unchecked: list[Connection] = []
     out, fed = [], {}
     for source, output, target, input_ in connections:
-        for comp in (source, target):
-            if comp not in by_name:
-                raise ConfigError(f"connection {source}.{output} -> {target}.{input_}: no component {comp!r}")
-        src = by_name[source].ports("output").get(output)
-        dst = by_name[target].ports("input").get(input_)
+        where = f"(connection {source}.{output} -> {target}.{input_})"
+        missing = [comp for comp in (source, target) if comp not in by_name]
+        if missing:
+            problems.append(f"no component {missing[0]!r} {where}")
+            continue
+        src = next((p for p in by_name[source].ports("output").values() if p.name == output), None)
+        dst = next((p for p in by_name[target].ports("input").values() if p.name == input_), None)
         if src is None:
-            raise ConfigError(f"{source} FMU {by_name[source].path.name} has no output {output!r} "
-                              f"(connection {source}.{output} -> {target}.{input_})")
+            problems.append(f"{by_name[source].label} has no output {output!r} {where}")
         if dst is None:
-            raise ConfigError(f"{target} FMU {by_name[target].path.name} has no input {input_!r} "
-                              f"(connection {source}.{output} -> {target}.{input_})")
-        label = f"{target}.{input_}"
+            problems.append(f"{by_name[target].label} has no input {input_!r} {where}")
+        if src is None or dst is None:
+            continue
+        label = f"{target}.{dst.key}"
         if label in fed:
-            raise ConfigError(f"input {label} is fed twice: by {fed[label]} and {src}")
+            problems.append(f"input {dst} is fed twice: by {fed[label]} and {src}")
+            continue
         if label in scheduled:
-            raise ConfigError(f"{label} follows a schedule but {src} feeds it")
-        if src.type != dst.type:
-            raise ConfigError(f"type mismatch: {src} is {src.type}, {label} is {dst.type}")
-        if src.unit != dst.unit:
-            raise ConfigError(f"unit mismatch: {src} [{src.unit}] feeds {label} [{dst.unit}] "
-                              f"({by_name[source].path.name} -> {by_name[target].path.name})")
+            problems.append(f"{label} follows a schedule but {src} feeds it")
+            continue
         fed[label] = src
+        _pair_checks(src, dst, by_name, problems, unchecked)
         out.append(Connection(src, dst))
-    return out
+    unfed, quiet_unfed = [], []
+    scenario = {s.name for s in contract.scenario_inputs()}
+    for comp in components:
+        for port in comp.ports("input").values():
+            label = f"{comp.name}.{port.key}"
+            if label not in fed and label not in scheduled:
+                (quiet_unfed if comp.role and port.key in scenario else unfed).append(port)
+    if use_contract:
+        connected = {c.source for c in out} | {c.target for c in out}
+        for comp in components:
+            problems += _role_problems(comp, connected)
+    if problems:
+        raise ConfigError(_ordered(problems))
+    warnings = _unit_warnings(unchecked, by_name) + _unfed_warnings(unfed, by_name)
+    return Wiring(out, warnings, [f"{p.component}.{p.key}" for p in unfed + quiet_unfed])
+
+
+def _ordered(problems: list[str]) -> list[str]:
+    """Problems without repeats, in the order found."""
+    return list(dict.fromkeys(problems))
