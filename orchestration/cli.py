@@ -190,10 +190,12 @@ def run_case(name, cfg, out_dir: Path, figures=True, quiet=False, engine="fmpy")
                    "components": {k: str(v) for k, v in cfg.components.items()},
                    "warnings": system["warnings"], "presets_skipped": system["presets_skipped"],
                    "renames": system["renames"], "stop_rule": system["stop"], **compute(results)}
-        staged = {out / output.METRICS: output.write_json(metrics, out / output.METRICS)}
+        staged = {}
         if figures:
-            drawn = plots.figures(results, out, title=f"({name})")
-            staged.update(drawn[0] if isinstance(drawn, tuple) else drawn)
+            drawn, omitted = plots.figures(results, out, title=f"({name})")
+            staged.update(drawn)
+            metrics["figures_omitted"] = omitted
+        staged[out / output.METRICS] = output.write_json(metrics, out / output.METRICS)
     except Exception as err:  # the completed run stays; the failure is reported, not hidden
         for tmp in out.glob(".*.tmp"):
             tmp.unlink()
@@ -205,16 +207,10 @@ def run_case(name, cfg, out_dir: Path, figures=True, quiet=False, engine="fmpy")
 
 
 def _print_metrics(m: dict):
-    startup = f", {m['startup_s']:.2f} s of it loading the FMUs" if m.get("startup_s") is not None else ""
-    print(f"{m['name']}: {m['steps']} steps, {m['simulated_time_s']:.2f} s simulated in {m['wall_time_s']:.2f} s"
-          f"{startup} ({m['real_time_factor']:.0f}x real time, {m['us_per_step']:.1f} us per step, {m['coupling']})")
-    print(f"  peak swing {m['peak_swing_deg']:.2f} deg (x {m['peak_swing_x_deg']:.2f}, y {m['peak_swing_y_deg']:.2f}); "
-          f"swing amplitude at the end of constant zones <= {m['max_swing_amplitude_end_constant_deg']:.2f} deg")
-    print(f"  end-of-transition error <= {m['max_end_of_transition_error_mm']:.3f} mm; RMS tracking error while "
-          "moving " + ", ".join(f"{a} {v:.2f}" for a, v in m["rms_tracking_error_moving_mm"].items()) + " mm")
-    print("  max |u| " + ", ".join(f"{a} {v:.1f}" for a, v in m["max_abs_u_V"].items()) + " V; swing observer "
-          f"error {m['max_swing_observer_error_deg']:.3f} deg (vs encoder "
-          f"{m['max_swing_observer_error_vs_encoder_deg']:.3f} deg); re-planned zones {m['replan_count']}")
+    from .metrics import summary_lines
+
+    for line in summary_lines(m):
+        print(line)
 
 
 def _cmd_run(args) -> int:
@@ -370,10 +366,12 @@ def _cmd_plot(args) -> int:
     if not csv_path.exists():
         raise ConfigError(f"{csv_path} does not exist (is {folder} the output folder of a complete run?)")
     results = output.read_csv(csv_path)
-    staged = plots.figures(results, folder, title=f"({folder.name})")
+    staged, omitted = plots.figures(results, folder, title=f"({folder.name})")
     for final, tmp in staged.items():
         os.replace(tmp, final)
         print(f"wrote {final}")
+    for item in omitted:
+        print(f"crane: note: {item['figure']} not drawn: no {', '.join(item['missing'])}", file=sys.stderr)
     return 0
 
 
@@ -392,7 +390,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error (the usage is one ``crane -h`` away)."""
 
     def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, f"crane: error: {message}\n")
 
 
 def make_parser() -> argparse.ArgumentParser:

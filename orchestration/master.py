@@ -296,7 +296,7 @@ class Master:
             if comp in by_name and by_name[comp].variable(name) is not None:
                 self.stop_estimate = cfg.stop_estimate
         if cfg.stop_time is not None:
-            self.stop_rule = f"stop time {cfg.stop_time:g} s"
+            self.stop_rule = f"stop time {cfg.stop_time!r} s"
             return check_stop_time(cfg.stop_time, cfg.start_time, cfg.step_size)
         if cfg.stop_when is None:
             self.stop_rule = f"at most {cfg.max_time:g} s"

@@ -39,7 +39,7 @@ def test_our_system_connects_every_contract_signal_once(ours):
                       if s.producer in contract.ROLES for consumer in s.consumers)
     assert pairs == expected and len(pairs) == 21
     assert wiring.warnings == []
-    assert wiring.unfed == list(FREE_INPUTS)
+    assert wiring.unfed == []           # the wind inputs are the scenario's: free, not unfed
 
 
 def test_a_unitless_fmu_is_accepted_with_one_warning_per_pair(ours, tmp_path):
@@ -88,7 +88,7 @@ def test_a_contract_output_in_another_unit_is_refused_even_unconsumed(ours, tmp_
 def test_two_producers_are_refused(ours, tmp_path):
     plant = description_fmu(tmp_path, "Echo", "plant", rename={"x": "x_ref"})
     assert problems(paper_case(fmus={**ours, "plant": plant})) == [
-        "input controller.x_ref is fed twice: by planner.x_ref and plant.x_ref (x)"]
+        "input controller.x_ref is fed twice: by planner.x_ref and plant.x_ref"]
 
 
 def test_an_explicit_parameter_on_an_fmu_that_lacks_it_is_an_error(ours, tmp_path):

@@ -28,13 +28,15 @@ def test_ssp_validates_and_describes_the_system(ssp):
     read_ssd(str(ssp), validate=True)
     root = _ssd(ssp)
     comps = root.findall("ssd:System/ssd:Elements/ssd:Component", NS)
-    assert [c.get("name") for c in comps] == ["planner", "controller", "plant"]
+    # sources first, for hosts that initialize in document order: the plant's measurements come
+    # from its state, the planner's references from its parameters, the controller needs both
+    assert [c.get("name") for c in comps] == ["plant", "planner", "controller"]
     assert {c.get("source") for c in comps} == {"resources/CranePlanner.fmu", "resources/CraneController.fmu",
                                                 "resources/CranePlant.fmu"}
     with zipfile.ZipFile(ssp) as z:
         assert {"resources/CranePlanner.fmu", "resources/CraneController.fmu", "resources/CranePlant.fmu"} <= set(z.namelist())
     assert len(root.findall("ssd:System/ssd:Connections/ssd:Connection", NS)) == 21
-    plant = comps[2]
+    plant = comps[0]
     u_x = plant.find("ssd:Connectors/ssd:Connector[@name='u_x']", NS)
     assert u_x.get("kind") == "input" and u_x.find("ssc:Real", NS).get("unit") == "V"
     # the scenario's bindings, with the plant's start resolved from the planner

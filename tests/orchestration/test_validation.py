@@ -2,27 +2,27 @@
 import pytest
 
 from orchestration.master import Master, Schedule
-from orchestration.scenarios import FREE_INPUTS, contract, paper_case
+from orchestration.scenarios import FREE_INPUTS, paper_case
 from orchestration.system import ConfigError, connect, load_component
 from tests.orchestration.fakes import build_fake_plant
 
 
 def test_reference_system_connects_every_input_once(fmus):
     infos = [load_component(role, path) for role, path in fmus.items()]
-    conns = connect(infos, FREE_INPUTS, contract())
+    conns = connect(infos, FREE_INPUTS).connections
     targets = [str(c.target) for c in conns]
     assert len(targets) == len(set(targets))
     fed = set(targets) | set(FREE_INPUTS)
     for info in infos:
         for name in info.ports("input"):
             assert f"{info.name}.{name}" in fed
-    # the contract of 04-cosimulation.md, spot-checked
+    # the contract, spot-checked
     pairs = {(str(c.source), str(c.target)) for c in conns}
     assert ("plant.theta_x_meas", "controller.theta_x_meas") in pairs
     assert ("controller.u_l", "plant.u_l") in pairs
     assert ("controller.omega_y_est", "planner.omega_y_est") in pairs
     assert ("planner.a_x_cmd", "controller.a_x_cmd") in pairs
-    assert len(conns) == len(contract()) == 21
+    assert len(conns) == 21
 
 
 def test_plant_lacking_a_contract_output_is_named(fmus, tmp_path):
@@ -31,12 +31,13 @@ def test_plant_lacking_a_contract_output_is_named(fmus, tmp_path):
     with pytest.raises(ConfigError) as err:
         Master(cfg)
     message = str(err.value)
-    assert "theta_x_meas" in message and "FakePlantNometa.fmu" in message
+    assert message == ("plant FMU FakePlantNometa.fmu lacks required output 'theta_x_meas' of the contract "
+                       "(role plant)")
 
 
 def test_plant_lacking_a_contract_input_is_named(fmus, tmp_path):
     fake = build_fake_plant(tmp_path, "nouy", drop={"u_y"})
-    with pytest.raises(ConfigError, match=r"lacks input 'u_y'"):
+    with pytest.raises(ConfigError, match=r"lacks required input 'u_y'"):
         Master(paper_case(fmus={**fmus, "plant": fake}))
 
 
@@ -51,8 +52,9 @@ def test_unit_mismatch_is_refused(fmus, tmp_path):
 @pytest.mark.parametrize("params,fragment", [
     ({"plant": {"no_such": 1.0}}, "has no variable 'no_such'"),
     ({"plant": {"x": 1.0}}, "plant.x is a output, not a parameter"),
-    ({"planner": {"trajectory": 0.5}}, "planner.trajectory is Integer"),
-    ({"controller": {"feedforward": 1}}, "controller.feedforward is Boolean"),
+    ({"planner": {"trajectory": 0.5}}, "planner.trajectory is Integer: it takes an integer, not 0.5"),
+    ({"planner": {"trajectory": True}}, "planner.trajectory is Integer: it takes an integer, not True"),
+    ({"controller": {"feedforward": 1}}, "controller.feedforward is Boolean: it takes true or false, not 1"),
     ({"crane": {"m": 1.0}}, "unknown component 'crane'"),
 ])
 def test_bad_parameter_overrides_are_refused(fmus, params, fragment):
@@ -68,7 +70,7 @@ def test_bad_parameter_overrides_are_refused(fmus, params, fragment):
 def test_schedule_must_target_a_free_real_input(fmus):
     cfg = paper_case(fmus=fmus)
     cfg.schedules = [Schedule("plant.u_x", [0.0], [1.0])]
-    with pytest.raises(ConfigError, match="plant.u_x is declared free but controller.u_x feeds it"):
+    with pytest.raises(ConfigError, match="plant.u_x follows the scenario but controller.u_x feeds it"):
         Master(cfg)
     cfg.schedules = [Schedule("plant.no_input", [0.0], [1.0])]
     with pytest.raises(ConfigError, match="does not exist"):
