@@ -518,14 +518,15 @@ def run_one(task: dict) -> dict:
         results = Master(task["config"]).run()
         m = compute(results)
         s = settling(results, **task["settling"])
+        # a metric a swapped-in FMU cannot give is None (NaN in the CSV), not a failed run
         row.update({
-            "peak_swing_deg": m["peak_swing_deg"],
-            "max_end_of_transition_error_mm": m["max_end_of_transition_error_mm"],
-            "max_abs_u_V": max(m["max_abs_u_V"].values()),
+            "peak_swing_deg": m.get("peak_swing_deg"),
+            "max_end_of_transition_error_mm": m.get("max_end_of_transition_error_mm"),
+            "max_abs_u_V": max(m["max_abs_u_V"].values()) if "max_abs_u_V" in m else None,
             "settling_time_s": s["settling_time_s"],
             "residual_swing_deg": s["residual_swing_deg"],
-            "max_swing_amplitude_end_constant_deg": m["max_swing_amplitude_end_constant_deg"],
-            "replan_count": m["replan_count"],
+            "max_swing_amplitude_end_constant_deg": m.get("max_swing_amplitude_end_constant_deg"),
+            "replan_count": m.get("replan_count"),
             "simulated_time_s": m["simulated_time_s"],
             "steps": m["steps"],
             "wall_time_s": m["wall_time_s"],

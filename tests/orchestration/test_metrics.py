@@ -21,8 +21,8 @@ from orchestration.metrics import METRICS, compute, find_transitions, needs, set
 
 H = 0.01
 N = 30                                   # samples 0..29, rows 0..30
-G = 9.81
-L = G / 4                                # rope length with w = sqrt(g/l) = 2 rad/s
+G = 8.0                                  # g passed to the metrics: with l = 2 m, w = sqrt(g/l) = 2 rad/s
+L = 2.0                                  # rope length (exact in binary, like every offset)
 ZONE = [1, 1, 1, 2, 2, 2, 3, 3, 3] + [0] * 6 + [1, 1, 2, 2, 2, 3, 3, 3] + [0] * 7
 TRANSITION = [1] * 15 + [2] * 15
 #: (x, y, l) offset of the plant at a row [m]
@@ -32,7 +32,6 @@ OFFSET = {9: (2 ** -10, -2 ** -12, 2 ** -13),      # end of transition 1 (first 
           30: (0.0, 2 ** -11, -2 ** -12)}          # end of dwell 2
 #: the encoder readings' own offsets (instead of OFFSET) at the same rows
 OFFSET_MEAS = {9: (2 ** -11, 0.0, 0.0), 15: (0.0, 0.0, 0.0), 23: (0.0, 2 ** -11, 0.0), 30: (0.0, 0.0, 0.0)}
-ROLE_COLUMNS = None
 
 
 def c(name):
@@ -52,7 +51,7 @@ def reference():
     y = np.where(k >= 23, 0.5, np.where(k >= 16, 0.25, 0.0))
     vx = np.where((k >= 1) & (k <= 8), 0.25, 0.0)
     vy = np.where((k >= 16) & (k <= 22), 0.25, 0.0)
-    return {"x": x, "y": y, "l": np.full(N, 0.5), "vx": vx, "vy": vy, "vl": np.zeros(N)}
+    return {"x": x, "y": y, "l": np.full(N, L), "vx": vx, "vy": vy, "vl": np.zeros(N)}
 
 
 def record(v_l=None, v_x=None) -> dict:
@@ -76,24 +75,16 @@ def record(v_l=None, v_x=None) -> dict:
             meas[row] += off["xyl".index(a)]
         cols[c(a)] = plant
         cols[c(f"{a}_meas")] = meas
-    cols[c("l")] = cols[c("l")] * 0 + L          # the rope: w = 2 rad/s (the l reference is 0.5 m)
-    cols[c("l_meas")] = np.full(N + 1, L)
-    cols[c("l_ref")] = np.full(N + 1, L)
     theta = {a: np.zeros(N + 1) for a in "xy"}
     omega = {a: np.zeros(N + 1) for a in "xy"}
     theta["x"][5], theta["x"][6], omega["x"][6] = 0.02, 0.03, 0.08          # end of constant zone 1: row 6
     theta["y"][20], omega["y"][20] = -0.04, 0.18                             # end of constant zone 2: row 20
     theta["x"][0] = 0.5                # row 0: peak swing counts it, the observer skips it
     for a in "xy":
-        cols[c(f"theta_{a}")] = theta[a]
-        cols[c(f"omega_{a}")] = omega[a]
-        meas = theta[a].copy()
-        cols[c(f"theta_{a}_meas")] = meas
-        est = theta[a].copy()
-        est_rate = omega[a].copy()
-        est[0] += 1.0                   # a huge error at row 0 is ignored
-        cols[c(f"theta_{a}_est")] = est
-        cols[c(f"omega_{a}_est")] = est_rate
+        cols[c(f"theta_{a}")], cols[c(f"omega_{a}")] = theta[a], omega[a]
+        cols[c(f"theta_{a}_meas")] = theta[a].copy()
+        cols[c(f"theta_{a}_est")] = theta[a] + np.r_[1.0, np.zeros(N)]    # a huge error at row 0 is ignored
+        cols[c(f"omega_{a}_est")] = omega[a].copy()
     cols[c("theta_x_meas")][20] = 0.001       # the encoder sees 0.001 rad where the true angle is 0
     cols[c("theta_y_meas")][20] = -0.041
     cols[c("theta_x_est")][7] += 0.002         # observer angle error 0.002 rad at row 7
@@ -141,13 +132,17 @@ def mm(metres):
     return 1e3 * metres
 
 
+def deg(rad):
+    return pytest.approx(math.degrees(rad), rel=1e-15)
+
+
 # -- the full record ------------------------------------------------------------------------------
 def test_full_record_exact_values():
     m = compute(full(), g=G)
     assert m["omitted"] == []
     assert m["simulated_time_s"] == pytest.approx(0.30, abs=1e-15) and m["steps"] == N and m["complete"] is True
-    assert m["peak_swing_deg"] == math.degrees(0.5)                 # row 0 counts for the swing
-    assert m["peak_swing_x_deg"] == math.degrees(0.5) and m["peak_swing_y_deg"] == math.degrees(0.04)
+    assert m["peak_swing_deg"] == deg(0.5)                          # row 0 counts for the swing
+    assert m["peak_swing_x_deg"] == deg(0.5) and m["peak_swing_y_deg"] == deg(0.04)
     assert m["max_abs_u_V"] == {"x": 3.0, "y": 7.5, "l": 12.25}    # row 0's 99 V is not a sample
     assert m["max_swing_observer_error_deg"] == pytest.approx(math.degrees(0.002), rel=1e-12)
     assert m["max_swing_observer_error_vs_encoder_deg"] == pytest.approx(math.degrees(0.002), rel=1e-12)
@@ -176,9 +171,10 @@ def test_full_record_transitions():
     assert t1["dwell_end_error_mm"] == {"x": 0.48828125, "y": 0.244140625, "l": 0.0}
     assert t2["end_error_mm"] == {"x": -0.244140625, "y": 0.9765625, "l": 0.0}
     assert t2["dwell_end_error_mm"] == {"x": 0.0, "y": 0.48828125, "l": -0.244140625}
-    assert (t1["t_b_replanned_s"], t1["replan_branch"], t2["t_b_replanned_s"], t2["replan_branch"]) == (2.0, 0, 2.375, 1)
+    assert (t1["t_b_replanned_s"], t1["replan_branch"]) == (2.0, 0)
+    assert (t2["t_b_replanned_s"], t2["replan_branch"]) == (2.375, 1)
     # rows first..last+1: transition 1 holds row 0 (0.5 rad), transition 2 rows 15..30
-    assert t1["peak_swing_deg"] == math.degrees(0.5) and t2["peak_swing_deg"] == math.degrees(0.04)
+    assert t1["peak_swing_deg"] == deg(0.5) and t2["peak_swing_deg"] == deg(0.04)
     # amplitude sqrt(theta^2 + (omega/w)^2), w = 2: hypot(0.03, 0.04) and hypot(0.04, 0.09)
     assert t1["swing_amplitude_end_constant_deg"] == pytest.approx(math.degrees(0.05), rel=1e-12)
     assert t2["swing_amplitude_end_constant_deg"] == pytest.approx(math.degrees(math.hypot(0.04, 0.09)), rel=1e-12)
@@ -282,15 +278,15 @@ def test_without_the_true_state_the_encoders_stand_in():
                 "max_swing_rate_observer_error_deg_s", "max_end_of_transition_error_mm",
                 "max_swing_amplitude_end_constant_deg"):
         assert key not in m
-    assert m["peak_swing_meas_deg"] == math.degrees(0.5)
-    assert m["peak_swing_y_meas_deg"] == math.degrees(0.041)
-    assert m["max_swing_observer_error_vs_encoder_deg"] == pytest.approx(math.degrees(0.041), rel=1e-12)
+    assert m["peak_swing_meas_deg"] == deg(0.5)
+    assert m["peak_swing_y_meas_deg"] == deg(0.041)
+    assert m["max_swing_observer_error_vs_encoder_deg"] == pytest.approx(math.degrees(0.002), rel=1e-12)
     t1, t2 = m["transitions"]
     assert t1["end_error_meas_mm"] == {"x": 0.48828125, "y": 0.0, "l": 0.0}
     assert t2["end_error_meas_mm"] == {"x": 0.0, "y": 0.48828125, "l": 0.0}
     assert t1["dwell_end_error_meas_mm"] == {"x": 0.0, "y": 0.0, "l": 0.0}
     assert m["max_end_of_transition_error_meas_mm"] == 0.48828125
-    assert t2["peak_swing_meas_deg"] == math.degrees(0.041)
+    assert t2["peak_swing_meas_deg"] == deg(0.041)
     assert m["max_tracking_error_moving_meas_mm"] == {"x": 0.0, "y": 0.0, "l": 0.0}    # offsets at rows 9, 23
     assert m["rms_tracking_error_meas_mm"]["x"] == pytest.approx(mm(2 ** -11 / math.sqrt(N)), rel=1e-14)
     assert set(t1) == {"transition", "start_s", "peak_swing_meas_deg", "end_s", "end_error_meas_mm",
@@ -357,11 +353,13 @@ def test_without_any_reference_velocity_or_zones_nothing_per_transition():
 
 # -- settling ---------------------------------------------------------------------------------------
 def test_settling_with_and_without_zones():
-    want = {"settling_time_s": 0.0, "per_transition": [0.0, 0.0], "missing": [],
-            "residual_swing_deg": 0.0}
+    # rows 9 and 23 (the ends) are hypot(0.977, 0.244) = 1.007 mm off, the next rows on the goal,
+    # the ends of the dwells 0.546 and 0.488 mm off: settled one sample after the end
+    want = {"settling_time_s": H, "per_transition": [H, H], "residual_swing_deg": 0.0, "missing": []}
     assert settling(full(), g=G) == want
     assert settling(results(record(), drop=ZONES), g=G) == want
-    # a 0.5 mm band: dwell 1 ends 0.488 mm off (in), dwell 2 ends 0.488 mm off in y (in); 0.4 mm: out
+    assert settling(full(), position_mm=1.01, g=G)["per_transition"] == [0.0, 0.0]
+    # a 0.4 mm band: both dwells end outside it
     assert settling(full(), position_mm=0.4, g=G)["per_transition"] == [None, None]
 
 
@@ -369,7 +367,7 @@ def test_settling_without_the_true_position_or_swing():
     s = settling(results(record(), drop=[c("x")]), g=G)
     assert s == {"settling_time_s": None, "per_transition": [], "residual_swing_deg": 0.0, "missing": [c("x")]}
     s = settling(results(record(), drop=[c("omega_y")]), g=G)
-    assert s == {"settling_time_s": 0.0, "per_transition": [0.0, 0.0], "residual_swing_deg": None,
+    assert s == {"settling_time_s": H, "per_transition": [H, H], "residual_swing_deg": None,
                  "missing": [c("omega_y")]}
     s = settling(results(record(), drop=[c("omega_y")]), swing_deg=1.0, g=G)
     assert s["settling_time_s"] is None and s["per_transition"] == []
@@ -382,7 +380,7 @@ FULL_SUMMARY = {
     "name": "fast-III", "coupling": "gauss-seidel", "steps": 5400, "simulated_time_s": 54.0, "wall_time_s": 0.5612,
     "startup_s": 0.1049, "us_per_step": 85.93, "real_time_factor": 96.22, "peak_swing_deg": 1.7901,
     "peak_swing_x_deg": 1.7436, "peak_swing_y_deg": 1.7901, "max_swing_amplitude_end_constant_deg": 0.5963,
-    "max_end_of_transition_error_mm": 0.07641, "rms_tracking_error_moving_mm": {"x": 0.0626, "y": 0.0355, "l": 0.0503},
+    "max_end_of_transition_error_mm": 0.07641, "rms_tracking_error_moving_mm": {"x": 0.0626, "y": 0.0357, "l": 0.0503},
     "rms_tracking_error_mm": {"x": 0.0617, "y": 0.0349, "l": 0.0516},
     "max_abs_u_V": {"x": 13.12, "y": 13.008, "l": 19.778}, "max_swing_observer_error_deg": 0.09456,
     "max_swing_observer_error_vs_encoder_deg": 0.12959, "replan_count": 0, "omitted": [], "warnings": [],
@@ -426,3 +424,42 @@ def test_summary_drops_what_is_not_there():
          "max_end_of_transition_error_mm": None, "real_time_factor": None,
          "max_swing_observer_error_vs_encoder_deg": 0.25}
     assert summary_lines(m) == ["x: 3 steps, 0.03 s simulated", "  swing observer error vs encoder 0.250 deg"]
+
+
+def test_settling_skips_a_transition_whose_rest_begins_before_its_decelerating_zone():
+    # transition 1 waits two samples before it accelerates: its rest samples 0-1 and 9-14 are one
+    # range that begins before the decelerating zone, so only transition 2 is settled
+    cols = record()
+    zone = list(ZONE)
+    zone[0:2] = [0, 0]
+    cols[c("zone")] = samples_to_rows(zone)
+    s = settling(results(cols), g=G)
+    assert s["per_transition"] == [H]
+    t1 = compute(results(cols), g=G)["transitions"][0]
+    assert (t1["end_s"], t1["dwell_end_s"]) == (9 * H, 15 * H)     # the dwell still ends with its rest
+
+
+# -- our own run ------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def fast_iii(fmus):
+    from orchestration.master import Master
+    from orchestration.scenarios import paper_case
+
+    return Master(paper_case("fast", "III", fmus=fmus)).run()
+
+
+def test_our_run_from_the_motion_has_the_planner_s_transitions(fast_iii):
+    """On our planner the fallback finds exactly the zones' transitions, ends and dwells."""
+    by_zone, _ = find_transitions(fast_iii)
+    no_zones = replace(fast_iii, columns=[k for k in fast_iii.columns if k not in ZONES],
+                       data=fast_iii.data[:, [i for i, k in enumerate(fast_iii.columns) if k not in ZONES]])
+    by_motion, source = find_transitions(no_zones)
+    assert source == "motion" and len(by_zone) == 6
+    assert spans(by_motion) == spans(by_zone)
+    m, full_m = compute(no_zones), compute(fast_iii)
+    assert full_m["omitted"] == []
+    for key in ("rms_tracking_error_moving_mm", "max_tracking_error_moving_mm", "max_end_of_transition_error_mm"):
+        assert m[key] == full_m[key]
+    zone_only = {"t_b_replanned_s", "replan_branch", "swing_amplitude_end_constant_deg"}
+    assert m["transitions"] == [{k: v for k, v in t.items() if k not in zone_only} for t in full_m["transitions"]]
+    assert settling(no_zones) == settling(fast_iii)

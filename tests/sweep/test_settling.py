@@ -60,7 +60,7 @@ def runs(fmus):
     out = {}
     for scenario in ("I", "III"):
         cfg = paper_case("fast", scenario, fmus=fmus)
-        cfg.parameters["planner"]["repetitions"] = 1
+        cfg.parameters = {"planner": {"repetitions": 1}}
         out[scenario] = Master(cfg).run()
     return out
 

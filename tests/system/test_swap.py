@@ -587,7 +587,8 @@ def test_cli_refuses_a_plant_lacking_theta_x_meas(fmus, tmp_path):
     fake = build_fake_plant(tmp_path, "swapnothetax", drop={"theta_x_meas"})
     args = [x for role, path in {**fmus, "plant": fake}.items() for x in (f"--{role}", path)]
     line = one_line(*crane("run", "--out", tmp_path / "o", *args)[::2])
-    assert "plant FMU FakePlantSwapnothetax.fmu lacks output 'theta_x_meas' of the contract" in line
+    assert line == ("plant FMU FakePlantSwapnothetax.fmu lacks required output 'theta_x_meas' of the contract "
+                    "(role plant)")
     assert not (tmp_path / "o" / "results.csv").exists()
 
 
