@@ -15,6 +15,13 @@ from .system import ConfigError
 
 DEFAULT_OUT = Path("results")
 
+#: exit codes (also in ``crane --help`` and the README)
+EXIT_OK, EXIT_FAILED, EXIT_REFUSED = 0, 1, 2
+EXIT_CODES_HELP = ("exit codes: 0 ok; 1 the simulation (or its post-processing) failed; 2 a refused "
+                   "configuration (file, FMUs, connections, parameters, stop time; found by crane or by an "
+                   "FMU while it initializes) or a busy output folder; 130 interrupted by SIGINT (Ctrl-C), "
+                   "143 by SIGTERM")
+
 
 class Progress:
     """A one-line progress bar on stderr, shown on a terminal once a run has taken a second."""
@@ -147,6 +154,11 @@ class PostProcessingError(Exception):
     """The run completed and its results are kept, but a metric or a figure failed."""
 
 
+class RefusedError(Exception):
+    """An FMU refused the configuration while it initialized (a parameter out of its range):
+    a refused configuration like a ConfigError, found by the FMU rather than by the CLI."""
+
+
 def _report_system(master, stream=None) -> None:
     """The warnings of a system and the presets it skipped, on stderr."""
     stream = stream if stream is not None else sys.stderr
@@ -161,48 +173,71 @@ def _report_system(master, stream=None) -> None:
 def run_case(name, cfg, out_dir: Path, figures=True, quiet=False, engine="fmpy"):
     """Run one configuration into ``out_dir``; returns (results, metrics, written paths).
 
-    The system is validated before the folder is touched.  ``results.csv`` is committed as
-    soon as the run completes, before any metric or figure: a failure in post-processing
-    keeps it, writes ``error.txt`` and raises :class:`PostProcessingError`.
+    The order makes sure that nothing is lost or mixed (see :mod:`orchestration.output`):
+
+    1. the system is validated (ConfigError) and the folder locked (ConfigError if busy)
+       before anything in it changes;
+    2. the FMUs initialize: a refusal there (a parameter an FMU finds out of range) is a
+       :class:`RefusedError` and the folder is unchanged;
+    3. the run steps with SIGINT/SIGTERM deferred; a failure or an interrupt leaves
+       ``results.partial.csv`` and ``error.txt`` beside the earlier run's files;
+    4. ``results.csv`` is committed as soon as the stepping completed, then metrics and figures
+       are computed: a failure there keeps it, writes ``error.txt`` and raises
+       :class:`PostProcessingError`.
     """
-    from . import output, plots
+    from . import interrupts, output, plots
     from .master import RunInterrupted, SimulationError
     from .metrics import compute
 
     master = make_master(cfg, engine)
-    if not quiet:
-        _report_system(master)
-    out = output.prepare(out_dir)
-    progress = Progress(name) if not quiet else None
-    try:
-        results = master.run(progress)
-    except (SimulationError, RunInterrupted) as err:
-        if progress:
-            progress.close()
-        output.write_failure(getattr(err, "results", None), out, str(err))
-        raise
-    if progress:
-        progress.close()
-    written = output.commit({out / output.RESULTS: output.write_csv(results, out / output.RESULTS)})
-    try:
-        system = master.report()
-        metrics = {"name": name, "engine": engine, "coupling": results.meta.get("coupling", cfg.coupling),
-                   "components": {k: str(v) for k, v in cfg.components.items()},
-                   "warnings": system["warnings"], "presets_skipped": system["presets_skipped"],
-                   "renames": system["renames"], "stop_rule": system["stop"], **compute(results)}
-        staged = {}
-        if figures:
-            drawn, omitted = plots.figures(results, out, title=f"({name})")
-            staged.update(drawn)
-            metrics["figures_omitted"] = omitted
-        staged[out / output.METRICS] = output.write_json(metrics, out / output.METRICS)
-    except Exception as err:  # the completed run stays; the failure is reported, not hidden
-        for tmp in out.glob(".*.tmp"):
-            tmp.unlink()
-        message = f"post-processing failed ({type(err).__name__}: {err}); {out / output.RESULTS} is complete"
-        (out / output.ERROR).write_text(message + "\n")
-        raise PostProcessingError(message) from None
-    written = output.commit(staged) + written
+    with interrupts.deferred(), output.RunFolder(out_dir) as folder:
+        if not quiet:
+            _report_system(master)
+        progress = Progress(name) if not quiet else None
+        try:
+            results = master.run(progress)
+        except SimulationError as err:
+            if getattr(err, "during_startup", False):
+                raise RefusedError(str(err)) from None
+            folder.fail(str(err), partial=err.results)
+            raise
+        except RunInterrupted as err:
+            folder.fail(str(err), partial=getattr(err, "results", None))
+            raise
+        finally:
+            if progress:
+                progress.close()
+        staged = output.write_csv(results, folder.file(output.RESULTS))
+        if interrupts.pending() is not None:      # the signal came while the results were written
+            staged.unlink(missing_ok=True)
+            err = RunInterrupted(results.time[-1], interrupts.pending())
+            folder.fail(str(err), partial=results)
+            raise err
+        written = [folder.commit_results(staged)]
+        try:
+            system = master.report()
+            metrics = {"name": name, "engine": engine, "coupling": results.meta.get("coupling", cfg.coupling),
+                       "components": {k: str(v) for k, v in cfg.components.items()},
+                       "warnings": system["warnings"], "presets_skipped": system["presets_skipped"],
+                       "renames": system["renames"], "stop_rule": system["stop"], **compute(results)}
+            staged_files = {}
+            if figures:
+                drawn, omitted = plots.figures(results, folder.path, title=f"({name})")
+                staged_files.update(drawn)
+                metrics["figures_omitted"] = omitted
+            staged_files[folder.file(output.METRICS)] = output.write_json(metrics, folder.file(output.METRICS))
+            interrupts.check()
+        except interrupts.Interrupted as stop:
+            message = (f"interrupted after the run completed, before its metrics and figures were written; "
+                       f"{folder.file(output.RESULTS)} is complete")
+            folder.fail(message, earlier_note=False)
+            raise RunInterrupted(results.time[-1], stop.signum) from None
+        except Exception as err:  # the completed run stays; the failure is reported, not hidden
+            message = (f"post-processing failed ({type(err).__name__}: {err}); "
+                       f"{folder.file(output.RESULTS)} is complete")
+            folder.fail(message, earlier_note=False)
+            raise PostProcessingError(message) from None
+        written = folder.commit(staged_files) + written
     return results, metrics, written
 
 
@@ -305,14 +340,38 @@ PAPER = {
 
 
 def _cmd_compare(args) -> int:
+    """The paper's six cases, each in its own folder, and the table beside the paper's numbers."""
     import csv
-    import os
 
-    from . import plots
-    from .scenarios import paper_case
+    from . import interrupts, output, plots
 
     out = Path(args.out) if args.out else DEFAULT_OUT / "compare"
-    out.mkdir(parents=True, exist_ok=True)
+    with interrupts.deferred():          # a Ctrl-C between two cases stops at the next one's start
+        runs, rows = _paper_cases(args, out)
+        with output.RunFolder(out) as folder:
+            header = list(rows[0])
+            tmp_csv = folder.file(".compare.csv.tmp")
+            with open(tmp_csv, "w", newline="") as f:
+                writer = csv.DictWriter(f, fieldnames=header)
+                writer.writeheader()
+                writer.writerows(rows)
+            lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            lines += ["| " + " | ".join(str(r[h]) for h in header) + " |" for r in rows]
+            tmp_md = folder.file(".compare.md.tmp")
+            tmp_md.write_text("\n".join(lines) + "\n")
+            tmp_png = plots.compare_swing(runs, folder.file("fig11_swing_by_scenario.png"))
+            interrupts.check()
+            staged = {folder.file(name): tmp for name, tmp in (("fig11_swing_by_scenario.png", tmp_png),
+                                                              ("compare.md", tmp_md), ("compare.csv", tmp_csv))}
+            for final in folder.commit(staged):
+                print(f"wrote {final}")
+    return 0
+
+
+def _paper_cases(args, out: Path):
+    """Run the six cases into ``out/<case>``; returns ({case: Results}, table rows)."""
+    from .scenarios import paper_case
+
     runs, rows = {}, []
     for trajectory in ("slow", "fast"):
         for scenario in ("I", "II", "III"):
@@ -339,37 +398,29 @@ def _cmd_compare(args) -> int:
             })
             print(f"{name}: peak swing {m['peak_swing_deg']:.2f} deg, end error "
                   f"{m['max_end_of_transition_error_mm']:.3f} mm, max |u| {max(m['max_abs_u_V'].values()):.1f} V")
-    tmp_csv = out / ".compare.csv.tmp"
-    with open(tmp_csv, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    header = list(rows[0])
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(r[h]) for h in header) + " |" for r in rows]
-    tmp_md = out / ".compare.md.tmp"
-    tmp_md.write_text("\n".join(lines) + "\n")
-    tmp_png = plots.compare_swing(runs, out / "fig11_swing_by_scenario.png")
-    for tmp, final in ((tmp_png, "fig11_swing_by_scenario.png"), (tmp_md, "compare.md"), (tmp_csv, "compare.csv")):
-        os.replace(tmp, out / final)
-        print(f"wrote {out / final}")
-    return 0
+    return runs, rows
 
 
 def _cmd_plot(args) -> int:
-    import os
-
+    """Redraw the figures of a run folder; a failed run's partial results are drawn as such."""
     from . import output, plots
 
     folder = Path(args.dir)
-    csv_path = folder / output.RESULTS
-    if not csv_path.exists():
-        raise ConfigError(f"{csv_path} does not exist (is {folder} the output folder of a complete run?)")
-    results = output.read_csv(csv_path)
-    staged, omitted = plots.figures(results, folder, title=f"({folder.name})")
-    for final, tmp in staged.items():
-        os.replace(tmp, final)
-        print(f"wrote {final}")
+    complete, partial = folder / output.RESULTS, folder / output.PARTIAL
+    if not complete.exists() and not partial.exists():
+        raise ConfigError(f"{folder} holds no {output.RESULTS} or {output.PARTIAL} (is it the output folder "
+                          "of a crane run?)")
+    use_partial = partial.exists() and (not complete.exists()
+                                        or partial.stat().st_mtime >= complete.stat().st_mtime)
+    with output.RunFolder(folder) as run_folder:
+        results = output.read_csv(partial if use_partial else complete)
+        label = f"({folder.name}, partial: {results.steps} steps)" if use_partial else f"({folder.name})"
+        staged, omitted = plots.figures(results, run_folder.path, title=label)
+        if use_partial:     # beside a complete run's figures, never in their place
+            staged = {final.with_name(output.PARTIAL_FIGURE_PREFIX + final.name): tmp
+                      for final, tmp in staged.items()}
+        for final in run_folder.commit(staged):
+            print(f"wrote {final}")
     for item in omitted:
         print(f"crane: note: {item['figure']} not drawn: no {', '.join(item['missing'])}", file=sys.stderr)
     return 0
@@ -395,7 +446,7 @@ class _Parser(argparse.ArgumentParser):
 
 def make_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="crane", description="3D overhead crane co-simulation "
-                                     "(Khatamianfar & Savkin 2019) with FMI 2.0 FMUs")
+                                     "(Khatamianfar & Savkin 2019) with FMI 2.0 FMUs", epilog=EXIT_CODES_HELP)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     b = sub.add_parser("build", help="build the three FMUs into fmus/")
     b.add_argument("--out", help="output folder (default: fmus/ of the checkout)")
@@ -464,12 +515,15 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except ConfigError as err:
+    except (ConfigError, RefusedError) as err:
         print(f"crane: error: {err}", file=sys.stderr)
-        return 2
-    except (SimulationError, RunInterrupted, PostProcessingError) as err:
+        return EXIT_REFUSED
+    except (SimulationError, PostProcessingError) as err:
         print(f"crane: error: {err}", file=sys.stderr)
-        return 1
+        return EXIT_FAILED
+    except (RunInterrupted, interrupts.Interrupted) as err:
+        print(f"crane: {err}", file=sys.stderr)
+        return err.exit_code
     except KeyboardInterrupt:
         print("crane: interrupted", file=sys.stderr)
         return 130

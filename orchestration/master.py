@@ -19,6 +19,7 @@ Recording
 from __future__ import annotations
 
 import ctypes
+import signal
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,6 +30,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from fmpy import calloc, free
 
+from . import interrupts
 from .archive import safe_extract
 from .system import (ComponentInfo, ConfigError, Connection, apply_renames, connect, connect_explicit,
                      infer_renames, load_component)
@@ -37,11 +39,15 @@ COUPLINGS = ("gauss-seidel", "jacobi")
 
 
 class RunInterrupted(Exception):
-    """The user interrupted the run."""
+    """The run was interrupted (SIGINT or SIGTERM) between two steps, at ``time`` [s]."""
 
-    def __init__(self, time: float):
-        self.time = time
+    def __init__(self, time: float, signum: int = signal.SIGINT):
+        self.time, self.signum = time, signum
         super().__init__(f"interrupted at t = {time:.2f} s")
+
+    @property
+    def exit_code(self) -> int:
+        return interrupts.EXIT_CODES.get(self.signum, 130)
 
 
 class SimulationError(Exception):
@@ -370,23 +376,30 @@ class Master:
         self.startup_time = None
         plan = None
         k = 0
-        try:
-            for info in self.infos:
-                instances.append(_Instance(info))
-            self._initialize(instances, t0)
-            plan = _StepPlan(instances, self.connections, cfg, n_max, self.stop_when)
-            plan.allocate(window + 1 if sink is not None else n_max + 1)
-            self.startup_time = _time.perf_counter() - started
-            k = plan.loop(t0, h, n_max, progress, _deduplicated(sink) if sink is not None else None)
-        except (SimulationError, KeyboardInterrupt) as err:
-            k = plan.steps_done if plan is not None else 0
-            if isinstance(err, KeyboardInterrupt):
-                err = RunInterrupted(t0 + k * h)
-            err.results = self._results(plan, t0, h, k, False, _time.perf_counter() - started, str(err))
-            raise err from None
-        finally:
-            for inst in instances:
-                inst.close()
+        # SIGINT/SIGTERM are recorded, never raised inside an FMU's code; the loop stops
+        # between steps (see orchestration.interrupts)
+        with interrupts.deferred():
+            try:
+                for info in self.infos:
+                    instances.append(_Instance(info))
+                self._initialize(instances, t0)
+                interrupts.check()
+                plan = _StepPlan(instances, self.connections, cfg, n_max, self.stop_when)
+                plan.allocate(window + 1 if sink is not None else n_max + 1)
+                self.startup_time = _time.perf_counter() - started
+                k = plan.loop(t0, h, n_max, progress, _deduplicated(sink) if sink is not None else None,
+                              interrupts.pending)
+            except (SimulationError, KeyboardInterrupt, interrupts.Interrupted) as err:
+                k = plan.steps_done if plan is not None else 0
+                if not isinstance(err, SimulationError):
+                    err = RunInterrupted(t0 + k * h, getattr(err, "signum", signal.SIGINT))
+                # a refusal before the first step is the configuration's (a parameter out of range)
+                err.during_startup = plan is None
+                err.results = self._results(plan, t0, h, k, False, _time.perf_counter() - started, str(err))
+                raise err from None
+            finally:
+                for inst in instances:
+                    inst.close()
         return self._results(plan, t0, h, k, True, _time.perf_counter() - started, None)
 
     def _results(self, plan, t0, h, k, complete, wall, error):
@@ -644,7 +657,7 @@ class _StepPlan:
         disc = self.discrete[first:rows, : self.disc_width].astype(float)
         return self.columns + self.disc_columns, np.hstack([real, disc])
 
-    def loop(self, t0, h, n_max, progress, sink=None):
+    def loop(self, t0, h, n_max, progress, sink=None, interrupted=None):
         """Step until n_max or the stop condition; returns the number of steps taken.
 
         Without a sink the arrays hold the whole run.  With one, they are a window of
@@ -728,6 +741,8 @@ class _StepPlan:
                     progress(t0 + k * h, t0 + n_max * h)
                 if stop is not None and discrete[p, stop[1]]:
                     break
+                if interrupted is not None and interrupted() is not None:
+                    raise interrupts.Interrupted(interrupted())
                 if p == window:
                     first = 0 if flushed == 0 else 1
                     sink(self.base + first, *self.data(p + 1, first))

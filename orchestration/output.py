@@ -1,37 +1,122 @@
-"""Writing a run's files so that a failed or interrupted run never looks complete.
+"""A run's output folder: one run at a time, files committed only when they are whole.
 
-Every file is written under a temporary name in the output folder and renamed into place
-only when the whole run has succeeded.  Before a run starts, the previous run's files in
-that folder are removed; a failed run leaves ``results.partial.csv`` and ``error.txt`` and
-nothing else.
+* **One run per folder.** :class:`RunFolder` takes an exclusive ``fcntl`` lock on
+  ``<folder>/.crane.lock`` for the whole run; a second run into the folder is refused at once
+  (exit code 2).  The kernel releases the lock when its process dies, so a killed run never
+  blocks a later one.
+* **Whole files only.** Every file is written under a temporary name and renamed into place.
+  ``results.csv`` is committed as soon as the stepping has completed, before any metric or
+  figure; committing it removes the files of earlier runs (metrics, figures, partial results),
+  so the folder never mixes two runs' complete files.
+* **Nothing is lost.** A run that fails or is interrupted while stepping leaves
+  ``results.partial.csv`` and ``error.txt``, and leaves the earlier complete run's files as they
+  were; ``error.txt`` says so.  A refused run changes nothing.  No temporary file is ever left.
 """
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
 from .master import Results
+from .system import ConfigError
 
 RESULTS = "results.csv"
 METRICS = "metrics.json"
 PARTIAL = "results.partial.csv"
 ERROR = "error.txt"
+LOCK = ".crane.lock"
+#: figures of a partial run, drawn by ``crane plot`` beside a complete run's
+PARTIAL_FIGURE_PREFIX = "partial-"
 
 
-def prepare(out_dir: Path) -> Path:
-    """Create ``out_dir`` and clear the files an earlier run of this tool left there."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    for name in (RESULTS, METRICS, PARTIAL, ERROR):
-        (out / name).unlink(missing_ok=True)
-    for png in out.glob("fig*.png"):
-        png.unlink()
-    for tmp in out.glob(".*.tmp"):
-        tmp.unlink()
-    return out
+class RunFolder:
+    """The output folder of one run, locked while the run goes on (a context manager)."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self._lock = None
+
+    def __enter__(self) -> "RunFolder":
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+            fd = os.open(self.path / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as err:
+            raise ConfigError(f"cannot use {self.path} as the output folder: {err.strerror}") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+            os.close(fd)
+            raise ConfigError(f"{self.path} is in use by another crane run (pid {holder})") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        self._lock = fd
+        self._clean_temporaries()       # left by a run that was killed: its lock is gone
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._clean_temporaries()
+        if self._lock is not None:
+            os.close(self._lock)        # releases the lock; the file stays for the next run
+            self._lock = None
+
+    def _clean_temporaries(self) -> None:
+        for tmp in self.path.glob(".*.tmp"):
+            tmp.unlink(missing_ok=True)
+
+    def file(self, name: str) -> Path:
+        return self.path / name
+
+    def earlier_complete_run(self) -> bool:
+        """True if the folder holds an earlier run's complete results."""
+        return (self.path / RESULTS).exists()
+
+    def commit_results(self, staged: Path) -> Path:
+        """Rename the staged results into place and remove every file of earlier runs."""
+        for name in (METRICS, PARTIAL, ERROR):
+            (self.path / name).unlink(missing_ok=True)
+        for png in list(self.path.glob("fig*.png")) + list(self.path.glob(f"{PARTIAL_FIGURE_PREFIX}fig*.png")):
+            png.unlink()
+        final = self.path / RESULTS
+        os.replace(staged, final)
+        return final
+
+    def commit(self, staged: dict[Path, Path]) -> list[Path]:
+        """Rename every staged temporary file to its final name."""
+        for final, tmp in staged.items():
+            os.replace(tmp, final)
+        return list(staged)
+
+    def fail(self, message: str, partial: Optional[Results] = None, staged_partial: Optional[Path] = None,
+             earlier_note: bool = True) -> list[Path]:
+        """What a failed or interrupted run leaves: its partial rows and ``error.txt``.
+
+        ``partial`` (in memory) or ``staged_partial`` (a streamed temporary file) holds the rows;
+        the earlier complete run's files stay as they are, and ``error.txt`` says so.
+        """
+        written = []
+        final = self.path / PARTIAL
+        if staged_partial is not None and staged_partial.exists():
+            os.replace(staged_partial, final)
+            written.append(final)
+        elif partial is not None and partial.data.shape[0]:
+            os.replace(write_csv(partial, final), final)
+            written.append(final)
+        else:
+            final.unlink(missing_ok=True)
+        note = (f"\n{RESULTS} and the other files beside it are those of the previous complete run"
+                if earlier_note and self.earlier_complete_run() else "")
+        tmp = _tmp(self.path / ERROR)
+        tmp.write_text(message + note + "\n")
+        os.replace(tmp, self.path / ERROR)
+        written.append(self.path / ERROR)
+        self._clean_temporaries()
+        return written
 
 
 def _tmp(path: Path) -> Path:
@@ -55,36 +140,15 @@ def write_json(obj, path: Path) -> Path:
     return tmp
 
 
-def commit(staged: dict[Path, Path]) -> list[Path]:
-    """Rename every staged temporary file to its final name; results.csv goes last."""
-    order = sorted(staged, key=lambda p: p.name == RESULTS)
-    for final in order:
-        os.replace(staged[final], final)
-    return order
-
-
-def write_failure(results: Results | None, out_dir: Path, message: str) -> list[Path]:
-    """What a failed run leaves: the partial data (clearly named) and the error."""
-    out = Path(out_dir)
-    written = []
-    if results is not None and results.data.shape[0]:
-        tmp = write_csv(results, out / PARTIAL)
-        os.replace(tmp, out / PARTIAL)
-        written.append(out / PARTIAL)
-    (out / ERROR).write_text(message + "\n")
-    written.append(out / ERROR)
-    return written
-
-
 def read_csv(path: Path) -> Results:
-    """Read a results.csv back (for ``crane plot``)."""
+    """Read a results.csv (or a results.partial.csv, marked incomplete) back, e.g. for ``crane plot``."""
     path = Path(path)
     with open(path) as f:
         header = f.readline().strip().split(",")
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     time = data[:, 0]
     step = float(time[1] - time[0]) if len(time) > 1 else 0.01
-    return Results(time=time, columns=header[1:], data=data[:, 1:], complete=True, wall_time=0.0,
+    return Results(time=time, columns=header[1:], data=data[:, 1:], complete=path.name != PARTIAL, wall_time=0.0,
                    steps=len(time) - 1, meta={"step_size": round(step, 12)})
 
 

@@ -7,6 +7,7 @@ import pytest
 from fmpy import read_model_description
 
 from orchestration.build import ROOT
+from orchestration.output import read_csv
 from tests.orchestration.fakes import build_fake_plant
 
 
@@ -95,16 +96,23 @@ def test_unit_mismatch(tmp_path, fmus):
     assert "unit mismatch" in one_line_error(code, stderr, 2)
 
 
-def test_component_error_mid_run_names_it_and_leaves_no_complete_results(tmp_path, fmus):
+def test_component_error_mid_run_names_it_and_keeps_the_earlier_run(tmp_path, fmus):
     out = tmp_path / "o"
     out.mkdir()
     (out / "results.csv").write_text("an earlier, complete run\n")
+    (out / "metrics.json").write_text("{}\n")
     path = tmp_path / "gust.toml"
     # a 60 N gust throws the 0.8 kg load over the horizontal: the plant refuses to go on
     path.write_text('[[schedule]]\ninput = "plant.f_wind_x"\ntimes = [0.0, 1.0]\nvalues = [0.0, 60.0]\n')
     code, _, stderr = crane("run", "--config", path, "--out", out, *fmu_args(fmus))
     line = one_line_error(code, stderr, 1)
     assert "plant failed at t = 1." in line and "theta_x" in line and "valid region" in line
-    assert not (out / "results.csv").exists() and not (out / "metrics.json").exists()
-    assert not list(out.glob("fig*.png"))
-    assert (out / "results.partial.csv").exists() and "plant failed" in (out / "error.txt").read_text()
+    # the failed run never replaces (or deletes) the earlier complete one, and says so
+    assert (out / "results.csv").read_text() == "an earlier, complete run\n"
+    assert (out / "metrics.json").read_text() == "{}\n"
+    assert not list(out.glob("fig*.png")) and not list(out.glob(".*.tmp"))
+    assert (out / "error.txt").read_text() == (
+        line.removeprefix("crane: error: ") + "\n"
+        + "results.csv and the other files beside it are those of the previous complete run\n")
+    partial = read_csv(out / "results.partial.csv")
+    assert not partial.complete and 1.0 < partial.time[-1] < 1.2
