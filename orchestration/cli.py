@@ -509,6 +509,7 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    from . import interrupts
     from .master import RunInterrupted, SimulationError
 
     parser = make_parser()
