@@ -24,6 +24,8 @@ from pythonfmu import FmuBuilder
 ROOT = Path(__file__).resolve().parent.parent
 FMU_DIR = ROOT / "fmus"
 SHIM_SOURCE = Path(__file__).resolve().parent / "native" / "fmi2_status_shim.c"
+#: file under the FMU's resources/ recording the building Python, read by the shim
+PYTHON_RECORD = "python_runtime.txt"
 #: zip time stamp of every entry, so the same sources give the same archive
 ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 
@@ -65,6 +67,12 @@ RECIPES: dict[str, FmuRecipe] = {
     "plant": FmuRecipe("CranePlant", "crane_plant_fmu", "crane_plant_fmu.slave:CranePlant"),
     "controller": FmuRecipe("CraneController", "controller_fmu", "controller_fmu.slave:CraneController"),
     "planner": FmuRecipe("CranePlanner", "planner_fmu", "planner_fmu.slave:CranePlanner"),
+    # alternative planner and controller of the anti-sway benchmark (orchestration/benchmark.py);
+    # the shaping planner reuses the paper planner's pure core, so it ships planner_fmu too
+    "shaper_planner": FmuRecipe("CraneShaperPlanner", "shaper_planner_fmu",
+                                "shaper_planner_fmu.slave:CraneShaperPlanner", extra=("planner_fmu",)),
+    "lqr_controller": FmuRecipe("CraneLqrController", "lqr_controller_fmu",
+                                "lqr_controller_fmu.slave:CraneLqrController"),
 }
 
 
@@ -91,6 +99,8 @@ def build_fmu(recipe: FmuRecipe, out_dir: Path = FMU_DIR) -> Path:
         partial = out_dir / f".{recipe.model_name}.fmu.part"
         (stage / "requirements.txt").write_text(requirements_text(recipe.packages()))
         files.append(stage / "requirements.txt")
+        (stage / PYTHON_RECORD).write_bytes(os.fsencode(python_record_text()))
+        files.append(stage / PYTHON_RECORD)
         raw = tmp / f"{recipe.model_name}.raw.fmu"
         # the builder imports the entry script to write the model description: let it find
         # the staged packages (already imported ones stay as they are)
@@ -146,6 +156,61 @@ def requirements_text(packages: list[Path]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def building_python() -> dict:
+    """The Python running this build, as a C/C++ importer needs it to host the FMUs.
+
+    Returns ``{"version", "libpython", "prefix", "exec_prefix", "paths"}``: the shared libpython
+    (None when this Python has none, i.e. was built without ``--enable-shared``), the prefixes
+    of its installation and the site-packages folders of this environment (a virtual
+    environment's own, not the base installation's).
+    """
+    import sysconfig
+
+    libdir = sysconfig.get_config_var("LIBDIR")
+    soname = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY")
+    libpython = Path(libdir) / soname if libdir and soname else None
+    if not sysconfig.get_config_var("Py_ENABLE_SHARED") or libpython is None or not libpython.exists():
+        libpython = None
+    paths = sysconfig.get_paths()
+    return {"version": f"{sys.version_info.major}.{sys.version_info.minor}",
+            "libpython": str(libpython) if libpython else None,
+            "prefix": sys.base_prefix, "exec_prefix": sys.base_exec_prefix,
+            "paths": list(dict.fromkeys([paths["purelib"], paths["platlib"]]))}
+
+
+def python_record_text() -> str:
+    """``resources/python_runtime.txt``: what the status shim needs to start Python by itself.
+
+    ``key=value`` lines (read by ``native/fmi2_status_shim.c``): ``libpython``, ``home`` (the
+    PYTHONHOME value, ``prefix`` or ``prefix:exec_prefix``) and one ``path`` per site-packages
+    folder.  It depends on the machine's Python only, so builds stay reproducible.  When the
+    FMU cannot start Python by itself (no shared libpython, or a path that PYTHONHOME and
+    PYTHONPATH cannot carry), the record has no ``libpython`` line and a comment saying why.
+    """
+    py = building_python()
+    lines = ["# The Python that built this FMU.  binaries/linux64/*.so loads it when the importing",
+             "# process has no Python of its own (a process that has one is left alone): libpython",
+             "# with RTLD_GLOBAL, the interpreter started with home as PYTHONHOME and the path",
+             "# folders appended to PYTHONPATH.  Another machine needs a Python of this minor",
+             "# version with resources/requirements.txt installed, named in LD_PRELOAD and",
+             "# PYTHONPATH, or the FMU rebuilt there.",
+             f"version={py['version']}"]
+    values = [py["libpython"] or "", py["prefix"], py["exec_prefix"], *py["paths"]]
+    # PYTHONHOME and PYTHONPATH separate their entries with ':'; a record line ends at a newline
+    unrecordable = [v for v in values if any(c in v for c in ":\r\n")]
+    if unrecordable:
+        lines.append(f"# not self-starting: these paths cannot be passed on: {unrecordable!r}")
+        return "\n".join(lines) + "\n"
+    if py["libpython"]:
+        lines.append(f"libpython={py['libpython']}")
+    else:
+        lines.append("# not self-starting: this Python has no shared libpython (built without --enable-shared)")
+    home = py["prefix"] if py["exec_prefix"] == py["prefix"] else f"{py['prefix']}:{py['exec_prefix']}"
+    lines.append(f"home={home}")
+    lines += [f"path={p}" for p in py["paths"]]
+    return "\n".join(lines) + "\n"
+
+
 def _compile_shim(model_name: str, inner_name: str, work: Path) -> Path:
     """Compile the fmi2Error status shim for Linux (see ``native/fmi2_status_shim.c``)."""
     import fmpy
@@ -154,7 +219,8 @@ def _compile_shim(model_name: str, inner_name: str, work: Path) -> Path:
     out = work / f"{model_name}.so"
     cc = os.environ.get("CC", "cc")
     cmd = [cc, "-shared", "-fPIC", "-O2", "-std=c99", f"-I{headers}",
-           f'-DINNER_LIBRARY="{inner_name}"', str(SHIM_SOURCE), "-o", str(out), "-ldl"]
+           f'-DINNER_LIBRARY="{inner_name}"', f'-DPYTHON_RECORD="{PYTHON_RECORD}"',
+           str(SHIM_SOURCE), "-o", str(out), "-ldl", "-lpthread"]
     try:
         subprocess.run(cmd, check=True, capture_output=True, text=True)
     except FileNotFoundError:

@@ -132,6 +132,10 @@ class LibcosimMaster:
         self.step_ns = _nanoseconds(config.step_size, "step size")
         _nanoseconds(config.start_time, "start time")
 
+    def report(self) -> dict:
+        """What the run records about its system (see :meth:`orchestration.master.Master.report`)."""
+        return self._master.report()
+
     # -- the system as a file -------------------------------------------------------------
     def _write_system(self, folder: Path) -> tuple[Path, dict, float]:
         """Write the system libcosim loads; returns (path, resolved parameters, stop time)."""

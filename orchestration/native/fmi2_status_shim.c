@@ -10,9 +10,22 @@
  * model logged an fmi2Error.  It keeps the inner instance's logging on, so that errors reach
  * the importer whatever it asked for; OK-status (debug) messages are passed on only when the
  * importer enabled logging for their category.
+ *
+ * It also makes the FMU start on its own in a host that has no Python (a C/C++ importer such
+ * as the ecos command-line tool).  pythonfmu's binary does not link libpython; it expects the
+ * importing process to provide the interpreter.  Before loading INNER_LIBRARY, this library
+ * looks for Python in the process.  If there is none, it reads the record PYTHON_RECORD that
+ * the build wrote into the FMU's resources (the libpython, the interpreter's home and the
+ * site-packages of the Python that built the FMU), loads that libpython with RTLD_GLOBAL so
+ * that the model library's Python symbols resolve, and starts the interpreter with the
+ * site-packages on its path.  A process that already has Python is left exactly as it is.
+ * Where the Python came with the FMUs, it also keeps pythonfmu's binary from writing into freed
+ * memory at process exit (see release_inner_state_at_exit).
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
+#include <link.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,6 +35,9 @@
 
 #ifndef INNER_LIBRARY
 #error "compile with -DINNER_LIBRARY=\"<file name of the pythonfmu binary>\""
+#endif
+#ifndef PYTHON_RECORD
+#error "compile with -DPYTHON_RECORD=\"<file name, under resources/, of the build's Python record>\""
 #endif
 
 typedef struct {
@@ -43,22 +59,234 @@ static int category_enabled(const Wrapper *w, const char *category) {
 }
 
 static void *inner_handle = NULL;
+static pthread_once_t inner_once = PTHREAD_ONCE_INIT;
+static char load_error[2048] = "";     /* why the model library could not be loaded */
+
+static void set_load_error(const char *format, ...) {
+    va_list args;
+    va_start(args, format);
+    vsnprintf(load_error, sizeof(load_error), format, args);
+    va_end(args);
+}
+
+/* the folder of this binary (binaries/linux64/ of the extracted FMU), with its final slash */
+static int own_folder(char *dir, size_t size) {
+    Dl_info info;
+    if (!dladdr((void *)&own_folder, &info) || !info.dli_fname) return 0;
+    const char *slash = strrchr(info.dli_fname, '/');
+    size_t len = slash ? (size_t)(slash - info.dli_fname + 1) : 0;
+    if (len + 1 > size) return 0;
+    memcpy(dir, info.dli_fname, len);
+    dir[len] = '\0';
+    return 1;
+}
+
+/* What the build recorded about its Python: "key=value" lines, '#' starts a comment line.
+ * libpython: the shared library; home: its prefix (PYTHONHOME form, "prefix[:exec_prefix]");
+ * path: a site-packages folder (one line each, in order). */
+typedef struct {
+    char libpython[4096];
+    char home[4096];
+    char path[8192];                   /* the path lines joined with ':' */
+} PythonRecord;
+
+static int read_record(const char *file, PythonRecord *r) {
+    FILE *f = fopen(file, "r");
+    char line[4200];
+    memset(r, 0, sizeof(*r));
+    if (!f) return 0;
+    while (fgets(line, sizeof(line), f)) {
+        line[strcspn(line, "\r\n")] = '\0';
+        char *eq = strchr(line, '=');
+        if (line[0] == '#' || !eq) continue;
+        *eq = '\0';
+        const char *value = eq + 1;
+        if (strcmp(line, "libpython") == 0) {
+            snprintf(r->libpython, sizeof(r->libpython), "%s", value);
+        } else if (strcmp(line, "home") == 0) {
+            snprintf(r->home, sizeof(r->home), "%s", value);
+        } else if (strcmp(line, "path") == 0 && value[0]) {
+            size_t used = strlen(r->path);
+            snprintf(r->path + used, sizeof(r->path) - used, "%s%s", used ? ":" : "", value);
+        }
+    }
+    fclose(f);
+    return 1;
+}
+
+/* the current value of an environment variable, copied (NULL: unset), to put back later */
+static char *saved_env(const char *name) {
+    const char *value = getenv(name);
+    return value ? strdup(value) : NULL;
+}
+
+static void restore_env(const char *name, char *value) {
+    if (value) setenv(name, value, 1);
+    else unsetenv(name);
+    free(value);
+}
+
+/* Exported, so that each copy of this library (one per FMU) can recognize the others. */
+__attribute__((visibility("default"))) const char crane_fmi2_status_shim[] = "fmi2 status shim";
+
+static int is_status_shim(const char *file) {
+    if (!file || !file[0]) return 0;
+    void *handle = dlopen(file, RTLD_LAZY | RTLD_NOLOAD);
+    if (!handle) return 0;
+    int found = dlsym(handle, "crane_fmi2_status_shim") != NULL;
+    dlclose(handle);
+    return found;
+}
+
+/* Whether the process's Python came with our FMUs (some copy of this library loaded it) rather
+ * than with the host: the objects of a process are listed in the order they were loaded, so
+ * look for a copy of this library before the object that defines the Python C API. */
+static int python_came_with_an_fmu(void *python_symbol) {
+    Dl_info where;
+    struct link_map *owner = NULL;
+    if (!dladdr1(python_symbol, &where, (void **)&owner, RTLD_DL_LINKMAP) || !owner) return 0;
+    for (const struct link_map *m = owner->l_prev; m; m = m->l_prev)
+        if (is_status_shim(m->l_name)) return 1;
+    return 0;
+}
+
+/* Make sure the process has a Python for the model library; 0 (and load_error) if it cannot.
+ * *ours tells whether that Python came with our FMUs (this or another copy of this library
+ * started it) rather than with the host. */
+static int ensure_python(const char *dir, int *ours) {
+    /* The host runs Python (our fmpy master, libcosimpy, ecospy: the python executable or its
+     * libpython exports the C API), or was given it with LD_PRELOAD: leave everything to it and
+     * to pythonfmu, as without this library. */
+    void *host_python = dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+    *ours = host_python ? python_came_with_an_fmu(host_python) : 0;
+    if (host_python) return 1;
+
+    char file[4096];
+    PythonRecord record;
+    if ((size_t)snprintf(file, sizeof(file), "%s../../resources/%s", dir, PYTHON_RECORD) >= sizeof(file)
+        || !read_record(file, &record) || !record.libpython[0]) {
+        set_load_error("this process has no Python, and %s names no Python library to load: run the "
+                       "importer with a libpython in LD_PRELOAD and its site-packages in PYTHONPATH "
+                       "(crane env prints them), or rebuild the FMU with a Python that has a shared "
+                       "libpython", file);
+        return 0;
+    }
+    /* RTLD_GLOBAL: the model library, loaded next with RTLD_LOCAL, resolves its Python symbols
+     * from here (so do the model libraries of the other FMUs of the process, which then find
+     * Py_IsInitialized above and leave the interpreter to this one).  Never unloaded. */
+    void *python = dlopen(record.libpython, RTLD_NOW | RTLD_GLOBAL);
+    if (!python) {
+        set_load_error("this process has no Python, and the one this FMU was built with cannot be "
+                       "loaded (%s): run the importer with a Python of the same minor version, with the "
+                       "packages of resources/requirements.txt, its libpython in LD_PRELOAD and its "
+                       "site-packages in PYTHONPATH (crane env prints them), or rebuild the FMU on this "
+                       "machine", dlerror());
+        return 0;
+    }
+    int (*is_initialized)(void) = (int (*)(void))dlsym(python, "Py_IsInitialized");
+    void (*initialize)(int) = (void (*)(int))dlsym(python, "Py_InitializeEx");
+    void *(*save_thread)(void) = (void *(*)(void))dlsym(python, "PyEval_SaveThread");
+    if (!is_initialized || !initialize || !save_thread) {
+        set_load_error("%s lacks the Python C API (Py_InitializeEx, PyEval_SaveThread)", record.libpython);
+        return 0;
+    }
+    if (is_initialized()) return 1;
+
+    /* The interpreter is started here rather than by pythonfmu, which would start it in a thread
+     * of its own and finalize it when the state of the first FMU's binary is released, while
+     * the other FMUs of the process may still use it (and numpy cannot be imported again after
+     * a Py_Finalize).  This one is never finalized: it lives until the process exits.
+     * Py_InitializeEx(0) installs no signal handlers, so Ctrl-C keeps stopping the host.
+     *
+     * Its paths come from the environment, read once while it starts, and restored right after:
+     * - PYTHONHOME, unless the host set one: the build's prefix, so that the standard library
+     *   is that of the recorded libpython (left to itself, an embedded interpreter derives its
+     *   prefix from the first python3 on PATH: on Debian /usr/bin/python3, whose library
+     *   /usr/lib/python3.11 belongs to another build);
+     * - PYTHONPATH: the build's site-packages, APPENDED to any value the host has.  As a
+     *   PYTHONPATH entry it comes before the base installation's and the user's site-packages,
+     *   which the build's virtual environment does not see, so no other numpy shadows the one
+     *   the FMU was built with; appended, the host's own entries (a deliberate override, or the
+     *   lines of crane env) still come first.  No .pth file is processed, as for any PYTHONPATH
+     *   entry: the FMUs need only plain packages.
+     * Restoring them keeps the host's environment, and that of the processes it starts,
+     * unchanged.  This runs once per process, in the first FMI call of the first FMU, before any
+     * Python thread exists.  (Two FMUs of a process whose first calls ran at the same time could
+     * both get here; the importers we know load and instantiate FMUs one after the other.) */
+    char *old_home = saved_env("PYTHONHOME");
+    char *old_path = saved_env("PYTHONPATH");
+    if (record.home[0] && !(old_home && old_home[0])) setenv("PYTHONHOME", record.home, 1);
+    if (record.path[0]) {
+        if (old_path && old_path[0]) {
+            size_t n = strlen(old_path) + 1 + strlen(record.path) + 1;
+            char *joined = (char *)malloc(n);
+            if (joined) {
+                snprintf(joined, n, "%s:%s", old_path, record.path);
+                setenv("PYTHONPATH", joined, 1);
+                free(joined);
+            }
+        } else {
+            setenv("PYTHONPATH", record.path, 1);
+        }
+    }
+    initialize(0);
+    restore_env("PYTHONHOME", old_home);
+    restore_env("PYTHONPATH", old_path);
+    if (!is_initialized()) {
+        set_load_error("%s could not start the interpreter", record.libpython);
+        return 0;
+    }
+    save_thread();      /* release the GIL: pythonfmu takes it with PyGILState_Ensure in every call */
+    *ours = 1;
+    return 1;
+}
+
+/* pythonfmu's binary cannot be unloaded (it defines STB_GNU_UNIQUE symbols), so its state is
+ * destroyed at process exit: first its C++ globals, among them the std::shared_ptr that owns
+ * its interpreter state, then its __attribute__((destructor)), which resets that shared_ptr
+ * again and so decrements a counter in freed memory.  That corrupts the heap, and a later
+ * free() at exit can abort the importer ("free(): corrupted unsorted chunks", exit code 134).
+ * Exit handlers run last-registered first, so a handler registered after the binary has been
+ * loaded runs before its C++ globals are destroyed: it releases the state through pythonfmu's
+ * own finalizePythonInterpreter, and the later destructors find nothing left to free.  (If the
+ * importer unloads this library first, the handler runs then, with the same effect.)  Only
+ * where the Python came with our FMUs: a host's own Python is left as it is. */
+static void (*inner_finalize)(void) = NULL;
+
+static void finalize_inner_at_exit(void) {
+    if (inner_finalize) inner_finalize();
+    inner_finalize = NULL;
+}
+
+static void release_inner_state_at_exit(void) {
+    inner_finalize = (void (*)(void))dlsym(inner_handle, "finalizePythonInterpreter");
+    if (inner_finalize && atexit(finalize_inner_at_exit) != 0) inner_finalize = NULL;
+}
+
+static void load_inner(void) {
+    char path[4096];
+    int python_is_ours = 0;
+    if (!own_folder(path, sizeof(path))) {
+        set_load_error("cannot locate this binary");
+        return;
+    }
+    if (!ensure_python(path, &python_is_ours)) return;
+    if (strlen(path) + strlen(INNER_LIBRARY) + 1 > sizeof(path)) {
+        set_load_error("the path of the model library is too long");
+        return;
+    }
+    strcat(path, INNER_LIBRARY);
+    inner_handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!inner_handle) {
+        set_load_error("%s", dlerror());
+        return;
+    }
+    if (python_is_ours) release_inner_state_at_exit();
+}
 
 static void *inner_symbol(const char *name) {
-    if (!inner_handle) {
-        Dl_info info;
-        char path[4096];
-        if (!dladdr((void *)&inner_symbol, &info) || !info.dli_fname) return NULL;
-        strncpy(path, info.dli_fname, sizeof(path) - 1);
-        path[sizeof(path) - 1] = '\0';
-        char *slash = strrchr(path, '/');
-        size_t dir_len = slash ? (size_t)(slash - path + 1) : 0;
-        if (dir_len + strlen(INNER_LIBRARY) + 1 > sizeof(path)) return NULL;
-        strcpy(path + dir_len, INNER_LIBRARY);
-        inner_handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-        if (!inner_handle) return NULL;
-    }
-    return dlsym(inner_handle, name);
+    pthread_once(&inner_once, load_inner);
+    return inner_handle ? dlsym(inner_handle, name) : NULL;
 }
 
 /* unload the model library with this one, as an importer unloading a plain pythonfmu FMU would */
@@ -115,9 +343,18 @@ fmi2Component fmi2Instantiate(fmi2String instance_name, fmi2Type type, fmi2Strin
                               fmi2Boolean visible, fmi2Boolean logging_on) {
     fmi2InstantiateTYPE *f = INNER(fmi2InstantiateTYPE *, fmi2Instantiate);
     if (!f) {
-        if (functions && functions->logger)
-            functions->logger(functions->componentEnvironment, instance_name, fmi2Fatal, "logStatusFatal",
-                              "cannot load the model library " INNER_LIBRARY " next to this binary");
+        if (functions && functions->logger) {
+            /* the logger takes a format: the reason goes in with its '%' doubled */
+            char text[4200] = "cannot load the model library " INNER_LIBRARY " next to this binary: ";
+            const char *reason = load_error[0] ? load_error : "it lacks fmi2Instantiate";
+            size_t n = strlen(text);
+            for (; *reason && n + 2 < sizeof(text); reason++) {
+                if (*reason == '%') text[n++] = '%';
+                text[n++] = *reason;
+            }
+            text[n] = '\0';
+            functions->logger(functions->componentEnvironment, instance_name, fmi2Fatal, "logStatusFatal", text);
+        }
         return NULL;
     }
     Wrapper *w = (Wrapper *)calloc(1, sizeof(Wrapper));

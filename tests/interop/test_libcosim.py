@@ -193,8 +193,8 @@ def test_bad_configuration_is_a_config_error(config):
         LibcosimMaster(replace(config, step_size=0.01 + 1e-12))
     with pytest.raises(ConfigError, match="source"):
         LibcosimMaster(config, source="fmu")
-    with pytest.raises(ConfigError, match="stop time"):
-        LibcosimMaster(replace(config, stop_time=0.0)).run()
+    with pytest.raises(ConfigError, match=r"stop_time = 0 s is outside its valid range \[0.01, 1e\+06\] s"):
+        LibcosimMaster(replace(config, stop_time=0.0))
 
 
 def crane(*args):
@@ -236,11 +236,13 @@ def test_crane_export_osp_runs_in_libcosim(fmus, tmp_path):
     assert execution.status().current_time == 1_000_000_000
 
 
-def test_input_refused_in_initialization_mode_is_an_error_not_an_abort(fmus, tmp_path):
-    """A plant whose outputs stay 0 (l_meas = 0, which the controller refuses) in initialization mode.
+def test_an_input_the_controller_cannot_use_is_refused_in_its_first_step_not_an_abort(fmus, tmp_path):
+    """A plant whose outputs stay 0 (l_meas = 0, which the controller cannot compute with).
 
-    Inside libcosim that refusal would abort the process; the engine finds it first.  Run in a
-    subprocess all the same, so that a regression cannot take the test session down.
+    libcosim passes that 0 on in initialization mode; the controller accepts any input there (as
+    FMI hosts that set inputs before their sources initialize need) and refuses it in the step
+    that must use it.  Run in a subprocess all the same, so that a regression that lets libcosim
+    abort cannot take the test session down.
     """
     from tests.orchestration.fakes import build_fake_plant
 
@@ -250,6 +252,6 @@ def test_input_refused_in_initialization_mode_is_an_error_not_an_abort(fmus, tmp
     assert code == 1, (code, stderr)
     lines = stderr.strip().splitlines()
     assert len(lines) == 1, stderr
-    line = lines[0]
-    assert line.startswith("crane: error: controller failed at t = 0.00 s")
-    assert "in initialization mode" in line and "l_meas" in line
+    assert lines[0] == ("crane: error: controller failed at t = 0.00 s (fmi2DoStep -> error): t = 0 s: doStep "
+                        "refused, nothing changed: l_meas = 0 is outside its valid range (0, inf) m (set a valid "
+                        "value and repeat the step)")
