@@ -338,3 +338,49 @@ def test_renamed_controller_runs_exactly_like_the_pd_controller(runs):
     for column in ("controller.u_x", "controller.u_y", "controller.u_l", "plant.x", "plant.y", "plant.l",
                    "plant.theta_x", "plant.theta_y"):
         assert np.max(np.abs(a[column] - b[column])) <= 1e-12, column
+
+
+def test_an_ssp_with_a_strangers_connector_names_runs_end_to_end(runs, fmus, example_checkout, tmp_path):
+    """Exported with the renamed controller, the SSD joins ``controller.voltage_x`` to
+    ``plant.u_x``; the SSP run maps it back to the contract and post-processes it whole."""
+    root, _ = example_checkout
+    ssp = tmp_path / "renamed.ssp"
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "export-ssp", "--out", str(ssp),
+                           "--config", str(root / "examples" / "renamed_controller" / "scenario.toml"),
+                           "--planner", str(fmus["planner"]), "--plant", str(fmus["plant"])],
+                          cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    with zipfile.ZipFile(ssp) as z:
+        ssd = z.read("SystemStructure.ssd").decode()
+    assert ('startElement="controller" startConnector="voltage_x" endElement="plant" endConnector="u_x"'
+            in ssd)
+    out = tmp_path / "ssp-run"
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "run", "--ssp", str(ssp), "--no-figures",
+                           "--out", str(out)], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    run = Run(proc, out)
+    check_run(run, PD_TOLERANCE)
+    assert run.metrics["renames"] == {"controller": {"voltage_x": "u_x", "voltage_y": "u_y", "voltage_l": "u_l"}}
+    pd = runs("pd").results
+    for column in ("controller.u_x", "controller.u_l", "plant.x", "plant.theta_y"):
+        assert np.max(np.abs(run.results[column] - pd[column])) <= 1e-12, column
+
+
+def readme_swap_commands() -> list[str]:
+    """The commands of the README's quick start for swapping a component, as written."""
+    text = (ROOT / "README.md").read_text()
+    block = text.split("### Swapping a component", 1)[1].split("```", 2)[1]
+    return [line.split("#")[0].strip() for line in block.splitlines() if line.strip().startswith(".venv/bin/crane")]
+
+
+def test_the_readme_quick_start_for_swapping_works_as_written():
+    """Run in the checkout, exactly as a new user types it (writes fmus/examples and results/)."""
+    commands = readme_swap_commands()
+    assert [c.split()[1] for c in commands] == ["build", "run", "run", "run", "run"]
+    for command in commands:
+        argv = command.split()
+        proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *argv[1:]], cwd=ROOT,
+                              capture_output=True, text=True, timeout=600)
+        assert proc.returncode == 0, (command, proc.stderr)
+        if argv[1] == "run":
+            out = ROOT / "results" / proc.stdout.split("wrote ")[-1].strip().split("/")[-2]
+            assert (out / "results.csv").exists() and "peak_swing_deg" in json.loads((out / "metrics.json").read_text())
