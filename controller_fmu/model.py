@@ -1,6 +1,6 @@
 r"""Discrete-time crane controller of Khatamianfar & Savkin (2019), pure core.
 
-Per axis :math:`i \in \{x, y, l\}` (``02-controller.md``), with state :math:`s = [d, v]^T`:
+Per axis :math:`i \in \{x, y, l\}` (the paper's eqs. 16-30), with state :math:`s = [d, v]^T`:
 
 .. math::
     a_1 = e^{-B_e T_s/J_e},\quad b_1 = \frac{K_e}{B_e}(1 - a_1),\quad b_{d1} = \frac{1}{B_e}(1 - a_1)
@@ -39,7 +39,7 @@ from .variables import INPUTS, VARIABLES
 
 _sin, _cos, _exp, _expm1, _isfinite = math.sin, math.cos, math.exp, math.expm1, math.isfinite
 
-#: relative tolerance of "h is a whole multiple of T_s" (04-cosimulation.md)
+#: relative tolerance of "h is a whole multiple of T_s"
 STEP_MULTIPLE_RTOL = 1e-9
 #: largest number of samples of one doStep (an absurd step size is refused, not run for hours)
 MAX_SAMPLES_PER_STEP = 1_000_000

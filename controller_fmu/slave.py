@@ -31,8 +31,9 @@ class CraneController(TableSlave):
         try:
             self.model = ControllerModel(ControllerParameters.from_mapping(params))
             # inputs set in initialization mode are available here: show the estimates the
-            # observers start from (u stays 0 until the first sample)
-            self.model.prime(self.values[self._in])
+            # observers start from (u stays 0 until the first sample, which starts them again
+            # from the inputs it reads; an input not valid yet is shown as its start value)
+            self.model.prime(self.initialization_inputs(self._in))
         except ControllerError as err:
             raise ModelError(str(err)) from None
         self._write_outputs()

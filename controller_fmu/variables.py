@@ -7,12 +7,16 @@ m = 0.8 kg, g = 9.81 m/s^2 and the 24 V drive limit, the others written only her
 The drive parameters here are the controller's *assumed* model (the one it designs its
 ZOH model, observer and feedforward with).  They carry the same names as the plant's
 parameters so that a master can give both the same values, but they are a separate
-configuration: a controller with a mismatched model is a legitimate experiment.
+configuration: a controller with a mismatched model is a legitimate experiment.  The inputs and
+outputs of the contract take their names, units and types from ``cranefmi.contract``.
 """
 import math
 
 from cranefmi.rig import AXES as _AXES, drive_parameters
-from cranefmi.variables import Variable, input_, output, parameter
+from cranefmi.variables import Variable, contract_input, contract_output, output, parameter
+
+#: the role of this FMU in the contract (``cranefmi.contract``)
+ROLE = "controller"
 
 _SWING = {"x": "X", "y": "Y"}
 
@@ -65,32 +69,39 @@ def _swing_parameters(axis: str) -> list[Variable]:
 
 VARIABLES: tuple[Variable, ...] = (
     # -- inputs: measurements of the plant at t_k ------------------------------------------
-    input_("x_meas", 0.0, "m", "measured trolley position X at t_k (encoder)"),
-    input_("y_meas", 0.0, "m", "measured trolley position Y at t_k (encoder)"),
-    input_("l_meas", L_MEAS_START, "m", "measured rope length at t_k (encoder); enters f_d_hat (eqs. 12-14)",
-           min=0.0, min_open=True),
-    input_("theta_x_meas", 0.0, "rad", "measured swing angle in X at t_k (encoder)",
-           min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
-    input_("theta_y_meas", 0.0, "rad", "measured swing angle in Y at t_k (encoder)",
-           min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
+    contract_input(ROLE, "x_meas", 0.0, "measured trolley position X at t_k (encoder)"),
+    contract_input(ROLE, "y_meas", 0.0, "measured trolley position Y at t_k (encoder)"),
+    contract_input(ROLE, "l_meas", L_MEAS_START, "measured rope length at t_k (encoder); enters f_d_hat "
+                   "(eqs. 12-14)", min=0.0, min_open=True),
+    contract_input(ROLE, "theta_x_meas", 0.0, "measured swing angle in X at t_k (encoder)",
+                   min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
+    contract_input(ROLE, "theta_y_meas", 0.0, "measured swing angle in Y at t_k (encoder)",
+                   min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
     # -- inputs: references of sample k from the planner ---------------------------------------
-    input_("x_ref", 0.0, "m", "reference trolley position X, d_ref(k) of s_ref = [d_ref, v_ref]"),
-    input_("v_x_ref", 0.0, "m/s", "reference trolley velocity X, v_ref(k); its sign selects the friction term"),
-    input_("y_ref", 0.0, "m", "reference trolley position Y, d_ref(k)"),
-    input_("v_y_ref", 0.0, "m/s", "reference trolley velocity Y, v_ref(k); its sign selects the friction term"),
-    input_("l_ref", L_MEAS_START, "m", "reference rope length, d_ref(k)"),
-    input_("v_l_ref", 0.0, "m/s", "reference rope length rate, v_ref(k); its sign selects the friction term"),
-    input_("a_x_cmd", 0.0, "m/s2", "commanded reference acceleration X, uc_x(k) (eq. 24); x'' in f_d_hat"),
-    input_("a_y_cmd", 0.0, "m/s2", "commanded reference acceleration Y, uc_y(k) (eq. 24); y'' in f_d_hat"),
-    input_("a_l_cmd", 0.0, "m/s2", "commanded reference hoisting acceleration, uc_l(k) (eq. 24); l'' in f_d_hat"),
+    contract_input(ROLE, "x_ref", 0.0, "reference trolley position X, d_ref(k) of s_ref = [d_ref, v_ref]"),
+    contract_input(ROLE, "v_x_ref", 0.0, "reference trolley velocity X, v_ref(k); its sign selects the "
+                   "friction term"),
+    contract_input(ROLE, "y_ref", 0.0, "reference trolley position Y, d_ref(k)"),
+    contract_input(ROLE, "v_y_ref", 0.0, "reference trolley velocity Y, v_ref(k); its sign selects the "
+                   "friction term"),
+    contract_input(ROLE, "l_ref", L_MEAS_START, "reference rope length, d_ref(k)"),
+    contract_input(ROLE, "v_l_ref", 0.0, "reference rope length rate, v_ref(k); its sign selects the "
+                   "friction term"),
+    contract_input(ROLE, "a_x_cmd", 0.0, "commanded reference acceleration X, uc_x(k) (eq. 24); x'' in f_d_hat"),
+    contract_input(ROLE, "a_y_cmd", 0.0, "commanded reference acceleration Y, uc_y(k) (eq. 24); y'' in f_d_hat"),
+    contract_input(ROLE, "a_l_cmd", 0.0, "commanded reference hoisting acceleration, uc_l(k) (eq. 24); l'' in "
+                   "f_d_hat"),
     # -- outputs: contract ----------------------------------------------------------------------
-    output("u_x", "V", "armature voltage of the travelling motor, u(k) = K (s_ref - s_hat) + u_ff clipped to +-u_max"),
-    output("u_y", "V", "armature voltage of the traversing motor, u(k) = K (s_ref - s_hat) + u_ff clipped to +-u_max"),
-    output("u_l", "V", "armature voltage of the hoist motor, u(k) = K (s_ref - s_hat) + u_ff clipped to +-u_max"),
-    output("theta_x_est", "rad", "swing observer angle X, prediction for t_k + h (xi_hat(k+1) of eq. 29)"),
-    output("omega_x_est", "rad/s", "swing observer rate X, prediction for t_k + h (xi_hat(k+1) of eq. 29)"),
-    output("theta_y_est", "rad", "swing observer angle Y, prediction for t_k + h (xi_hat(k+1) of eq. 29)"),
-    output("omega_y_est", "rad/s", "swing observer rate Y, prediction for t_k + h (xi_hat(k+1) of eq. 29)"),
+    contract_output(ROLE, "u_x", "armature voltage of the travelling motor, u(k) = K (s_ref - s_hat) + u_ff "
+                    "clipped to +-u_max"),
+    contract_output(ROLE, "u_y", "armature voltage of the traversing motor, u(k) = K (s_ref - s_hat) + u_ff "
+                    "clipped to +-u_max"),
+    contract_output(ROLE, "u_l", "armature voltage of the hoist motor, u(k) = K (s_ref - s_hat) + u_ff "
+                    "clipped to +-u_max"),
+    contract_output(ROLE, "theta_x_est", "swing observer angle X, prediction for t_k + h (xi_hat(k+1) of eq. 29)"),
+    contract_output(ROLE, "omega_x_est", "swing observer rate X, prediction for t_k + h (xi_hat(k+1) of eq. 29)"),
+    contract_output(ROLE, "theta_y_est", "swing observer angle Y, prediction for t_k + h (xi_hat(k+1) of eq. 29)"),
+    contract_output(ROLE, "omega_y_est", "swing observer rate Y, prediction for t_k + h (xi_hat(k+1) of eq. 29)"),
     # -- outputs: logging ---------------------------------------------------------------------
     output("x_est", "m", "state observer position X, prediction for t_k + h (s_hat(k+1) of eq. 23)"),
     output("v_x_est", "m/s", "state observer velocity X, prediction for t_k + h (s_hat(k+1) of eq. 23)"),

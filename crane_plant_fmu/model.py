@@ -1,6 +1,6 @@
 r"""Nonlinear 3D overhead crane with PM DC drives, stiction and encoders (pure core).
 
-Generalized coordinates :math:`q = (x, y, l, \theta_x, \theta_y)` (``01-plant.md``).
+Generalized coordinates :math:`q = (x, y, l, \theta_x, \theta_y)` (the paper's eqs. 1-15).
 The five equations (4), (5), (7)-(9) are linear in :math:`\ddot q`:
 
 .. math::  M(q)\,\ddot q = b(q, \dot q, v_a),\qquad

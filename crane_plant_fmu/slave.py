@@ -21,7 +21,8 @@ class CranePlant(TableSlave):
         self._in = self.block(INPUTS)
         self._out = self.block(OUTPUTS)
         # hosts such as libcosim read and pass on outputs in initialization mode: hold the default rig's
-        # valid state there, not zeros (the controller refuses l_meas = 0); exit_initialization_mode overwrites it
+        # valid state there, not zeros (a controller cannot step with l_meas = 0); exit_initialization_mode
+        # overwrites it
         self.values[self._out] = PlantModel(PlantParameters.from_mapping(self.parameters())).outputs()
 
     def initialize(self, params):

@@ -2,42 +2,46 @@
 
 Parameter start values are the paper's (Khatamianfar & Savkin 2019): the drives of Table 1
 come from ``cranefmi.rig`` (shared with the controller's assumed model), every other value is
-written only here.
+written only here.  The inputs and outputs of the contract take their names, units and types
+from ``cranefmi.contract``.
 """
 import math
 
 from cranefmi.rig import drive_parameters
-from cranefmi.variables import input_, output, parameter, Variable
+from cranefmi.variables import Variable, contract_input, contract_output, output, parameter
+
+#: the role of this FMU in the contract (``cranefmi.contract``)
+ROLE = "plant"
 
 _HALF_PI = math.pi / 2
 
 VARIABLES: tuple[Variable, ...] = (
     # -- inputs ---------------------------------------------------------------------
-    input_("u_x", 0.0, "V", "armature voltage of the travelling motor (clipped to +-u_max)"),
-    input_("u_y", 0.0, "V", "armature voltage of the traversing motor (clipped to +-u_max)"),
-    input_("u_l", 0.0, "V", "armature voltage of the hoist motor (clipped to +-u_max)"),
-    input_("f_wind_x", 0.0, "N", "external force on the load along X (wind, a push)"),
-    input_("f_wind_y", 0.0, "N", "external force on the load along Y (wind, a push)"),
+    contract_input(ROLE, "u_x", 0.0, "armature voltage of the travelling motor (clipped to +-u_max)"),
+    contract_input(ROLE, "u_y", 0.0, "armature voltage of the traversing motor (clipped to +-u_max)"),
+    contract_input(ROLE, "u_l", 0.0, "armature voltage of the hoist motor (clipped to +-u_max)"),
+    contract_input(ROLE, "f_wind_x", 0.0, "external force on the load along X (wind, a push)"),
+    contract_input(ROLE, "f_wind_y", 0.0, "external force on the load along Y (wind, a push)"),
     # -- outputs: measurements (encoders) ------------------------------------------------
-    output("x_meas", "m", "trolley position X as counted by the encoder (quantized)"),
-    output("y_meas", "m", "trolley position Y as counted by the encoder (quantized)"),
-    output("l_meas", "m", "rope length as counted by the encoder (quantized)"),
-    output("theta_x_meas", "rad", "swing angle in X as counted by the encoder (quantized)"),
-    output("theta_y_meas", "rad", "swing angle in Y as counted by the encoder (quantized)"),
+    contract_output(ROLE, "x_meas", "trolley position X as counted by the encoder (quantized)"),
+    contract_output(ROLE, "y_meas", "trolley position Y as counted by the encoder (quantized)"),
+    contract_output(ROLE, "l_meas", "rope length as counted by the encoder (quantized)"),
+    contract_output(ROLE, "theta_x_meas", "swing angle in X as counted by the encoder (quantized)"),
+    contract_output(ROLE, "theta_y_meas", "swing angle in Y as counted by the encoder (quantized)"),
     # -- outputs: true state --------------------------------------------------------------
-    output("x", "m", "trolley position X (true)"),
-    output("v_x", "m/s", "trolley velocity X (true)"),
-    output("y", "m", "trolley position Y (true)"),
-    output("v_y", "m/s", "trolley velocity Y (true)"),
-    output("l", "m", "rope length, grows when the load goes down (true)"),
-    output("v_l", "m/s", "rope length rate (true)"),
-    output("theta_x", "rad", "swing angle in X (true)"),
-    output("omega_x", "rad/s", "swing rate in X (true)"),
-    output("theta_y", "rad", "swing angle in Y (true)"),
-    output("omega_y", "rad/s", "swing rate in Y (true)"),
-    output("load_x", "m", "load position X"),
-    output("load_y", "m", "load position Y"),
-    output("load_z", "m", "load position Z (up; the trolley is at z = 0)"),
+    contract_output(ROLE, "x", "trolley position X (true)"),
+    contract_output(ROLE, "v_x", "trolley velocity X (true)"),
+    contract_output(ROLE, "y", "trolley position Y (true)"),
+    contract_output(ROLE, "v_y", "trolley velocity Y (true)"),
+    contract_output(ROLE, "l", "rope length, grows when the load goes down (true)"),
+    contract_output(ROLE, "v_l", "rope length rate (true)"),
+    contract_output(ROLE, "theta_x", "swing angle in X (true)"),
+    contract_output(ROLE, "omega_x", "swing rate in X (true)"),
+    contract_output(ROLE, "theta_y", "swing angle in Y (true)"),
+    contract_output(ROLE, "omega_y", "swing rate in Y (true)"),
+    contract_output(ROLE, "load_x", "load position X"),
+    contract_output(ROLE, "load_y", "load position Y"),
+    contract_output(ROLE, "load_z", "load position Z (up; the trolley is at z = 0)"),
     output("energy", "J", "total mechanical energy: drives, load kinetic, load potential (z = 0 at the trolley)"),
     # -- parameters --------------------------------------------------------------------
     *drive_parameters("x"),

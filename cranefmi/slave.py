@@ -11,6 +11,20 @@ the Python instance, after which any call on it (even fmi2FreeInstance) crashes 
 host.  A refusal is therefore *logged* with status fmi2Error and the callback returns
 normally; the status shim in front of pythonfmu's binary (``orchestration/native``)
 turns "an error was logged during this call" into the return value fmi2Error.
+
+When a value is checked:
+
+* **Parameters** at fmi2Set*: a value outside the valid range is refused there (fmi2Error,
+  a log line naming the variable and the range) and not stored.  Joint constraints between
+  parameters are checked at fmi2ExitInitializationMode.
+* **Inputs** when the FMU uses them.  fmi2Set* stores any value of the right type, in any
+  state: hosts set inputs (often to 0) before the FMU that feeds them has initialized.  A
+  doStep whose inputs hold a value outside its valid range, or a non-finite Real, is refused
+  with a log line naming each such input and its range, before the model is touched: the
+  instance is not put in error, and a doStep at the same time with valid inputs goes on.
+  An FMU that computes outputs from its inputs at fmi2ExitInitializationMode (a preview: the
+  first doStep reads the inputs again) uses the start value in place of an invalid input and
+  logs a warning naming it (:meth:`TableSlave.initialization_inputs`).
 """
 from __future__ import annotations
 
@@ -59,7 +73,10 @@ def _compensate_entry_module_reference(model_name: str) -> None:
 
 
 def _closed_bounds(spec: Variable) -> tuple[float, float]:
-    """Closed, finite interval equivalent to the valid range of a Real (inf excluded)."""
+    """Closed, finite interval equivalent to the valid range of a Real (inf excluded).
+
+    Used only inside the FMU, for the per-step fast path; an excluded bound is never declared.
+    """
     big = sys.float_info.max
     lo = -big if spec.min is None else (math.nextafter(spec.min, math.inf) if spec.min_open else spec.min)
     hi = big if spec.max is None else (math.nextafter(spec.max, -math.inf) if spec.max_open else spec.max)
@@ -121,6 +138,8 @@ class TableSlave(Fmi2Slave):
         self._start_time = 0.0
         self._real_vrs, self._int_vrs, self._bool_vrs = set(), set(), set()
         self._input_bounds: dict[int, tuple[float, float]] = {}
+        #: inputs whose value is invalid (value reference -> the reason): a doStep refuses them
+        self._bad_inputs: dict[int, str] = {}
         for index, spec in enumerate(table):
             self.vr[spec.name] = index
             {"Real": self._real_vrs, "Integer": self._int_vrs, "Boolean": self._bool_vrs}[spec.type].add(index)
@@ -142,7 +161,7 @@ class TableSlave(Fmi2Slave):
 
     # -- registration -------------------------------------------------------
     def _make_variable(self, index: int, spec: Variable):
-        kw = dict(causality=_CAUSALITY[spec.causality], description=spec.description)
+        kw = dict(causality=_CAUSALITY[spec.causality], description=spec.declared_description)
         if spec.causality == "parameter":
             kw["variability"] = Fmi2Variability.fixed
         elif spec.causality == "output":
@@ -160,22 +179,21 @@ class TableSlave(Fmi2Slave):
         return _TYPE[spec.type](spec.name, getter=getter, setter=setter, **kw)
 
     def _set_checked(self, index: int, spec: Variable, value):
-        """Store ``value`` if it is valid for ``spec``; otherwise log why and keep the old one."""
+        """Store ``value`` of a parameter if it is valid (else log why and keep the old one);
+        store any value of an input, and remember whether a doStep may use it."""
         if spec.causality == "output":
             raise ModelError(f"{spec.name} is an output and cannot be set")
         if spec.causality == "parameter" and self._initialized:
             raise ModelError(f"parameter {spec.name} is fixed once initialization has ended")
-        if spec.type == "Real":
-            value = float(value)
-            problem = spec.check(value)
-            if problem is not None:
-                raise ModelError(problem)
-        elif spec.type == "Integer":
-            value = int(value)
-            if (spec.min is not None and value < spec.min) or (spec.max is not None and value > spec.max):
-                raise ModelError(f"{spec.name} = {value} is outside its valid range {spec.range_text()}")
-        else:
-            value = bool(value)
+        value = {"Real": float, "Integer": int, "Boolean": bool}[spec.type](value)
+        problem = spec.check(value)
+        if spec.causality == "input":
+            if problem is None:
+                self._bad_inputs.pop(index, None)
+            else:
+                self._bad_inputs[index] = problem
+        elif problem is not None:
+            raise ModelError(problem)
         self.values[index] = value
 
     # -- bulk access (the master calls these every communication step) ------------
@@ -187,7 +205,8 @@ class TableSlave(Fmi2Slave):
 
     def set_real(self, vrs: Sequence[int], values: Sequence[float]):
         # fast path of every step: Real inputs inside their (closed, finite) bounds; NaN fails
-        # every comparison.  Anything else takes the validating path, which explains itself.
+        # every comparison.  Anything else takes the validating path: a parameter is checked,
+        # an input out of range is stored and noted for the next doStep.
         bounds = self._input_bounds
         store = self.values
         try:
@@ -197,6 +216,9 @@ class TableSlave(Fmi2Slave):
                     break
                 store[vr] = value
             else:
+                if self._bad_inputs:
+                    for vr in vrs:
+                        self._bad_inputs.pop(vr, None)
                 return
         except Exception:
             pass
@@ -281,6 +303,27 @@ class TableSlave(Fmi2Slave):
         """Current values of every parameter, by name."""
         return {v.name: self.values[i] for i, v in enumerate(self.VARIABLES) if v.causality == "parameter"}
 
+    def initialization_inputs(self, where: slice) -> list:
+        """The inputs ``self.values[where]`` for outputs computed at exitInitializationMode.
+
+        Hosts may still hold an input at a placeholder (0, say) there, before the FMU that
+        feeds it has initialized: an invalid input is not refused here.  Its start value
+        stands in, with a warning naming it; the first doStep reads the inputs again and
+        refuses any that is still invalid.
+        """
+        values = self.values[where]
+        bad = self._bad_inputs
+        if bad:
+            for offset, index in enumerate(range(*where.indices(len(self.values)))):
+                if index in bad:
+                    spec = self.VARIABLES[index]
+                    values[offset] = spec.start
+                    unit = f" {spec.unit}" if spec.unit else ""
+                    self.log(f"{bad[index]}: the outputs of initialization use its start value "
+                             f"{spec.start!r}{unit} instead; a doStep refuses it unless a valid value is set",
+                             Fmi2Status.warning)
+        return values
+
     @_guarded()
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         """Keep the experiment's start time in ``self._start_time``; refuse a non-finite one."""
@@ -303,14 +346,21 @@ class TableSlave(Fmi2Slave):
     def do_step(self, current_time: float, step_size: float) -> bool:
         """Advance one communication step; False (and a logged error) when the model refuses.
 
-        After a refusal the instance stays in error: every later doStep fails with the same
-        message until the importer resets or frees it.
+        A doStep refused for its inputs (outside their valid range, or not finite) changes
+        nothing: the instance stays at ``current_time`` and can repeat the step with valid
+        inputs.  After any other refusal the instance stays in error: every later doStep
+        fails with the same message until the importer resets or frees it.
         """
         if self._failed is not None:
             self._error(f"instance is in error since: {self._failed}")
             return False
         if not self._initialized:
             self._error("doStep called before a successful exitInitializationMode")
+            return False
+        if self._bad_inputs:
+            self._error(f"t = {current_time:.6g} s: doStep refused, nothing changed: "
+                        + "; ".join(self._bad_inputs[i] for i in sorted(self._bad_inputs))
+                        + " (set a valid value and repeat the step)")
             return False
         try:
             # FMI 2.0: the communication step size is > 0; both are plain numbers, never NaN/inf
@@ -358,10 +408,12 @@ class TableSlave(Fmi2Slave):
             if spec.type == "Real" and spec.unit:
                 typed.set("unit", spec.unit)
             if spec.type in ("Real", "Integer"):
-                if spec.min is not None:
-                    typed.set("min", f"{spec.min:.16g}" if spec.type == "Real" else str(int(spec.min)))
-                if spec.max is not None:
-                    typed.set("max", f"{spec.max:.16g}" if spec.type == "Real" else str(int(spec.max)))
+                # FMI 2.0 bounds are inclusive: an excluded bound is not declared (the description states it)
+                lo, hi = spec.declared_min, spec.declared_max
+                if lo is not None:
+                    typed.set("min", repr(float(lo)) if spec.type == "Real" else str(int(lo)))
+                if hi is not None:
+                    typed.set("max", repr(float(hi)) if spec.type == "Real" else str(int(hi)))
             if spec.type == "Boolean":
                 typed.set("start", "true" if spec.start else "false")
             # FMI wants start after the other attributes only by convention; move it last

@@ -59,7 +59,7 @@ controller :math:`s_{ref}(k), u_c(k)` for its own ``doStep(t_k)``, the paper's l
 delay.  After initialization, before any ``doStep``, the outputs already hold sample 0
 (computed with the input values at exitInitializationMode); ``doStep(t_0)`` recomputes
 sample 0 with the inputs at :math:`t_0`.  A Jacobi master reads sample k only at
-:math:`t_{k+1}`: one step of delay, as ``04-cosimulation.md`` describes.  The exceptions to
+:math:`t_{k+1}`: one step of delay.  The exceptions to
 "sample k" are ``finished`` and ``t_end``, which describe the step: ``finished`` is true after
 the ``doStep`` with :math:`t_k + h \ge t_{end}`, so a master that stops when it reads it has
 simulated exactly up to :math:`t_{end}`.

@@ -1,6 +1,6 @@
 r"""The plan of one experiment: parameters, start-up checks, and the LSPB/hoist profile (pure core).
 
-One **transition** (``03-planner.md``) moves the trolley from :math:`(x_0, y_0)` to
+One **transition** (paper section 4.1, Table 2) moves the trolley from :math:`(x_0, y_0)` to
 :math:`(x_f, y_f)` in :math:`t_f` with parabolic blends of :math:`t_b`, and lifts the rope
 from :math:`l_{low}` to :math:`l_{high}` in the accelerating zone and lowers it back in the
 decelerating zone.  Per trolley axis, with :math:`d_f` the signed distance,

@@ -38,6 +38,7 @@ class CranePlanner(TableSlave):
         self._start_time = 0.0
         vr = self.vr
         self._in = tuple(vr[n] for n in INPUTS)
+        self._in_block = self.block(INPUTS)
         # both output groups are contiguous in the table: write them as slices
         self._step_slice = slice(vr[STEP_OUTPUTS[0]], vr[STEP_OUTPUTS[-1]] + 1)
         self._plan_slice = slice(vr[PLAN_OUTPUTS[0]], vr[PLAN_OUTPUTS[-1]] + 1)
@@ -49,10 +50,10 @@ class CranePlanner(TableSlave):
             raise ModelError(str(err)) from None
         for message in core.warnings:
             self.log(message, Fmi2Status.warning)
-        values = self.values
-        i = self._in
         self.store_outputs(self._plan_slice, core.plan.outputs())
-        self.store_outputs(self._step_slice, core.initial_outputs(values[i[0]], values[i[1]], values[i[2]], values[i[3]]))
+        # sample 0 from the estimates set so far (one not valid yet is taken at its start value);
+        # the first doStep computes sample 0 again from the estimates it reads
+        self.store_outputs(self._step_slice, core.initial_outputs(*self.initialization_inputs(self._in_block)))
         self.core = core
 
     def step(self, t, h):

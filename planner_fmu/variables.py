@@ -2,7 +2,7 @@
 
 Start values are the paper's (Khatamianfar & Savkin 2019): the two trajectories of Table 2,
 the swing gains k_theta of Table 3, the rig's limits v_max, a_max of section 6.2 and the
-experiment of section 6.2 (three repetitions, 4 s dwell, as read in ``03-planner.md``).
+experiment of section 6.2 (three repetitions of forward and return, 4 s dwell).
 This module is the only place they are written.
 
 The trajectory selector and its overrides
@@ -21,11 +21,11 @@ parameters -- setting them too would over-determine the plan -- but ``plan_*`` o
 """
 import math
 
-from cranefmi.variables import Variable, input_, output, parameter
+from cranefmi.variables import Variable, contract_input, contract_output, output, parameter
 
 #: Table 2 rows that differ between the trajectories: t_b [s], t_f [s], l_low [m], l_high [m].
-#: The extracted text prints l_low = 2e-2 m for the fast hoist; 0.20 m is the value consistent
-#: with its a_lr, v_lr and t_b (``03-planner.md``).
+#: The published Table 2 prints l_low = 2e-2 m for the fast hoist; 0.20 m is the value
+#: consistent with the row's own a_lr, v_lr and t_b (a_lr = 4*dl/t_b^2, v_lr = 2*dl/t_b).
 TABLE_2 = {
     "slow": {"t_b": 4.0, "t_f": 9.0, "l_low": 0.25, "l_high": 0.05},
     "fast": {"t_b": 2.0, "t_f": 5.0, "l_low": 0.20, "l_high": 0.10},
@@ -51,7 +51,7 @@ T_S = 0.01
 FROM_TRAJECTORY = 0.0
 #: eq. (43): output strict passivity needs k_theta >= EQ43_FACTOR * |l_dot|_max
 EQ43_FACTOR = 1.5
-#: relative tolerance of "a duration is a whole multiple of T_s" (04-cosimulation.md)
+#: relative tolerance of "a duration is a whole multiple of T_s"
 MULTIPLE_RTOL = 1e-9
 #: the paper's bound on the cycles of the re-planning flowchart (section 5, Fig. 6)
 REPLAN_MAX_CYCLES = 15
@@ -65,46 +65,49 @@ BRANCH_VELOCITY = 1        # v_max violated: t_b' from v_max
 BRANCH_ACCELERATION = 2    # a_max violated: t_b' from the planned cruise speeds
 BRANCH_BOTH = 3            # v_max violated, then a_max with the longer t_b': cruise-speed fallback
 
+#: the role of this FMU in the contract (``cranefmi.contract``)
+ROLE = "planner"
+
 _HALF_PI = math.pi / 2
 _SENTINEL = "0 (start value) = from the selected trajectory"
 
 VARIABLES: tuple[Variable, ...] = (
     # -- outputs of sample k, written every step (contiguous: the slave writes them as one slice)
-    output("x_ref", "m", "reference trolley position X of sample k, d_ref(k) of eq. 24", start=X0),
-    output("v_x_ref", "m/s", "reference trolley velocity X of sample k, v_ref(k) of eq. 24"),
-    output("y_ref", "m", "reference trolley position Y of sample k, d_ref(k) of eq. 24", start=Y0),
-    output("v_y_ref", "m/s", "reference trolley velocity Y of sample k, v_ref(k) of eq. 24"),
-    output("l_ref", "m", "reference rope length of sample k, d_ref(k) of eq. 24",
-           start=TABLE_2["fast"]["l_low"]),
-    output("v_l_ref", "m/s", "reference rope length rate of sample k, v_ref(k) of eq. 24"),
-    output("a_x_cmd", "m/s2", "commanded reference acceleration X of sample k, uc_x(k) = a_x_ref + a_x_corr "
-           "(accelerating, constant zones) or the re-planned a_xc (decelerating zone)"),
-    output("a_y_cmd", "m/s2", "commanded reference acceleration Y of sample k, uc_y(k) = a_y_ref + a_y_corr "
-           "(accelerating, constant zones) or the re-planned a_yc (decelerating zone)"),
-    output("a_l_cmd", "m/s2", "commanded reference hoisting acceleration of sample k, uc_l(k): triangular "
-           "profile, descent re-planned over t_b'"),
-    output("a_x_ref", "m/s2", "planned (uncorrected, not re-planned) LSPB acceleration X of sample k"),
-    output("a_y_ref", "m/s2", "planned (uncorrected, not re-planned) LSPB acceleration Y of sample k"),
+    contract_output(ROLE, "x_ref", "reference trolley position X of sample k, d_ref(k) of eq. 24", start=X0),
+    contract_output(ROLE, "v_x_ref", "reference trolley velocity X of sample k, v_ref(k) of eq. 24"),
+    contract_output(ROLE, "y_ref", "reference trolley position Y of sample k, d_ref(k) of eq. 24", start=Y0),
+    contract_output(ROLE, "v_y_ref", "reference trolley velocity Y of sample k, v_ref(k) of eq. 24"),
+    contract_output(ROLE, "l_ref", "reference rope length of sample k, d_ref(k) of eq. 24",
+                    start=TABLE_2["fast"]["l_low"]),
+    contract_output(ROLE, "v_l_ref", "reference rope length rate of sample k, v_ref(k) of eq. 24"),
+    contract_output(ROLE, "a_x_cmd", "commanded reference acceleration X of sample k, uc_x(k) = a_x_ref + "
+                    "a_x_corr (accelerating, constant zones) or the re-planned a_xc (decelerating zone)"),
+    contract_output(ROLE, "a_y_cmd", "commanded reference acceleration Y of sample k, uc_y(k) = a_y_ref + "
+                    "a_y_corr (accelerating, constant zones) or the re-planned a_yc (decelerating zone)"),
+    contract_output(ROLE, "a_l_cmd", "commanded reference hoisting acceleration of sample k, uc_l(k): "
+                    "triangular profile, descent re-planned over t_b'"),
+    contract_output(ROLE, "a_x_ref", "planned (uncorrected, not re-planned) LSPB acceleration X of sample k"),
+    contract_output(ROLE, "a_y_ref", "planned (uncorrected, not re-planned) LSPB acceleration Y of sample k"),
     output("a_x_corr", "m/s2", "load swing control correction X of sample k, "
            "k_theta_x*omega_x/(Cx*Cy) (eq. 39); 0 outside the accelerating and constant zones"),
     output("a_y_corr", "m/s2", "load swing control correction Y of sample k, "
            "k_theta_y*(Sx*Sy*omega_x + Cx*Cy*omega_y)/(Cx*Cy^2) (eq. 39); 0 outside the accelerating "
            "and constant zones"),
-    output("t_b_replan", "s", "decelerating time t_b' of the current (or latest) decelerating zone; "
-           "t_b until the first re-planning", start=TABLE_2["fast"]["t_b"]),
-    output("zone", None, "zone of sample k: 0 rest (dwell, finished), 1 accelerating, 2 constant velocity, "
-           "3 decelerating", type="Integer", start=ZONE_ACCELERATING, min=0, max=3),
-    output("transition", None, "transition of sample k, 1-based: odd = forward (start to goal), "
-           "even = return; kept during the dwell that follows", type="Integer", start=1, min=1),
-    output("replan_branch", None, "branch of Fig. 6 taken by the latest re-planning: -1 none yet, 0 no "
-           "violation, 1 v_max violated (longer t_b'), 2 a_max violated (cruise-speed fallback), "
-           "3 both", type="Integer", start=BRANCH_NOT_YET, min=-1, max=3),
-    output("replan_count", None, "number of decelerating zones re-planned with a longer t_b' (flag = 1 of "
-           "Fig. 6) so far", type="Integer", start=0, min=0),
-    output("t_end", "s", "end of the experiment (after the last dwell); moves later by t_b' - t_b at "
-           "every extended decelerating zone"),
-    output("finished", None, "true after the doStep that reaches t_end (t_k + h >= t_end): a master "
-           "that stops when it reads true has simulated exactly up to t_end", type="Boolean", start=False),
+    contract_output(ROLE, "t_b_replan", "decelerating time t_b' of the current (or latest) decelerating zone; "
+                    "t_b until the first re-planning", start=TABLE_2["fast"]["t_b"]),
+    contract_output(ROLE, "zone", "zone of sample k: 0 rest (dwell, finished), 1 accelerating, 2 constant "
+                    "velocity, 3 decelerating", start=ZONE_ACCELERATING, min=0, max=3),
+    contract_output(ROLE, "transition", "transition of sample k, 1-based: odd = forward (start to goal), "
+                    "even = return; kept during the dwell that follows", start=1, min=1),
+    contract_output(ROLE, "replan_branch", "branch of Fig. 6 taken by the latest re-planning: -1 none yet, "
+                    "0 no violation, 1 v_max violated (longer t_b'), 2 a_max violated (cruise-speed fallback), "
+                    "3 both", start=BRANCH_NOT_YET, min=-1, max=3),
+    contract_output(ROLE, "replan_count", "number of decelerating zones re-planned with a longer t_b' "
+                    "(flag = 1 of Fig. 6) so far", start=0, min=0),
+    contract_output(ROLE, "t_end", "end of the experiment (after the last dwell); moves later by t_b' - t_b "
+                    "at every extended decelerating zone"),
+    contract_output(ROLE, "finished", "true after the doStep that reaches t_end (t_k + h >= t_end): a master "
+                    "that stops when it reads true has simulated exactly up to t_end", start=False),
     # -- outputs: the effective plan (constant once initialized) -----------------------------------
     output("plan_t_b", "s", "accelerating (and planned decelerating) time t_b in use"),
     output("plan_t_f", "s", "duration t_f of one planned transition in use"),
@@ -117,12 +120,12 @@ VARIABLES: tuple[Variable, ...] = (
     output("plan_v_lr", "m/s", "planned peak hoisting speed, v_lr = 2*|l_low - l_high|/t_b = |l_dot|max of eq. 43"),
     output("plan_a_lr", "m/s2", "planned hoisting acceleration, a_lr = 4*|l_low - l_high|/t_b^2"),
     # -- inputs: the controller's swing observer, predictions for t_k ---------------------------
-    input_("theta_x_est", 0.0, "rad", "estimated swing angle X at t_k (controller's prediction xi_hat(k))",
-           min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
-    input_("omega_x_est", 0.0, "rad/s", "estimated swing rate X at t_k (controller's prediction xi_hat(k))"),
-    input_("theta_y_est", 0.0, "rad", "estimated swing angle Y at t_k (controller's prediction xi_hat(k))",
-           min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
-    input_("omega_y_est", 0.0, "rad/s", "estimated swing rate Y at t_k (controller's prediction xi_hat(k))"),
+    contract_input(ROLE, "theta_x_est", 0.0, "estimated swing angle X at t_k (controller's prediction "
+                   "xi_hat(k))", min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
+    contract_input(ROLE, "omega_x_est", 0.0, "estimated swing rate X at t_k (controller's prediction xi_hat(k))"),
+    contract_input(ROLE, "theta_y_est", 0.0, "estimated swing angle Y at t_k (controller's prediction "
+                   "xi_hat(k))", min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
+    contract_input(ROLE, "omega_y_est", 0.0, "estimated swing rate Y at t_k (controller's prediction xi_hat(k))"),
     # -- parameters: trajectory ------------------------------------------------------------------
     parameter("trajectory", 1, None, "row of Table 2: 0 slow (t_b 4 s, t_f 9 s, l 0.25/0.05 m), "
               "1 fast (t_b 2 s, t_f 5 s, l 0.20/0.10 m)", type="Integer", min=0, max=len(TRAJECTORIES) - 1),

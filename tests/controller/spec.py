@@ -1,4 +1,4 @@
-"""The controller spec (``02-controller.md``, Table 1 of ``01-plant.md``), stated again for cross-checks.
+"""The controller of the paper (eqs. 16-30, Tables 1 and 3), stated again for cross-checks.
 
 Numbers are typed from the spec, matrices built with numpy; nothing here is imported from
 ``controller_fmu`` so a wrong value or sign in the core cannot hide in a shared helper.
@@ -62,7 +62,7 @@ def friction(axis, v_ref):
 
 
 def f_hat_closed_form(tx, ty, wx, wy, l, ax, ay, al, vref, m=M_LOAD, g=G):
-    """(12)-(15) exactly as printed in 02-controller.md."""
+    """(12)-(15) term by term, in the paper's form."""
     Sx, Cx, Sy, Cy = math.sin(tx), math.cos(tx), math.sin(ty), math.cos(ty)
     fx = r("x") * m * (Sx**2 * Cy**2 * ax + Sx * Sy * Cy * ay + Sx * Cy * al - l * Sx * Cy**3 * wx**2
                        - l * Sx * Cy * wy**2 - g * Sx * Cx * Cy**2) + friction("x", vref[0])

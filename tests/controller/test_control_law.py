@@ -35,7 +35,7 @@ def sample(model, inputs):
 
 # -- f_d_hat ------------------------------------------------------------------------------------
 def unsimplified_F(tx, ty, wx, wy, l, vl, ax, ay, al, m=spec.M_LOAD, g=spec.G):
-    """F_x, F_y, F_l of 01-plant.md with theta'' taken from the swing equations (4), (5).
+    """F_x, F_y, F_l of eqs. (12)-(14) with theta'' taken from the swing equations (4), (5).
 
     (4): l Cy tx'' + Cx x'' + 2 Cy l' tx' - 2 l Sy tx' ty' + g Sx = 0
     (5): l ty'' + Cy y'' - Sx Sy x'' + 2 l' ty' + l Cy Sy tx'^2 + g Cx Sy = 0
@@ -92,7 +92,7 @@ def test_friction_term_follows_the_sign_of_the_reference_velocity():
 
 
 def test_holding_the_load_takes_about_minus_one_volt():
-    """At rest with theta = 0: f_dl = -r_l m g, u_l = -r_l m g / K_el ~ -1 V (01-plant.md)."""
+    """At rest with theta = 0: f_dl = -r_l m g, u_l = -r_l m g / K_el ~ -1 V (eqs. 9 and 14)."""
     model = ControllerModel(ControllerParameters.paper())
     inputs = dict.fromkeys(INPUTS, 0.0)
     inputs.update(l_meas=0.4, l_ref=0.4)

@@ -7,8 +7,8 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from controller_fmu.model import ControllerModel, ControllerParameters
-from controller_fmu.variables import INPUTS, OUTPUTS
-from tests.fmi_harness import ERROR, OK, FmuInstance
+from controller_fmu.variables import INPUTS, L_MEAS_START, OUTPUTS
+from tests.fmi_harness import ERROR, OK, WARNING, FmuInstance
 
 from . import spec
 
@@ -54,8 +54,10 @@ def test_model_description_carries_the_contract_units_and_defaults(build):
     assert float(by_name["l2_theta_x"].start) == 25.0 and float(by_name["m"].start) == 0.8
     assert float(by_name["J_ex"].start) == 75e-4 and float(by_name["B_el"].start) == 24.5e-2
     assert by_name["feedforward"].type == "Boolean" and by_name["feedforward"].start in ("true", True)
-    assert float(by_name["theta_x_meas"].max) == pytest.approx(math.pi / 2)
-    assert float(by_name["l_meas"].min) == 0.0
+    # FMI bounds are inclusive: l_meas > 0 and |theta_meas| < pi/2 are stated in the description only
+    assert by_name["theta_x_meas"].max is None and "valid range (-pi/2, pi/2) rad" in by_name["theta_x_meas"].description
+    assert by_name["l_meas"].min is None and "valid range (0, inf) m" in by_name["l_meas"].description
+    assert by_name["T_s"].min is None and float(by_name["B_ex"].min) == 0.0
 
 
 def input_sequence(rng, n):
@@ -177,20 +179,88 @@ def test_non_multiple_step_size_is_refused(controller):
     assert fresh.status_of("doStep", 0.0, 2 * H) == OK
 
 
+# -- inputs: stored at any time, checked by the step that uses them ---------------------------------
+def _step_refused_naming(inst, t, *words):
+    before = inst.get_many(OUTPUTS)
+    _refused(inst, inst.status_of("doStep", t, H), f"t = {t:g} s", *words)
+    assert inst.get_many(OUTPUTS) == before                 # the refused step changed nothing
+
+
 @pytest.mark.parametrize("name", ["x_meas", "theta_y_meas", "v_l_ref", "a_x_cmd"])
-def test_nan_input_is_refused(controller, name):
+def test_nan_input_is_stored_and_the_step_refused_until_it_is_valid(controller, name):
+    inst, twin = controller("inst"), controller("twin")
+    rows = input_sequence(np.random.default_rng(5), 4)
+    in_vrs = [inst.vr(n) for n in INPUTS]
+    inst.initialize()
+    twin.initialize()
+    for each in (inst, twin):
+        each.fmu.setReal(in_vrs, rows[0])
+        assert each.status_of("doStep", 0.0, H) == OK
+    assert inst.status_of("setReal", [inst.vr(name)], [math.nan]) == OK and inst.errors() == []
+    assert math.isnan(inst.get(name))
+    _step_refused_naming(inst, H, f"{name} = nan is not a finite number")
+    # a valid value repairs it: the step at the same time goes on, exactly as the twin's
+    for k, row in enumerate(rows[1:], start=1):
+        for each in (inst, twin):
+            each.fmu.setReal(in_vrs, row)
+            assert each.status_of("doStep", k * H, H) == OK
+    assert inst.get_many(OUTPUTS) == twin.get_many(OUTPUTS)
+
+
+def test_out_of_range_angle_is_stored_and_the_step_refused(controller):
     inst = controller()
     inst.initialize()
+    assert inst.status_of("setReal", [inst.vr("theta_x_meas")], [2.0]) == OK and inst.errors() == []
+    _step_refused_naming(inst, 0.0, "theta_x_meas = 2 is outside its valid range (-pi/2, pi/2) rad")
+    inst.set(theta_x_meas=math.pi / 2)                      # the open bound itself is outside too
+    inst.messages.clear()
+    _step_refused_naming(inst, 0.0, "theta_x_meas = pi/2 is outside")
+    inst.set(theta_x_meas=0.01)
     assert inst.status_of("doStep", 0.0, H) == OK
-    good = inst.get(name)
-    status = inst.status_of("setReal", [inst.vr(name)], [math.nan])
-    _refused(inst, status, name, "not a finite number")
-    assert inst.get(name) == good                 # the old value is kept, never the NaN
-    assert inst.status_of("doStep", H, H) == OK
-    assert all(math.isfinite(v) for v in inst.get_many(OUTPUTS))
 
 
-def test_out_of_range_angle_is_refused(controller):
+def test_zero_placeholders_before_initialization_are_accepted(controller):
+    """A host sets every input to 0 before the plant has initialized (fmucontainer, cofmupy).
+
+    Every set is accepted; exitInitializationMode succeeds, showing the start value of l_meas
+    for the one input that cannot be used yet (with a warning naming it); the first doStep with
+    l_meas = 0 is refused by name, and once the plant's value arrives the same step goes on,
+    exactly like a controller that never saw the placeholders.
+    """
+    inst, clean = controller("inst"), controller("clean")
+    inst.fmu.setupExperiment(startTime=0.0)
+    inst.fmu.enterInitializationMode()
+    assert inst.status_of("setReal", [inst.vr(n) for n in INPUTS], [0.0] * len(INPUTS)) == OK
+    assert inst.status_of("exitInitializationMode") == OK and inst.errors() == []
+    warnings = [m for s, m in inst.messages if s == WARNING]
+    assert len(warnings) == 1 and "l_meas = 0 is outside its valid range (0, inf) m" in warnings[0]
+    assert inst.get("l_est") == L_MEAS_START and inst.get("x_est") == 0.0
+    _step_refused_naming(inst, 0.0, "l_meas = 0 is outside its valid range (0, inf) m")
+    clean.initialize()
+    rows = input_sequence(np.random.default_rng(6), 30)
+    in_vrs = [inst.vr(n) for n in INPUTS]
+    for k, row in enumerate(rows):
+        for each in (inst, clean):
+            each.fmu.setReal(in_vrs, row)
+            assert each.status_of("doStep", k * H, H) == OK
+    assert inst.get_many(OUTPUTS) == clean.get_many(OUTPUTS)
+
+
+def test_nan_before_initialization_is_refused_by_the_first_step(controller):
+    inst = controller()
+    inst.fmu.setupExperiment(startTime=0.0)
+    inst.fmu.enterInitializationMode()
+    inst.set(theta_y_meas=math.nan, x_meas=0.3)
+    assert inst.status_of("exitInitializationMode") == OK and inst.errors() == []
+    assert inst.get("theta_y_est") == 0.0 and inst.get("x_est") == 0.3     # the start value stands in
+    _step_refused_naming(inst, 0.0, "theta_y_meas = nan is not a finite number")
+    inst.set(theta_y_meas=0.02)
+    assert inst.status_of("doStep", 0.0, H) == OK
+    assert inst.get("theta_y_est") != 0.0
+
+
+def test_every_invalid_input_is_named(controller):
     inst = controller()
     inst.initialize()
-    _refused(inst, inst.status_of("setReal", [inst.vr("theta_x_meas")], [2.0]), "theta_x_meas", "valid range")
+    inst.set(l_meas=-0.1, a_y_cmd=math.inf, theta_y_meas=-3.0)
+    _step_refused_naming(inst, 0.0, "l_meas = -0.1", "a_y_cmd = inf", "theta_y_meas = -3")

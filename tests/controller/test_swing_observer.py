@@ -1,7 +1,7 @@
 r"""The high-gain swing observer (29)-(30) inside the controller, fed measured angles.
 
 After the sample at t_k the outputs ``theta_*_est``, ``omega_*_est`` are the predictions
-:math:`\hat\xi(k+1)`; they are compared with the signal at :math:`t_{k+1}` (04-cosimulation.md).
+:math:`\hat\xi(k+1)`; they are compared with the signal at :math:`t_{k+1}`.
 """
 import math
 

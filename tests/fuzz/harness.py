@@ -10,14 +10,21 @@ What is checked, call by call (``Checker.call``):
   message would name a Python exception instead of the offending value);
 * fmi2OK comes with no error message (otherwise the status shim lost a refusal).
 
-And per case (``run_case``): a value set is refused exactly when the variable table says it
-is invalid (or it is a parameter and initialization has ended); a refusal names the variable
-and leaves the old value in place; a non-finite start time is refused; a refused
-initialization names a variable (or the controller's axis and matrix), and every doStep after
-it is refused; a doStep with a step size that is not a positive finite number, or at a
-non-finite time, is refused, and a refused doStep says when ("t = "); after initialization
-and after every doStep the Real outputs are finite; an instance in error stays in error until
-it is reset.
+And per case (``run_case``):
+
+* a parameter set is refused exactly when the variable table says the value is invalid (or
+  initialization has ended); a refusal names the variable and leaves the old value in place;
+* an input set is never refused, whatever the value and the state: the value is stored;
+* a non-finite start time is refused;
+* a refused initialization names a variable (or the controller's axis and matrix), and every
+  doStep after it is refused;
+* a doStep of an initialized instance that is not in error, while some input holds a value the
+  table calls invalid, is refused naming such an input; it changes nothing and leaves the
+  instance usable, at the same communication point;
+* any other doStep with a step size that is not a positive finite number, or at a non-finite
+  time, is refused; a refused doStep says when ("t = ");
+* after initialization and after every doStep the Real outputs are finite;
+* an instance in error (any other refused doStep) stays in error until it is reset.
 """
 from __future__ import annotations
 
@@ -71,6 +78,11 @@ class FmuFuzzer:
         self.inst = inst
         self.check = Checker(inst)
         self.spec = {v.name: v for v in table}
+        #: the table's range of every variable, excluded bounds included (the model description
+        #: declares only the inclusive ones): the strategies probe both edges
+        self.bounds = {v.name: (v.min, v.max) for v in table}
+        #: what each input holds now (a doStep must refuse an invalid one)
+        self.input_values = {}
         md_vars = list(inst.md.modelVariables)
         self.parameters = [v for v in md_vars if v.causality == "parameter"]
         self.inputs = [v for v in md_vars if v.causality == "input"]
@@ -87,17 +99,20 @@ class FmuFuzzer:
             r"\b(" + "|".join(long_names) + r")\b"
             + (r"|\b(" + "|".join(short_names) + r") = " if short_names else "")
             + r"|\baxis [xyl]: A-|swing observer theta_[xy]")
-        self.stats = {"cases": 0, "initialized": 0, "steps_ok": 0, "steps_error": 0,
+        self.stats = {"cases": 0, "initialized": 0, "steps_ok": 0, "steps_error": 0, "steps_refused_inputs": 0,
                       "sets_refused": 0, "init_refused": 0, "messages": {}}
 
     # -- oracle ---------------------------------------------------------------------------------
     def valid(self, name, value) -> bool:
-        spec = self.spec[name]
-        if spec.type == "Real":
-            return spec.check(float(value)) is None
-        if spec.type == "Integer":
-            return not ((spec.min is not None and value < spec.min) or (spec.max is not None and value > spec.max))
-        return True
+        """Whether the table calls ``value`` valid for ``name``."""
+        return self.spec[name].check(value) is None
+
+    def settable(self, name, value) -> bool:
+        """Whether fmi2Set* must accept ``value``: any value of an input, a valid one of a parameter."""
+        return self.spec[name].causality == "input" or self.valid(name, value)
+
+    def invalid_inputs(self) -> list:
+        return [n for n, v in self.input_values.items() if not self.valid(n, v)]
 
     def _get(self, var):
         fmu = self.inst.fmu
@@ -113,16 +128,21 @@ class FmuFuzzer:
         before = self._get(var)
         status, errors = self.check.call(f"{where}: set{var.type} {var.name} = {value!r}", setter,
                                          [var.valueReference], [value], names=(var.name,))
-        valid = self.valid(var.name, value) and not fixed
-        if valid and status != OK:
-            raise FuzzFailure(f"{where}: valid {var.name} = {value!r} refused: {errors}")
-        if not valid and status != ERROR:
+        settable = self.settable(var.name, value) and not fixed
+        if settable and status != OK:
+            raise FuzzFailure(f"{where}: {var.causality} {var.name} = {value!r} refused: {errors}")
+        if not settable and status != ERROR:
             raise FuzzFailure(f"{where}: invalid {var.name} = {value!r} accepted")
         if status == ERROR:
             self.stats["sets_refused"] += 1
             after = self._get(var)
             if not _same(after, before):
                 raise FuzzFailure(f"{where}: refused {var.name} = {value!r} changed it from {before!r} to {after!r}")
+        elif var.causality == "input":
+            after = self._get(var)
+            if not _same(after, value):
+                raise FuzzFailure(f"{where}: input {var.name} = {value!r} was stored as {after!r}")
+            self.input_values[var.name] = value
         return status
 
     def _outputs_finite(self, where: str):
@@ -151,6 +171,10 @@ class FmuFuzzer:
         self.stats["cases"] += 1
         if call("reset", "reset")[0] != OK:
             raise FuzzFailure("fmi2Reset refused")
+        self.input_values = {v.name: self._get(v) for v in self.inputs}
+        starts = {name: self.spec[name].start for name in self.input_values}
+        if not all(_same(float(self.input_values[n]), float(starts[n])) for n in starts):
+            raise FuzzFailure(f"after fmi2Reset the inputs {self.input_values} are not their start values {starts}")
         status, _ = call(f"setupExperiment(startTime={start_time!r})", "setupExperiment", None, start_time,
                          names=("start time",))
         if not math.isfinite(start_time) and status != ERROR:
@@ -178,11 +202,24 @@ class FmuFuzzer:
             for name, value in late_params:
                 self._set(name, value, where, fixed=initialized)
             t_k = t if t_given is None else t_given
+            bad_inputs = self.invalid_inputs()
             status, errors = call(f"{where}: doStep(t = {t_k!r}, h = {h!r})", "doStep", t_k, h)
             self._note(errors)
             if failed and status != ERROR:
                 raise FuzzFailure(f"{where}: doStep accepted on an instance in error "
                                   f"({'initialization refused' if not initialized else 'an earlier step failed'})")
+            if not failed and bad_inputs:
+                # refused for its inputs, before anything else: nothing changed, not in error
+                if status != ERROR:
+                    raise FuzzFailure(f"{where}: doStep accepted with invalid inputs "
+                                      f"{ {n: self.input_values[n] for n in bad_inputs} }")
+                if not any(re.search(rf"\b{n} = ", m) for m in errors for n in bad_inputs):
+                    raise FuzzFailure(f"{where}: doStep refused without naming an invalid input of {bad_inputs}: "
+                                      f"{errors}")
+                self.stats["steps_error"] += 1
+                self.stats["steps_refused_inputs"] += 1
+                self._outputs_finite(f"{where} (refused for its inputs)")
+                continue      # the instance is still at t_k
             if not (math.isfinite(h) and h > 0.0) and status != ERROR:
                 raise FuzzFailure(f"{where}: doStep with step size h = {h!r} accepted")
             if not math.isfinite(t_k) and status != ERROR:

@@ -1,7 +1,9 @@
 """Hypothesis strategies for FMU fuzzing: hostile numbers, parameter overrides, step sequences.
 
 Every strategy draws from the variables' own model description (``fmpy`` model variables),
-so a parameter added to a table is fuzzed without touching these tests.
+so a parameter added to a table is fuzzed without touching these tests.  The model
+description declares only inclusive bounds; the edges of an excluded one (``m > 0``) come
+from the variable table when the caller passes its ranges (``bounds``).
 """
 from __future__ import annotations
 
@@ -81,10 +83,15 @@ def integer_values(start=None, lo=None, hi=None):
     )
 
 
-def values_for(variable):
-    """Strategy for one fmpy model variable, by its type, start and range."""
+def values_for(variable, bounds=None):
+    """Strategy for one fmpy model variable, by its type, start and range.
+
+    ``bounds``: the variable's (min, max) from its table, excluded bounds included; default
+    the model description's (inclusive) ones.
+    """
     if variable.type == "Real":
-        return real_values(_float(variable.start), _float(variable.min), _float(variable.max))
+        lo, hi = bounds if bounds is not None else (variable.min, variable.max)
+        return real_values(_float(variable.start), _float(lo), _float(hi))
     if variable.type == "Integer":
         lo = int(variable.min) if variable.min is not None else None
         hi = int(variable.max) if variable.max is not None else None
@@ -94,14 +101,18 @@ def values_for(variable):
     raise ValueError(f"no strategy for {variable.type} variable {variable.name}")
 
 
-def assignments(variables, max_size: int):
-    """A list of (name, value): a random subset (in random order) of ``variables``."""
+def assignments(variables, max_size: int, bounds=None):
+    """A list of (name, value): a random subset (in random order) of ``variables``.
+
+    ``bounds``: {name: (min, max)} from the variable tables (see :func:`values_for`).
+    """
     by_name = {v.name: v for v in variables}
+    bounds = bounds or {}
 
     @st.composite
     def draw(draw_):
         names = draw_(st.lists(st.sampled_from(sorted(by_name)), unique=True, max_size=max_size))
-        return [(n, draw_(values_for(by_name[n]))) for n in names]
+        return [(n, draw_(values_for(by_name[n], bounds.get(n)))) for n in names]
 
     return draw()
 

@@ -11,13 +11,16 @@ was fixed (``REGRESSIONS``) run first, every time.
 
 Every FMI call must return fmi2OK or fmi2Error (never fmi2Fatal: pythonfmu would have lost
 the instance and the next call would crash this process), every fmi2Error must come with a
-logged message that says what failed, and after every doStep the Real outputs must be finite
-(see ``harness`` for the full list of rules).  The run is deterministic (``derandomize``),
+logged message that says what failed, and after every doStep the Real outputs must be finite.
+A parameter is refused at fmi2Set* exactly where its table says the value is invalid; an input
+never is, and a doStep is refused while an input holds an invalid value (see ``harness`` for
+the full list of rules).  The run is deterministic (``derandomize``),
 so CI sees the same cases every time.  One instance per FMU is reused through fmi2Reset, and
 freed at the end: the process must still be alive and the instance free cleanly.
 """
 from __future__ import annotations
 
+import math
 import os
 import time
 
@@ -60,11 +63,12 @@ def fuzzers(build):
 
 def cases(fuzzer: FmuFuzzer):
     """(params, init_inputs, start_time, steps) for one FMU."""
-    late = S.weighted((9, st.just([])), (1, S.assignments(fuzzer.parameters, max_size=1)))
-    step = st.tuples(S.assignments(fuzzer.inputs, max_size=3), late, S.step_sizes(), S.step_times())
+    bounds = fuzzer.bounds
+    late = S.weighted((9, st.just([])), (1, S.assignments(fuzzer.parameters, max_size=1, bounds=bounds)))
+    step = st.tuples(S.assignments(fuzzer.inputs, max_size=3, bounds=bounds), late, S.step_sizes(), S.step_times())
     return st.tuples(
-        S.assignments(fuzzer.parameters, max_size=4),
-        S.assignments(fuzzer.inputs, max_size=2),
+        S.assignments(fuzzer.parameters, max_size=4, bounds=bounds),
+        S.assignments(fuzzer.inputs, max_size=2, bounds=bounds),
         S.start_times(),
         st.lists(step, min_size=1, max_size=8),
     )
@@ -119,6 +123,27 @@ REGRESSIONS = {
     ],
 }
 
+#: issue 10: every declared bound is inclusive (a value exactly at it initializes and steps),
+#: and an input is never refused at fmi2Set*: a host's placeholder (0, NaN) before
+#: initialization is stored, the doStep that would use it is refused, a valid value repairs it
+_HALF_PI = math.pi / 2
+REGRESSIONS["plant"] += [
+    ([("max_substep", 1e-6)], [], 0.0, [_STEP]), ([("encoder_noise", 1e6)], [], 0.0, [_STEP]),
+    ([], [("u_x", NAN)], 0.0, [_STEP, ([("u_x", 1.0)], [], 0.01, None), _STEP]),
+    ([], [], 0.0, [([("f_wind_y", -INF)], [], 0.01, None), ([("f_wind_y", 0.0)], [], 0.01, None)]),
+]
+REGRESSIONS["controller"] += [
+    ([("B_ex", 0.0), ("alpha1_l", 0.0)], [], 0.0, [_STEP]),
+    ([], [("l_meas", 0.0), ("x_meas", 0.0)], 0.0, [_STEP, ([("l_meas", 0.2)], [], 0.01, None), _STEP]),
+    ([], [("theta_x_meas", NAN)], 0.0, [_STEP, ([("theta_x_meas", 0.0)], [], 0.01, None)]),
+    ([], [], 0.0, [_STEP, ([("theta_y_meas", -_HALF_PI)], [], 0.01, None), ([("theta_y_meas", 0.1)], [], 0.01, None)]),
+]
+REGRESSIONS["planner"] += [
+    ([("dwell", 0.0), ("trajectory", 0)], [], 0.0, [_STEP]),
+    ([], [("theta_y_est", _HALF_PI)], 0.0, [_STEP, ([("theta_y_est", 0.0)], [], 0.01, None), _STEP]),
+    ([], [("omega_x_est", NAN)], 0.0, [([("omega_x_est", 0.0)], [], 0.01, None)]),
+]
+
 
 def _fuzz(fuzzer: FmuFuzzer, role: str):
     started = time.perf_counter()
@@ -135,7 +160,8 @@ def _fuzz(fuzzer: FmuFuzzer, role: str):
     elapsed = time.perf_counter() - started
     print(f"\n{fuzzer.inst.md.modelName}: {stats['cases']} cases in {elapsed:.1f} s; "
           f"initialized {stats['initialized']}, refused {stats['init_refused']}; "
-          f"steps ok {stats['steps_ok']}, refused {stats['steps_error']}; sets refused {stats['sets_refused']}")
+          f"steps ok {stats['steps_ok']}, refused {stats['steps_error']} ({stats['steps_refused_inputs']} for "
+          f"their inputs); sets refused {stats['sets_refused']}")
     for key, count in sorted(stats["messages"].items(), key=lambda kv: -kv[1])[:25]:
         print(f"  {count:5d}  {key}")
     return stats
@@ -153,6 +179,7 @@ def test_fuzz_fmu(fuzzers, role):
     assert stats["cases"] >= EXAMPLES
     assert stats["initialized"] >= EXAMPLES // 5, stats
     assert stats["steps_ok"] >= EXAMPLES // 2 and stats["steps_error"] >= EXAMPLES // 10, stats
+    assert stats["steps_refused_inputs"] >= EXAMPLES // 20, stats
     # the plant's parameters have no joint constraints, so its refusals happen at fmi2SetReal
     assert stats["init_refused"] >= (1 if role == "plant" else EXAMPLES // 20), stats
     # the instance survived everything: it still runs the default configuration

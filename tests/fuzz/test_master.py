@@ -78,7 +78,7 @@ def test_fuzz_master(build):
     @settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
     @given(case=configs)
-    # an infinite wind force from 0.5 s on: fmi2SetReal refused mid-run
+    # an infinite wind force from 0.5 s on (refused before the first step, or by the plant's doStep)
     @example(case={"parameters": {r: {} for r in ROLES}, "stop_time": 1.0, "coupling": "gauss-seidel",
                    "wind": (0.5, math.inf)})
     # a DBL_MAX gust: the plant's state leaves the floats mid-step

@@ -1,6 +1,6 @@
 """Helpers of the planner tests: run the core, and closed forms written straight from the spec.
 
-The closed forms here are independent of ``planner_fmu``: they restate ``03-planner.md``
+The closed forms here are independent of ``planner_fmu``: they restate the paper's section 4.1
 (LSPB, triangular hoist profile) and its sampled reference model (24)-(25) summed in
 closed form, so a wrong formula in the planner shows up as a mismatch.
 """
@@ -56,7 +56,7 @@ def sampled_lspb(n, d0, df, n_b, n_f, T_s=T_S):
     """Reference (position, velocity, acceleration) of one LSPB axis at sample n of a transition.
 
     The reference model d(k+1) = d(k) + T_s v(k), v(k+1) = v(k) + T_s a(k) driven by the LSPB
-    accelerations of ``03-planner.md``, summed in closed form (no loop): with a the blend
+    accelerations of the paper's section 4.1, summed in closed form (no loop): with a the blend
     acceleration, after j samples of constant a from (d, v): d + j T_s v + a T_s^2 j (j-1)/2.
     """
     t_b, t_f = n_b * T_s, n_f * T_s
@@ -83,7 +83,7 @@ def sampled_lspb(n, d0, df, n_b, n_f, T_s=T_S):
 
 
 def continuous_lspb(t, d0, df, t_b, t_f):
-    """The continuous-time LSPB of ``03-planner.md`` at time t since the transition started."""
+    """The continuous-time LSPB of the paper's section 4.1 at time t since the transition started."""
     s = 1.0 if df > 0 else (-1.0 if df < 0 else 0.0)
     v_r = abs(df) / (t_f - t_b)
     a_r = v_r / t_b

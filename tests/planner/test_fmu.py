@@ -43,7 +43,11 @@ def test_model_description_carries_the_contract_units_and_defaults(build):
     assert by_name["omega_x_est"].unit == "rad/s" and by_name["k_theta_x"].unit == "m/(s.rad)"
     assert by_name["zone"].type == "Integer" and by_name["transition"].type == "Integer"
     assert by_name["finished"].type == "Boolean" and by_name["swing_control"].type == "Boolean"
-    assert by_name["theta_x_est"].min is not None and float(by_name["theta_x_est"].max) == pytest.approx(math.pi / 2)
+    # FMI bounds are inclusive: |theta_est| < pi/2 and T_s > 0 are stated in the description only
+    assert by_name["theta_x_est"].min is None and by_name["theta_x_est"].max is None
+    assert "valid range (-pi/2, pi/2) rad" in by_name["theta_x_est"].description
+    assert by_name["T_s"].min is None and "valid range (0, inf) s" in by_name["T_s"].description
+    assert float(by_name["dwell"].min) == 0.0 and by_name["trajectory"].max == "1"
     # the paper's values are the start values
     starts = {name: by_name[name].start for name in ("T_s", "v_max", "a_max", "k_theta_x", "k_theta_y", "dwell",
                                                      "x0", "y0", "xf", "yf")}
@@ -226,16 +230,54 @@ def test_gap_in_communication_points_is_refused(planner):
     assert "sample 1" in inst.errors()[-1]
 
 
-def test_bad_inputs_and_parameters_are_refused(planner):
+def test_bad_parameters_are_refused_at_set(planner):
     inst = planner()
     inst.fmu.setupExperiment(startTime=0.0)
     inst.fmu.enterInitializationMode()
     assert inst.status_of("setReal", [inst.vr("t_b")], [-1.0]) == ERROR
     assert inst.status_of("setInteger", [inst.vr("trajectory")], [2]) == ERROR
     assert inst.status_of("setInteger", [inst.vr("repetitions")], [0]) == ERROR
-    inst.fmu.exitInitializationMode()
-    assert inst.status_of("setReal", [inst.vr("theta_x_est")], [1.6]) == ERROR
-    assert inst.status_of("setReal", [inst.vr("omega_y_est")], [float("nan")]) == ERROR
-    assert len(inst.errors()) == 5
-    # the refused values were not stored: the planner steps on
+    assert inst.status_of("setReal", [inst.vr("T_s")], [0.0]) == ERROR
+    assert len(inst.errors()) == 4 and "T_s = 0 is outside its valid range (0, inf) s" in inst.errors()[-1]
+    # the refused values were not stored: the planner initializes and steps on
+    assert inst.status_of("exitInitializationMode") == OK
     assert inst.status_of("doStep", 0.0, H) == OK
+
+
+def test_bad_inputs_are_stored_and_refused_by_the_step(planner):
+    inst, twin = planner("inst"), planner("twin")
+    inst.initialize()
+    twin.initialize()
+    assert inst.status_of("setReal", [inst.vr("theta_x_est")], [1.6]) == OK
+    assert inst.status_of("setReal", [inst.vr("omega_y_est")], [float("nan")]) == OK
+    assert inst.errors() == []
+    before = [inst.get(n) for n in STEP_OUTPUTS]
+    assert inst.status_of("doStep", 0.0, H) == ERROR
+    (message,) = inst.errors()
+    assert message.startswith("t = 0 s") and "theta_x_est = 1.6 is outside its valid range (-pi/2, pi/2) rad" in message
+    assert "omega_y_est = nan is not a finite number" in message
+    assert [inst.get(n) for n in STEP_OUTPUTS] == before          # nothing changed, still at sample 0
+    # valid values repair it: the step at t = 0 goes on, exactly as on an instance that never saw them
+    for k in range(50):
+        for each in (inst, twin):
+            each.set(theta_x_est=0.01, omega_y_est=0.05)
+            assert each.status_of("doStep", k * H, H) == OK
+    assert [inst.get(n) for n in OUTPUTS] == [twin.get(n) for n in OUTPUTS]
+
+
+def test_estimates_not_valid_at_initialization_take_their_start_value(planner):
+    """Sample 0 after initialization is computed with the start value of an invalid estimate (and a
+    warning naming it); the first doStep refuses it, and computes sample 0 again once it is valid."""
+    inst = planner()
+    inst.fmu.setupExperiment(startTime=0.0)
+    inst.fmu.enterInitializationMode()
+    inst.set(theta_y_est=math.pi / 2, omega_x_est=0.1)
+    assert inst.status_of("exitInitializationMode") == OK and inst.errors() == []
+    warnings = [m for s, m in inst.messages if s == WARNING]
+    assert len(warnings) == 1 and "theta_y_est = pi/2 is outside its valid range" in warnings[0]
+    core = Planner(PlannerParameters.paper())
+    assert inst.get("a_x_corr") == core.initial_outputs(0.0, 0.1, 0.0, 0.0)[STEP_OUTPUTS.index("a_x_corr")]
+    assert inst.status_of("doStep", 0.0, H) == ERROR and "theta_y_est = pi/2" in inst.errors()[-1]
+    inst.set(theta_y_est=0.02)
+    assert inst.status_of("doStep", 0.0, H) == OK
+    assert inst.get("a_x_corr") == pytest.approx(0.017 / math.cos(0.02))

@@ -1,4 +1,4 @@
-"""LSPB trolley profile and triangular hoist profile, swing control off (03-planner.md).
+"""LSPB trolley profile and triangular hoist profile, swing control off (paper section 4.1, Table 2).
 
 Every zone boundary is checked against the closed forms of ``helpers`` (the sampled
 reference model summed in closed form, and the continuous LSPB with the documented

@@ -1,4 +1,4 @@
-"""Re-planning of the decelerating zone (03-planner.md, Steps 1-3 / Fig. 6), every branch.
+"""Re-planning of the decelerating zone (paper section 5, Steps 1-3 / Fig. 6), every branch.
 
 Swing-rate estimates are injected so that the corrected reference falls behind or runs
 ahead of the plan by a chosen amount; each scenario must take its branch of Fig. 6, stay

@@ -1,4 +1,4 @@
-"""Load swing control a_corr = K_theta H_theta^-1 theta_dot (03-planner.md, eqs. 31-43)."""
+"""Load swing control a_corr = K_theta H_theta^-1 theta_dot (paper eqs. 31-43)."""
 import math
 
 import numpy as np

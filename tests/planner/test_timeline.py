@@ -1,4 +1,4 @@
-"""Timeline of the experiment (03-planner.md): forward, dwell, return, dwell, three times."""
+"""Timeline of the experiment (paper section 6.2): forward, dwell, return, dwell, three times."""
 import pytest
 
 from planner_fmu.model import Planner, PlannerParameters

@@ -1,6 +1,6 @@
 """An independent statement of the plant equations for cross-checks.
 
-Written straight from ``01-plant.md``, eqs. (1)-(5) and (7)-(9), as a dense 5x5 system
+Written straight from the paper's eqs. (1)-(5) and (7)-(9), as a dense 5x5 system
 (numpy solve) with friction off, integrated by scipy ``solve_ivp`` at tight tolerance.
 It shares nothing with ``crane_plant_fmu.model`` except the parameter values.
 """

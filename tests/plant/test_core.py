@@ -20,7 +20,7 @@ def run(model, steps, u=(0.0, 0.0, 0.0), wind=(0.0, 0.0)):
 
 
 def hold_voltage(p: PlantParameters) -> float:
-    """v_l = -r_l m g / K_el: the hoist voltage that balances the load at rest (01-plant.md)."""
+    """v_l = -r_l m g / K_el: the hoist voltage that balances the load at rest (eqs. 9 and 14)."""
     return -p.r_gl * p.R_pl * p.m * p.g / p.K_el
 
 

@@ -43,7 +43,11 @@ def test_model_description_carries_the_contract_units_and_ranges(build):
             assert v.unit in units, v.name
     assert by_name["u_x"].unit == "V" and by_name["f_wind_x"].unit == "N"
     assert by_name["theta_x"].unit == "rad" and by_name["v_x"].unit == "m/s" and by_name["m"].unit == "kg"
-    assert float(by_name["m"].min) == 0.0 and float(by_name["theta_x0"].max) == pytest.approx(math.pi / 2)
+    # FMI bounds are inclusive: m > 0 and |theta_x0| < pi/2 are stated in the description, not declared
+    assert by_name["m"].min is None and "valid range (0, inf) kg" in by_name["m"].description
+    assert by_name["theta_x0"].min is None and by_name["theta_x0"].max is None
+    assert "valid range (-pi/2, pi/2) rad" in by_name["theta_x0"].description
+    assert float(by_name["B_ex"].min) == 0.0 and float(by_name["max_substep"].max) == 0.1
     # the paper's Table 1 are the start values
     assert float(by_name["J_ex"].start) == 75e-4 and float(by_name["alpha2_l"].start) == 14e-4
     assert float(by_name["m"].start) == 0.8 and int(by_name["encoder_ppr"].start) == 4096
@@ -115,12 +119,27 @@ def test_bad_parameter_is_an_error_naming_it(plant, name, value, fragment):
     assert inst.status_of("doStep", 0.0, H) == OK
 
 
-def test_nan_input_is_an_error(plant):
-    inst = plant()
+def test_nan_input_is_stored_and_the_step_refused_until_it_is_valid(plant):
+    """An input is never refused at fmi2SetReal; the doStep that would use a NaN is, and changes nothing."""
+    inst, twin = plant("inst"), plant("twin")
     inst.initialize()
-    assert inst.status_of("setReal", [inst.vr("u_x")], [math.nan]) == ERROR
-    assert "u_x" in inst.errors()[-1]
-    assert inst.status_of("doStep", 0.0, H) == OK
+    twin.initialize()
+    for each in (inst, twin):
+        each.set(u_x=6.0)
+        assert each.status_of("doStep", 0.0, H) == OK
+    assert inst.status_of("setReal", [inst.vr("u_x")], [math.nan]) == OK
+    assert math.isnan(inst.get("u_x")) and inst.errors() == []
+    before = inst.get_many(["x", "v_x", "x_meas"])
+    assert inst.status_of("doStep", H, H) == ERROR
+    (message,) = inst.errors()
+    assert message.startswith("t = 0.01 s") and "u_x = nan is not a finite number" in message
+    assert inst.get_many(["x", "v_x", "x_meas"]) == before        # nothing changed
+    # a valid value repairs it: the same step at the same time goes on, as if nothing happened
+    inst.set(u_x=6.0)
+    for k in range(1, 20):
+        for each in (inst, twin):
+            assert each.status_of("doStep", k * H, H) == OK
+    assert inst.get_many(["x", "v_x", "l", "theta_x", "energy"]) == twin.get_many(["x", "v_x", "l", "theta_x", "energy"])
 
 
 def test_leaving_the_valid_region_is_an_error_not_nan(plant):
