@@ -50,7 +50,7 @@ def test_a_sample_becomes_parameters_and_a_gust_schedule(sweep_file):
     cfg = run_config(spec, sample)
     assert cfg.parameters["plant"]["m"] == sample["plant.m"]
     assert cfg.parameters["plant"]["noise_seed"] == sample["plant.noise_seed"]
-    assert cfg.parameters["controller"].get("m") is None                 # the controller keeps its 0.8 kg
+    assert "m" not in cfg.parameters.get("controller", {})                # the controller keeps its 0.8 kg
     assert cfg.parameters["planner"]["repetitions"] == 1
     by_target = {s.target: s for s in cfg.schedules}
     assert set(by_target) == set(GUST_TARGETS)
@@ -78,8 +78,8 @@ def test_nested_tables_and_fixed_noise_seed(sweep_file):
 def test_scenario_file_as_base(sweep_file, tmp_path):
     (tmp_path / "case.toml").write_text('trajectory = "slow"\nscenario = "II"\n[parameters.plant]\nm = 1.1\n')
     spec = load_sweep_file(sweep_file('scenario_file = "case.toml"\nruns = 1\n', top=""))
-    assert spec.base.parameters["planner"]["trajectory"] == 0
-    assert spec.base.parameters["planner"]["swing_control"] is False
+    assert spec.base.presets["planner"]["trajectory"] == 0
+    assert spec.base.presets["planner"]["swing_control"] is False
     assert spec.base.parameters["plant"]["m"] == 1.1
     assert spec.base.parameters["planner"]["repetitions"] == 1
 
@@ -94,7 +94,7 @@ BAD = [
     ("runs = 2\n[distributions]\n\"plant.zz*\" = { uniform = [0, 1] }\n", "matches no parameter"),
     ("runs = 2\n[distributions]\n\"plant.m\" = { lognormal = [0, 1] }\n", "unknown distribution 'lognormal'"),
     ("runs = 2\n[distributions]\n\"plant.m\" = { uniform = [2, 1] }\n", "lo <= hi"),
-    ("runs = 2\n[distributions]\n\"plant.m\" = { uniform = [-1, 1] }\n", "outside its valid range"),
+    ("runs = 2\n[distributions]\n\"plant.B_ex\" = { uniform = [-1, 1] }\n", "outside its valid range"),
     ("runs = 2\n[distributions]\n\"plant.sensor_fault\" = { uniform = [0, 2] }\n", "is Integer: use choice"),
     ("runs = 2\n[distributions]\n\"plant.sensor_fault\" = { choice = [0, 3] }\n", "outside its valid range"),
     ("runs = 2\n[distributions]\n\"planner.l_low\" = { scale = [0.9, 1.1] }\n", "nonzero nominal value"),
