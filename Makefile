@@ -5,7 +5,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test build bench clean system-packages
+.PHONY: run test build bench clean system-packages golden
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -33,6 +33,10 @@ system-packages:
 	@{ ldconfig -p || /sbin/ldconfig -p; } 2>/dev/null | grep -q 'libtbb\.so\.12' || \
 		{ apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libtbb12; } || \
 		echo "warning: could not install libtbb12 (needed by ecos); the ecos tests will be skipped"
+
+# rewrite tests/golden from the FMUs in fmus/ (a deliberate change of results)
+golden: build
+	$(BIN)/python -m tests.golden
 
 clean:
 	rm -rf $(VENV) fmus results

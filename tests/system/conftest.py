@@ -1,9 +1,23 @@
 import pytest
 
-from orchestration.scenarios import ROLES
+from orchestration.master import Master
+from orchestration.metrics import compute
+from orchestration.scenarios import ROLES, paper_case
+from tests.golden import CASES as GOLDEN_CASES
 
 
 @pytest.fixture(scope="session")
 def fmus(build):
     """{role: path} of the freshly built FMUs."""
     return {role: build(role) for role in ROLES}
+
+
+@pytest.fixture(scope="session")
+def runs(fmus):
+    """{(trajectory, scenario[, "jacobi"]): (Results, metrics)} of the paper's six cases and Jacobi fast III."""
+    out = {}
+    for trajectory, scenario, coupling in GOLDEN_CASES.values():
+        results = Master(paper_case(trajectory, scenario, fmus=fmus, coupling=coupling)).run()
+        key = (trajectory, scenario) if coupling == "gauss-seidel" else (trajectory, scenario, "jacobi")
+        out[key] = (results, compute(results))
+    return out

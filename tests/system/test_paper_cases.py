@@ -1,4 +1,4 @@
-"""The paper's experiments end to end on the built FMUs (04-cosimulation.md, issue acceptance)."""
+"""The paper's experiments end to end on the built FMUs: what section 6.2 reports, as bounds."""
 import math
 
 import numpy as np
@@ -11,17 +11,6 @@ from orchestration.metrics import compute
 from orchestration.scenarios import paper_case
 
 CASES = [(t, s) for t in ("slow", "fast") for s in ("I", "II", "III")]
-
-
-@pytest.fixture(scope="session")
-def runs(fmus):
-    out = {}
-    for trajectory, scenario in CASES:
-        results = Master(paper_case(trajectory, scenario, fmus=fmus)).run()
-        out[(trajectory, scenario)] = (results, compute(results))
-    results = Master(paper_case("fast", "III", fmus=fmus, coupling="jacobi")).run()
-    out[("fast", "III", "jacobi")] = (results, compute(results))
-    return out
 
 
 @pytest.mark.parametrize("trajectory", ["slow", "fast"])
