@@ -43,6 +43,7 @@ from pythonfmu.enums import Fmi2Status
 from pythonfmu.variables import Boolean, Integer, Real
 
 from . import __version__
+from .errors import ModelError
 from .units import UNITS
 from .variables import Variable, validate_table
 
@@ -83,8 +84,6 @@ def _closed_bounds(spec: Variable) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
-class ModelError(Exception):
-    """A model refuses a parameter set or a step; the message is logged verbatim."""
 
 
 def _guarded(default=None):
