@@ -19,7 +19,7 @@ sys.path.insert(0, str(ROOT))
 
 from controller_fmu.model import ControllerModel, ControllerParameters  # noqa: E402
 from controller_fmu.variables import INPUTS  # noqa: E402
-from tests.fmi_harness import FmuInstance  # noqa: E402
+from orchestration.fmu import FmuInstance  # noqa: E402
 
 H = 0.01
 

@@ -17,7 +17,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from tests.fmi_harness import FmuInstance  # noqa: E402
+from orchestration.fmu import FmuInstance  # noqa: E402
 from tests.plant.profiles import accuracy_profile  # noqa: E402
 
 H = 0.01

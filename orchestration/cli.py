@@ -7,10 +7,11 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from dataclasses import replace
 from pathlib import Path
 
+from .experiments import ENGINES, PostProcessingError, RefusedError, run_case
+from .progress import Progress
 from .system import ConfigError
 
 DEFAULT_OUT = Path("results")
@@ -23,32 +24,13 @@ EXIT_CODES_HELP = ("exit codes: 0 ok; 1 the simulation (or its post-processing) 
                    "143 by SIGTERM")
 
 
-class Progress:
-    """A one-line progress bar on stderr, shown on a terminal once a run has taken a second."""
+def _cmd_compare(args) -> int:
+    from .experiments import compare
 
-    def __init__(self, label: str, stream=None):
-        self.label, self.stream = label, stream if stream is not None else sys.stderr
-        self.started = time.perf_counter()
-        self.shown = False
-        isatty = getattr(self.stream, "isatty", None)
-        self.enabled = bool(isatty and isatty())      # a log file gets no carriage returns
-
-    def __call__(self, t: float, horizon: float):
-        if not self.enabled:
-            return
-        elapsed = time.perf_counter() - self.started
-        if elapsed < 1.0:
-            return
-        frac = min(1.0, t / horizon) if horizon > 0 else 1.0
-        bar = "#" * int(30 * frac)
-        self.stream.write(f"\r{self.label} [{bar:<30}] t = {t:7.2f} s ({elapsed:5.1f} s wall)")
-        self.stream.flush()
-        self.shown = True
-
-    def close(self):
-        if self.shown:
-            self.stream.write("\n")
-            self.stream.flush()
+    out = Path(args.out) if args.out else DEFAULT_OUT / "compare"
+    for path in compare(out, args.coupling or "gauss-seidel", figures=not args.no_figures):
+        print(f"wrote {path}")
+    return 0
 
 
 # -- commands ---------------------------------------------------------------------------------
@@ -123,6 +105,7 @@ def _config_from_args(args):
         cfg = replace(cfg, renames=renames)
     if getattr(args, "stop_time", None) is not None:
         cfg = replace(cfg, stop_time=args.stop_time, stop_when=None)
+    cfg = _recording(args, cfg)
     if args.coupling:
         cfg = replace(cfg, coupling=args.coupling)
     if cfg.coupling != "gauss-seidel" and not args.config:
@@ -132,113 +115,6 @@ def _config_from_args(args):
     if getattr(args, "engine", "fmpy") != "fmpy":
         name += f"-{args.engine}"
     return name, cfg
-
-
-ENGINES = ("fmpy", "libcosim")
-
-
-def make_master(cfg, engine: str = "fmpy"):
-    """The master of an engine: ours (fmpy) or libcosim's (Jacobi only)."""
-    if engine == "fmpy":
-        from .master import Master
-
-        return Master(cfg)
-    if engine == "libcosim":
-        from .libcosim_engine import LibcosimMaster
-
-        return LibcosimMaster(cfg)
-    raise ConfigError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
-
-
-class PostProcessingError(Exception):
-    """The run completed and its results are kept, but a metric or a figure failed."""
-
-
-class RefusedError(Exception):
-    """An FMU refused the configuration while it initialized (a parameter out of its range):
-    a refused configuration like a ConfigError, found by the FMU rather than by the CLI."""
-
-
-def _report_system(master, stream=None) -> None:
-    """The warnings of a system and the presets it skipped, on stderr."""
-    stream = stream if stream is not None else sys.stderr
-    report = master.report()
-    for warning in report["warnings"]:
-        print(f"crane: warning: {warning}", file=stream)
-    if report["presets_skipped"]:
-        items = ", ".join(f"{s['preset']} ({s['reason']})" for s in report["presets_skipped"])
-        print(f"crane: note: presets skipped: {items}", file=stream)
-
-
-def run_case(name, cfg, out_dir: Path, figures=True, quiet=False, engine="fmpy"):
-    """Run one configuration into ``out_dir``; returns (results, metrics, written paths).
-
-    The order makes sure that nothing is lost or mixed (see :mod:`orchestration.output`):
-
-    1. the system is validated (ConfigError) and the folder locked (ConfigError if busy)
-       before anything in it changes;
-    2. the FMUs initialize: a refusal there (a parameter an FMU finds out of range) is a
-       :class:`RefusedError` and the folder is unchanged;
-    3. the run steps with SIGINT/SIGTERM deferred; a failure or an interrupt leaves
-       ``results.partial.csv`` and ``error.txt`` beside the earlier run's files;
-    4. ``results.csv`` is committed as soon as the stepping completed, then metrics and figures
-       are computed: a failure there keeps it, writes ``error.txt`` and raises
-       :class:`PostProcessingError`.
-    """
-    from . import interrupts, output, plots
-    from .master import RunInterrupted, SimulationError
-    from .metrics import compute
-
-    master = make_master(cfg, engine)
-    with interrupts.deferred(), output.RunFolder(out_dir) as folder:
-        if not quiet:
-            _report_system(master)
-        progress = Progress(name) if not quiet else None
-        try:
-            results = master.run(progress)
-        except SimulationError as err:
-            if getattr(err, "during_startup", False):
-                raise RefusedError(str(err)) from None
-            folder.fail(str(err), partial=err.results)
-            raise
-        except RunInterrupted as err:
-            folder.fail(str(err), partial=getattr(err, "results", None))
-            raise
-        finally:
-            if progress:
-                progress.close()
-        staged = output.write_csv(results, folder.file(output.RESULTS))
-        if interrupts.pending() is not None:      # the signal came while the results were written
-            staged.unlink(missing_ok=True)
-            err = RunInterrupted(results.time[-1], interrupts.pending())
-            folder.fail(str(err), partial=results)
-            raise err
-        written = [folder.commit_results(staged)]
-        try:
-            system = master.report()
-            metrics = {"name": name, "engine": engine, "coupling": results.meta.get("coupling", cfg.coupling),
-                       "components": {k: str(v) for k, v in cfg.components.items()},
-                       "warnings": system["warnings"], "presets_skipped": system["presets_skipped"],
-                       "renames": system["renames"], "stop_rule": system["stop"], **compute(results)}
-            staged_files = {}
-            if figures:
-                drawn, omitted = plots.figures(results, folder.path, title=f"({name})")
-                staged_files.update(drawn)
-                metrics["figures_omitted"] = omitted
-            staged_files[folder.file(output.METRICS)] = output.write_json(metrics, folder.file(output.METRICS))
-            interrupts.check()
-        except interrupts.Interrupted as stop:
-            message = (f"interrupted after the run completed, before its metrics and figures were written; "
-                       f"{folder.file(output.RESULTS)} is complete")
-            folder.fail(message, earlier_note=False)
-            raise RunInterrupted(results.time[-1], stop.signum) from None
-        except Exception as err:  # the completed run stays; the failure is reported, not hidden
-            message = (f"post-processing failed ({type(err).__name__}: {err}); "
-                       f"{folder.file(output.RESULTS)} is complete")
-            folder.fail(message, earlier_note=False)
-            raise PostProcessingError(message) from None
-        written = folder.commit(staged_files) + written
-    return results, metrics, written
 
 
 def _print_metrics(m: dict):
@@ -253,7 +129,7 @@ def _cmd_run(args) -> int:
         return _run_ssp(args)
     name, cfg = _config_from_args(args)
     out = Path(args.out) if args.out else DEFAULT_OUT / name
-    _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures, engine=args.engine)
+    _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures, engine=args.engine, animate=args.animate)
     _print_metrics(metrics)
     for path in written:
         print(f"  wrote {path}")
@@ -276,12 +152,13 @@ def _run_ssp(args) -> int:
             cfg = replace(cfg, parameters=params)
         if args.stop_time is not None:
             cfg = replace(cfg, stop_time=args.stop_time)
+        cfg = _recording(args, cfg)
         if args.coupling and args.coupling != "gauss-seidel":
             name += f"-{args.coupling}"
         if args.engine != "fmpy":
             name += f"-{args.engine}"
         out = Path(args.out) if args.out else DEFAULT_OUT / name
-        _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures, engine=args.engine)
+        _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures, engine=args.engine, animate=args.animate)
     _print_metrics(metrics)
     for path in written:
         print(f"  wrote {path}")
@@ -328,79 +205,6 @@ def _cmd_env(args) -> int:
     return 0
 
 
-#: what the paper reports (section 6.2, Figs 10-13); None where it gives no number
-PAPER = {
-    ("fast", "I"): {"peak_swing_deg": "~5", "end_error_mm": "> 1 (clearly worse)"},
-    ("fast", "II"): {"peak_swing_deg": "~5", "end_error_mm": "< 1"},
-    ("fast", "III"): {"peak_swing_deg": "~2", "end_error_mm": "< 1"},
-    ("slow", "I"): {"peak_swing_deg": "largest of slow (Fig. 11a)", "end_error_mm": "> 1 (worse)"},
-    ("slow", "II"): {"peak_swing_deg": "reduced (Fig. 11b)", "end_error_mm": "< 1"},
-    ("slow", "III"): {"peak_swing_deg": "smallest of slow (Fig. 11c)", "end_error_mm": "< 1"},
-}
-
-
-def _cmd_compare(args) -> int:
-    """The paper's six cases, each in its own folder, and the table beside the paper's numbers."""
-    import csv
-
-    from . import interrupts, output, plots
-
-    out = Path(args.out) if args.out else DEFAULT_OUT / "compare"
-    with interrupts.deferred():          # a Ctrl-C between two cases stops at the next one's start
-        runs, rows = _paper_cases(args, out)
-        with output.RunFolder(out) as folder:
-            header = list(rows[0])
-            tmp_csv = folder.file(".compare.csv.tmp")
-            with open(tmp_csv, "w", newline="") as f:
-                writer = csv.DictWriter(f, fieldnames=header)
-                writer.writeheader()
-                writer.writerows(rows)
-            lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-            lines += ["| " + " | ".join(str(r[h]) for h in header) + " |" for r in rows]
-            tmp_md = folder.file(".compare.md.tmp")
-            tmp_md.write_text("\n".join(lines) + "\n")
-            tmp_png = plots.compare_swing(runs, folder.file("fig11_swing_by_scenario.png"))
-            interrupts.check()
-            staged = {folder.file(name): tmp for name, tmp in (("fig11_swing_by_scenario.png", tmp_png),
-                                                              ("compare.md", tmp_md), ("compare.csv", tmp_csv))}
-            for final in folder.commit(staged):
-                print(f"wrote {final}")
-    return 0
-
-
-def _paper_cases(args, out: Path):
-    """Run the six cases into ``out/<case>``; returns ({case: Results}, table rows)."""
-    from .scenarios import paper_case
-
-    runs, rows = {}, []
-    for trajectory in ("slow", "fast"):
-        for scenario in ("I", "II", "III"):
-            name = f"{trajectory}-{scenario}"
-            cfg = paper_case(trajectory, scenario, coupling=args.coupling or "gauss-seidel")
-            results, m, _ = run_case(name, cfg, out / name, figures=not args.no_figures)
-            runs[name] = results
-            paper = PAPER[(trajectory, scenario)]
-            rows.append({
-                "case": name,
-                "paper_peak_swing_deg": paper["peak_swing_deg"],
-                "sim_peak_swing_deg": round(m["peak_swing_deg"], 2),
-                "sim_swing_amplitude_end_constant_deg": round(m["max_swing_amplitude_end_constant_deg"], 2),
-                "paper_end_error_mm": paper["end_error_mm"],
-                "sim_end_error_mm": round(m["max_end_of_transition_error_mm"], 3),
-                "sim_rms_tracking_moving_mm_x": round(m["rms_tracking_error_moving_mm"]["x"], 2),
-                "sim_rms_tracking_moving_mm_y": round(m["rms_tracking_error_moving_mm"]["y"], 2),
-                "paper_max_u_V": "within +-24",
-                "sim_max_u_V": round(max(m["max_abs_u_V"].values()), 1),
-                "paper_observer_error_deg": "+-0.1 (vs encoder)",
-                "sim_observer_error_deg": round(m["max_swing_observer_error_deg"], 3),
-                "sim_observer_error_vs_encoder_deg": round(m["max_swing_observer_error_vs_encoder_deg"], 3),
-                "replanned_zones": m["replan_count"],
-            })
-            print(f"{name}: peak swing {m['peak_swing_deg']:.2f} deg, end error "
-                  f"{m['max_end_of_transition_error_mm']:.3f} mm, max |u| {max(m['max_abs_u_V'].values()):.1f} V")
-    return runs, rows
-
-
 def _cmd_plot(args) -> int:
     """Redraw the figures of a run folder; a failed run's partial results are drawn as such."""
     from . import output, plots
@@ -415,7 +219,7 @@ def _cmd_plot(args) -> int:
     with output.RunFolder(folder) as run_folder:
         results = output.read_csv(partial if use_partial else complete)
         label = f"({folder.name}, partial: {results.steps} steps)" if use_partial else f"({folder.name})"
-        staged, omitted = plots.figures(results, run_folder.path, title=label)
+        staged, omitted = plots.figures(results, run_folder.path, title=label, fmus=_components_of(folder))
         if use_partial:     # beside a complete run's figures, never in their place
             staged = {final.with_name(output.PARTIAL_FIGURE_PREFIX + final.name): tmp
                       for final, tmp in staged.items()}
@@ -423,6 +227,41 @@ def _cmd_plot(args) -> int:
             print(f"wrote {final}")
     for item in omitted:
         print(f"crane: note: {item['figure']} not drawn: no {', '.join(item['missing'])}", file=sys.stderr)
+    return 0
+
+
+def _recording(args, cfg):
+    """``--output-interval`` and ``--record`` (checked by the recorder before the run starts)."""
+    from .recorder import parse_record
+
+    if getattr(args, "output_interval", None) is not None:
+        cfg = replace(cfg, output_interval=args.output_interval)
+    if getattr(args, "record", None):
+        cfg = replace(cfg, record=tuple(parse_record(args.record)))
+    return cfg
+
+
+def _components_of(folder: Path):
+    """{role: FMU} that ran in a run folder, from its metrics.json (None if it has none)."""
+    try:
+        return json.loads((folder / "metrics.json").read_text()).get("components")
+    except (OSError, ValueError, AttributeError):
+        return None
+
+
+def _cmd_animate(args) -> int:
+    """``crane animate RUN_DIR``: a 3D view of the rig from a run's results, as GIF or MP4."""
+    from . import output
+    from .animate import animate
+
+    folder = Path(args.dir)
+    with output.RunFolder(folder) as run_folder:
+        bar = Progress(f"animate {folder.name}", unit="frames")
+        try:
+            path = animate(run_folder.path, out=args.out, speed=args.speed, fps=args.fps, progress=bar)
+        finally:
+            bar.close()
+    print(f"wrote {path}")
     return 0
 
 
@@ -465,6 +304,12 @@ def make_parser() -> argparse.ArgumentParser:
                             "(repeatable)")
         p.add_argument("--set", action="append", metavar="ROLE.PARAMETER=VALUE",
                        help="set a parameter, e.g. plant.m=1.2 (repeatable; an error if the FMU lacks it)")
+        p.add_argument("--output-interval", type=_seconds, metavar="SECONDS",
+                       help="record every n-th step only (a whole multiple of the 0.01 s step); the metrics "
+                            "still see every step")
+        p.add_argument("--record", metavar="PATTERN[,PATTERN]",
+                       help="record only the columns <component>.<variable> matching these globs, e.g. "
+                            "'plant.*,controller.u_*' (default: all)")
         p.add_argument("--stop-time", type=_seconds, metavar="SECONDS",
                        help="end of the run (default: when the planner reports `finished`, else the "
                             "planner FMU's DefaultExperiment stopTime)")
@@ -479,6 +324,7 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--ssp", help="run an SSP 1.0 archive (as written by crane export-ssp)")
     r.add_argument("--engine", choices=ENGINES, default="fmpy",
                    help="master: fmpy (ours, default) or libcosim (Jacobi)")
+    r.add_argument("--animate", action="store_true", help="also write animation.gif (see crane animate)")
     run_options(r)
     r.set_defaults(func=_cmd_run)
     c = sub.add_parser("compare", help="run the paper's six cases and tabulate them beside the paper")
@@ -505,6 +351,12 @@ def make_parser() -> argparse.ArgumentParser:
     pl = sub.add_parser("plot", help="redraw the figures of a run folder")
     pl.add_argument("dir")
     pl.set_defaults(func=_cmd_plot)
+    an = sub.add_parser("animate", help="a 3D animation of a run: gantry, trolley, rope, load and its path")
+    an.add_argument("dir", help="run folder (results.csv or results.partial.csv)")
+    an.add_argument("--speed", type=float, default=1.0, help="simulated seconds per second of animation")
+    an.add_argument("--fps", type=float, default=25.0, help="frames per second (default 25; a GIF at most 50)")
+    an.add_argument("--out", help="file.gif or file.mp4 (MP4 needs ffmpeg; default <dir>/animation.gif)")
+    an.set_defaults(func=_cmd_animate)
     return parser
 
 

@@ -77,3 +77,18 @@ def check() -> None:
     """Raise :class:`Interrupted` if a signal has been recorded."""
     if _State.pending is not None:
         raise Interrupted(_State.pending)
+
+
+class RunInterrupted(Exception):
+    """A run was interrupted (SIGINT or SIGTERM) between two steps, at ``time`` [s].
+
+    Raised by a master; it carries the partial results as ``results``.
+    """
+
+    def __init__(self, time: float, signum: int = signal.SIGINT):
+        self.time, self.signum = time, signum
+        super().__init__(f"interrupted at t = {time:.2f} s")
+
+    @property
+    def exit_code(self) -> int:
+        return EXIT_CODES.get(self.signum, 130)

@@ -160,34 +160,30 @@ class LibcosimMaster:
         output-to-input passes as there are components, exit initialization mode), and a
         refusal becomes a :class:`SimulationError` naming the component and the variable.
         """
-        from .master import _Instance, _check, _get_one, _set_one
+        from .config import coerce
+        from .fmu import open_instance
 
         t0 = self.config.start_time
         instances = {}
         try:
             for info in self._master.infos:
-                inst = instances[info.name] = _Instance(info)
-                try:
-                    inst.fmu.instantiate(callbacks=inst._callbacks, loggingOn=True)
-                except Exception:
-                    raise SimulationError(info.name, t0, "fmi2Instantiate", 4, inst.last_message()) from None
-                inst.instantiated = True
+                inst = instances[info.name] = open_instance(info.path, info.name, info.model_description, t0)
                 for name, value in params.get(info.name, {}).items():
-                    _set_one(inst, info.variable(name), value, t0)
-                comp = inst.fmu.component
-                _check(inst, t0, "fmi2SetupExperiment", inst.function("fmi2SetupExperiment")(comp, 0, 0.0, t0, 0, 0.0))
-                _check(inst, t0, "fmi2EnterInitializationMode", inst.function("fmi2EnterInitializationMode")(comp))
-            links = [(instances[c.source.component], instances[c.source.component].info.variable(c.source.key),
-                      instances[c.target.component], instances[c.target.component].info.variable(c.target.key))
+                    var = info.variable(name)
+                    inst.write(var, coerce(var, value, f"{info.name}.{name}"), t0)
+                inst.call("fmi2SetupExperiment", t0, 0, 0.0, t0, 0, 0.0)
+                inst.call("fmi2EnterInitializationMode", t0)
+            infos = {info.name: info for info in self._master.infos}
+            links = [(instances[c.source.component], infos[c.source.component].variable(c.source.key),
+                      instances[c.target.component], infos[c.target.component].variable(c.target.key))
                      for c in self.connections]
             try:
                 for _ in range(len(instances)):
-                    values = [_get_one(src, out, t0) for src, out, _, _ in links]
+                    values = [src.read(out, t0) for src, out, _, _ in links]
                     for (_, _, dst, inp), value in zip(links, values):
-                        _set_one(dst, inp, value, t0)
+                        dst.write(inp, value, t0)
                 for inst in instances.values():
-                    _check(inst, t0, "fmi2ExitInitializationMode",
-                           inst.function("fmi2ExitInitializationMode")(inst.fmu.component))
+                    inst.call("fmi2ExitInitializationMode", t0)
             except SimulationError as err:
                 raise SimulationError(err.component, err.time, f"{err.function} in initialization mode", err.status,
                                       f"{err.log} (libcosim passes outputs on in initialization mode; an FMU "

@@ -28,11 +28,29 @@ Two kinds of stand-in replace a metric whose signals are missing:
 A replaced metric is still listed in ``omitted``, with ``"replaced_by": <stand-in>``.  For a
 system that records every signal (ours) nothing changes: the same keys, values and order, and
 an empty ``omitted`` list.
+
+**One pass over the rows, in any number of windows.**  Every metric is an accumulator that
+reads the rows in order (:class:`MetricStream`), so a run of any length is measured at full
+rate in bounded memory, while it runs (``orchestration.recorder``).  :func:`compute` feeds a
+whole record through the same accumulators, so streamed and batch metrics are the same numbers
+whatever the windows:
+
+* maxima are running maxima (NaN propagates as in numpy);
+* an RMS is the square root of the mean of the squares, the mean being the correctly rounded
+  quotient of their *exact* sum (:class:`ExactSum`), which does not depend on how the rows
+  are grouped;
+* the transitions are followed as their samples arrive; of each transition the stream keeps
+  its extent, its zones' first and last samples, the few rows its per-transition metrics read
+  (the rows after the end of its decelerating zone, its dwell and its constant zone, and the
+  first row of its decelerating zone) and its peak swing, and computes the per-transition
+  values from them at the end.  What it keeps grows with the number of transitions (like the
+  ``transitions`` list of the result), never with the number of steps.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 from typing import Callable, Optional
 
 import numpy as np
@@ -77,6 +95,68 @@ def _v(*groups) -> tuple[str, ...]:
     return tuple(c for g in groups for c in (g.values() if isinstance(g, dict) else g))
 
 
+#: the columns whose values the per-transition metrics read at a transition's particular rows
+_CAPTURED = tuple(dict.fromkeys(_v(REFERENCE, POSITION, POSITION_MEAS, THETA, OMEGA)
+                                + (ROPE, T_B_REPLAN, REPLAN_BRANCH)))
+#: the zones whose rows after their last sample the per-transition metrics read
+_ZONE_ORDER = (ZONE_ACCEL, ZONE_CONST, ZONE_DECEL, ZONE_REST)
+_ENDS_READ = (ZONE_CONST, ZONE_DECEL, ZONE_REST)
+
+
+# -- exact sums ------------------------------------------------------------------------------------
+class ExactSum:
+    """The exact sum of a stream of float64 values; :meth:`mean` rounds once.
+
+    A finite double is ``M * 2**(e - 53)`` with an integer mantissa ``|M| < 2**53`` (``frexp``),
+    and ``e - 53 >= -1126``; the sum is kept as one Python integer in units of ``2**-1126``.  It
+    is exact, so it does not depend on the order of the values nor on how they are split into
+    windows.  Non-finite values are summed apart (an inf or a NaN makes the mean inf or NaN, as
+    numpy's would be)."""
+
+    _UNIT = 1126
+    _CHUNK = 1 << 24          # per bincount: 2**24 values of |hi| <= 2**27 stay exact in a double
+
+    def __init__(self):
+        self.total = 0
+        self.special = 0.0
+
+    def add(self, values) -> None:
+        v = np.asarray(values, dtype=float).ravel()
+        if not v.size:
+            return
+        finite = np.isfinite(v)
+        if not finite.all():
+            with np.errstate(invalid="ignore"):
+                self.special = float(self.special + np.sum(v[~finite]))
+            v = v[finite]
+        for i in range(0, v.size, self._CHUNK):
+            self._add(v[i:i + self._CHUNK])
+
+    def _add(self, v: np.ndarray) -> None:
+        if not v.size:
+            return
+        fraction, exponent = np.frexp(v)
+        mantissa = np.ldexp(fraction, 53).astype(np.int64)           # exact: |M| < 2**53
+        hi, lo = mantissa >> 26, mantissa & ((1 << 26) - 1)           # M = hi * 2**26 + lo
+        exponents, which = np.unique(exponent, return_inverse=True)
+        which = which.ravel()
+        his = np.bincount(which, weights=hi, minlength=exponents.size)
+        los = np.bincount(which, weights=lo, minlength=exponents.size)
+        total = self.total
+        for e, h, low in zip(exponents.tolist(), his.tolist(), los.tolist()):
+            total += ((int(h) << 26) + int(low)) << (e - 53 + self._UNIT)
+        self.total = total
+
+    def mean(self, count: int) -> float:
+        """The sum divided by ``count``, correctly rounded."""
+        if self.special != 0.0 or math.isnan(self.special):
+            return self.special / count
+        try:
+            return self.total / (int(count) << self._UNIT)
+        except OverflowError:
+            return math.copysign(math.inf, self.total)
+
+
 # -- transitions -----------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Transition:
@@ -96,105 +176,114 @@ class Transition:
     zones: dict
 
 
-def _from_zones(zone: np.ndarray, transition: np.ndarray) -> list[Transition]:
-    out = []
-    for n in np.unique(transition):
-        samples = np.where(transition == n)[0]
-        zones = zone[samples]
-        seg = {}
-        for z in (ZONE_ACCEL, ZONE_CONST, ZONE_DECEL, ZONE_REST):
-            idx = samples[zones == z]
-            if idx.size:
-                seg[z] = (int(idx[0]), int(idx[-1]))
-        end = seg[ZONE_DECEL][1] + 1 if ZONE_DECEL in seg else None    # first sample after the zone
-        out.append(Transition(int(n), int(samples[0]), int(samples[-1]), end, seg.get(ZONE_REST), seg))
-    return out
-
-
-def _from_motion(moving: np.ndarray) -> list[Transition]:
-    """Moving stretches of the reference; each starts at the sample whose acceleration starts it."""
-    n = moving.size
-    edges = np.flatnonzero(np.diff(np.r_[False, moving, False].astype(np.int8)))
-    runs = list(zip(edges[0::2], edges[1::2]))          # [start, stop) of every moving stretch
-    out = []
-    for i, (start, stop) in enumerate(runs):
-        first = max(int(start) - 1, 0)                   # v_ref(k+1) = v_ref(k) + h a(k): sample k starts it
-        nxt = max(int(runs[i + 1][0]) - 1, 0) if i + 1 < len(runs) else n   # the next one's first sample
-        end = int(stop) if stop < n else None             # first sample at rest
-        dwell = (end, nxt - 1) if end is not None and nxt - 1 >= end else None
-        out.append(Transition(i + 1, first, max(nxt - 1, int(stop) - 1), end, dwell, {}))
-    return out
-
-
 def find_transitions(results: Results, v_rest: float = V_REST):
     """The transitions of a run and where they come from: ``(list of Transition, source)``.
 
     ``source`` is ``"zones"`` (from ``planner.zone`` and ``planner.transition``), ``"motion"``
     (from the reference velocity, when those are missing) or None (neither is recorded: the list
-    is empty).  From the motion, the reference moves while any of |v_x_ref|, |v_y_ref|, |v_l_ref|
+    is empty).  From the zones, a transition is every sample carrying its number, in the order
+    of the numbers, and a zone's (first, last) are its first and last sample in the transition.
+    From the motion, the reference moves while any of |v_x_ref|, |v_y_ref|, |v_l_ref|
     exceeds ``v_rest``.  A transition is a moving stretch, beginning one sample before its
     velocity leaves zero (the sample whose acceleration starts it, as the planner's accelerating
     zone does); it ends at its first sample at rest, and the rest until the next transition is
     its dwell.  There are no accelerating, constant and decelerating zones then.
     """
-    r = results
-    if all(r.has(c) for c in ZONES):
-        return _from_zones(r[ZONES[0]][1:].astype(int), r[ZONES[1]][1:].astype(int)), "zones"
-    if all(r.has(c) for c in VELOCITY_REF.values()):
-        return _from_motion(_moving_reference(r, v_rest)), "motion"
-    return [], None
+    stream = MetricStream(results.columns, _step(results), v_rest=v_rest, metrics=False)
+    if stream.source is None:
+        return [], None
+    _feed(stream, results)
+    stream.close()
+    return stream.transitions(), stream.source
 
 
-def _moving_reference(r: Results, v_rest: float = V_REST) -> np.ndarray:
-    """Per sample k: is any reference velocity of sample k (row k+1) above ``v_rest``?"""
-    return np.any([np.abs(r[c][1:]) > v_rest for c in VELOCITY_REF.values()], axis=0)
+def _step(results: Results) -> float:
+    return float(results.meta.get("step_size", 0.01))
+
+
+#: rows per window when a whole record is fed through the stream
+_BATCH = 1 << 16
+
+
+def _feed(stream: "MetricStream", results: Results) -> None:
+    rows = results.data.shape[0]
+    for first in range(0, rows, _BATCH):
+        stream.feed(first, results.data[first:first + _BATCH], results.time[first:first + _BATCH])
 
 
 # -- the metrics as data ---------------------------------------------------------------------------
+class _Accumulator:
+    """One metric's state: ``rows`` reads each window of samples, ``finish`` writes the values.
+
+    ``finish`` may be called more than once (it must not change the state)."""
+
+    def rows(self, chunk: "_Chunk") -> None:
+        pass
+
+    def finish(self, run: "_Run", out: dict) -> None:
+        raise NotImplementedError
+
+
 @dataclass(frozen=True)
 class Metric:
     """One metric: its name (as in ``omitted``), the columns it needs, what it computes.
 
+    ``accumulator()`` makes the object that reads the rows and writes the metric's keys.
     ``transitions`` is None (not needed), ``"any"`` (from the zones or from the motion) or
     ``"zones"`` (only the planner's zones will do).  ``replaces`` names the metric it stands in
     for: it is computed only when that one was left out."""
 
     name: str
     needs: tuple[str, ...]
-    compute: Callable[["_Run", dict], None]
+    accumulator: Callable[[], _Accumulator]
     transitions: Optional[str] = None
     replaces: Optional[str] = None
     description: str = ""
 
 
+class _Chunk:
+    """Samples ``k0 <= k < k1`` of the stream and the rows they read.
+
+    ``prev(c)``: column ``c`` in row k of every sample; ``row(c)``: in row k+1; ``rows(c)``:
+    every row once (row k+1 of each sample, and row 0 with sample 0).  ``moving``: per sample,
+    is a transition moving (None without transitions).  ``blocks``: the runs of samples of one
+    transition, ``(index or None, i0, i1, continues)`` over ``[i0, i1)`` of the chunk, where
+    ``continues`` says that the run began in an earlier chunk."""
+
+    def __init__(self, block, first_row, index, k0, k1, moving, blocks):
+        self._block, self._first, self._index = block, first_row, index
+        self.k0, self.k1 = k0, k1
+        self.moving = moving
+        self.blocks = blocks
+
+    def prev(self, column: str) -> np.ndarray:
+        return self._block[self.k0 - self._first:self.k1 - self._first, self._index[column]]
+
+    def row(self, column: str) -> np.ndarray:
+        return self._block[self.k0 + 1 - self._first:self.k1 + 1 - self._first, self._index[column]]
+
+    def rows(self, column: str) -> np.ndarray:
+        start = self.k0 if self.k0 == 0 else self.k0 + 1
+        return self._block[start - self._first:self.k1 + 1 - self._first, self._index[column]]
+
+
 class _Run:
-    """What the metric functions share: the results, the step, the transitions."""
+    """What the accumulators' ``finish`` share: the run's facts, the step, the transitions."""
 
-    def __init__(self, results: Results, g: float):
-        self.r, self.g = results, g
-        self.n = results.data.shape[0] - 1                    # samples 0..n-1
-        self.h = float(results.meta.get("step_size", 0.01))
-        self.transitions, self.source = find_transitions(results)
+    def __init__(self, stream: "MetricStream", results: Results):
+        self.stream, self.results = stream, results
+        self.g, self.h = stream.g, stream.h
+        self.n = stream.rows_seen - 1                          # samples 0..n-1
+        self.transitions = stream.transitions()
         self.items: list[dict] = []                            # metrics["transitions"]
-        if self.source == "zones":
-            self.moving = results[ZONES[0]][1:].astype(int) != ZONE_REST
-        elif self.source == "motion":
-            self.moving = np.zeros(self.n, dtype=bool)
-            for t in self.transitions:
-                self.moving[t.first:(t.end if t.end is not None else t.last + 1)] = True
-        else:
-            self.moving = None
 
-    def get(self, columns: dict[str, str]) -> dict[str, np.ndarray]:
-        return {a: self.r[c] for a, c in columns.items()}
+    def at(self, transition: Transition, column: str, row: int):
+        """The value of ``column`` in ``row``, one of the rows kept for ``transition``."""
+        return self.stream._kept(transition.index, column, row)
 
-    def swing(self, theta: dict[str, str]) -> np.ndarray:
-        th = self.get(theta)
-        return np.maximum(np.abs(th["x"]), np.abs(th["y"]))
-
-    def tracking_error(self, position: dict[str, str]) -> dict[str, np.ndarray]:
-        """d_ref(k) - d(t_k) per axis."""
-        return {a: self.r[REFERENCE[a]][1:] - self.r[position[a]][:-1] for a in AXES}
+    def last(self, column: str):
+        """The value of ``column`` in the last row."""
+        return self.stream._last(column)
 
 
 def _meas(key: str, measured: bool) -> str:
@@ -205,184 +294,288 @@ def _meas(key: str, measured: bool) -> str:
     return f"{stem}_meas_{unit}"
 
 
-def _run_facts(run: _Run, out: dict):
-    r = run.r
-    out["simulated_time_s"] = float(r.time[-1] - r.time[0])
-    out["steps"] = int(r.steps)
-    out["complete"] = bool(r.complete)
+def _running_max(old, chunk_values: np.ndarray):
+    """``max(old, max(chunk_values))``, NaN propagating as numpy's max does (old None: none yet)."""
+    if not chunk_values.size:
+        return old
+    new = chunk_values.max()
+    return new if old is None else np.maximum(old, new)
 
 
-def _peak_swing(theta, measured=False):
-    def compute(run: _Run, out: dict):
-        th = run.get(theta)
-        out[_meas("peak_swing_deg", measured)] = float(np.degrees(run.swing(theta).max()))
+class _RunFacts(_Accumulator):
+    def finish(self, run: _Run, out: dict):
+        r, stream = run.results, run.stream
+        out["simulated_time_s"] = float(stream.t_last - stream.t_first)
+        out["steps"] = int(r.steps)
+        out["complete"] = bool(r.complete)
+
+
+class _PeakSwing(_Accumulator):
+    def __init__(self, theta, measured=False):
+        self.theta, self.measured = theta, measured
+        self.peak = {a: None for a in SWING_AXES}
+
+    def rows(self, chunk: _Chunk):
         for a in SWING_AXES:
-            out[_meas(f"peak_swing_{a}_deg", measured)] = float(np.degrees(np.abs(th[a]).max()))
-    return compute
+            self.peak[a] = _running_max(self.peak[a], np.abs(chunk.rows(self.theta[a])))
+
+    def finish(self, run: _Run, out: dict):
+        both = np.maximum(self.peak["x"], self.peak["y"])
+        out[_meas("peak_swing_deg", self.measured)] = float(np.degrees(both))
+        for a in SWING_AXES:
+            out[_meas(f"peak_swing_{a}_deg", self.measured)] = float(np.degrees(self.peak[a]))
 
 
-def _tracking(position, measured=False):
-    def compute(run: _Run, out: dict):
-        err = run.tracking_error(position)
-        out[_meas("rms_tracking_error_mm", measured)] = {a: float(1e3 * np.sqrt(np.mean(err[a] ** 2)))
-                                                         for a in AXES}
-    return compute
+def _tracking_error(chunk: _Chunk, position: dict[str, str], a: str) -> np.ndarray:
+    """d_ref(k) - d(t_k) on axis ``a``."""
+    return chunk.row(REFERENCE[a]) - chunk.prev(position[a])
 
 
-def _tracking_moving(position, measured=False):
-    def compute(run: _Run, out: dict):
-        err, moving = run.tracking_error(position), run.moving
-        out[_meas("rms_tracking_error_moving_mm", measured)] = {
-            a: float(1e3 * np.sqrt(np.mean(err[a][moving] ** 2))) if moving.any() else 0.0 for a in AXES}
-        out[_meas("max_tracking_error_moving_mm", measured)] = {
-            a: float(1e3 * np.abs(err[a][moving]).max()) if moving.any() else 0.0 for a in AXES}
-    return compute
+class _Tracking(_Accumulator):
+    def __init__(self, position, measured=False):
+        self.position, self.measured = position, measured
+        self.squares = {a: ExactSum() for a in AXES}
+        self.count = 0
+
+    def rows(self, chunk: _Chunk):
+        for a in AXES:
+            self.squares[a].add(_tracking_error(chunk, self.position, a) ** 2)
+        self.count += chunk.k1 - chunk.k0
+
+    def finish(self, run: _Run, out: dict):
+        out[_meas("rms_tracking_error_mm", self.measured)] = {
+            a: float(1e3 * math.sqrt(self.squares[a].mean(self.count))) for a in AXES}
 
 
-def _voltages(run: _Run, out: dict):
-    out["max_abs_u_V"] = {a: float(np.abs(run.r[VOLTAGE[a]][1:]).max()) for a in AXES}
+class _TrackingMoving(_Accumulator):
+    def __init__(self, position, measured=False):
+        self.position, self.measured = position, measured
+        self.squares = {a: ExactSum() for a in AXES}
+        self.largest = {a: None for a in AXES}
+        self.count = 0
+
+    def rows(self, chunk: _Chunk):
+        moving = chunk.moving
+        for a in AXES:
+            err = _tracking_error(chunk, self.position, a)[moving]
+            self.squares[a].add(err ** 2)
+            self.largest[a] = _running_max(self.largest[a], np.abs(err))
+        self.count += int(np.count_nonzero(moving))
+
+    def finish(self, run: _Run, out: dict):
+        moved = self.count > 0
+        out[_meas("rms_tracking_error_moving_mm", self.measured)] = {
+            a: float(1e3 * math.sqrt(self.squares[a].mean(self.count))) if moved else 0.0 for a in AXES}
+        out[_meas("max_tracking_error_moving_mm", self.measured)] = {
+            a: float(1e3 * self.largest[a]) if moved else 0.0 for a in AXES}
 
 
-def _observer(key, estimate, truth):
+class _Voltages(_Accumulator):
+    def __init__(self):
+        self.largest = {a: None for a in AXES}
+
+    def rows(self, chunk: _Chunk):
+        for a in AXES:
+            self.largest[a] = _running_max(self.largest[a], np.abs(chunk.row(VOLTAGE[a])))
+
+    def finish(self, run: _Run, out: dict):
+        out["max_abs_u_V"] = {a: float(self.largest[a]) for a in AXES}
+
+
+class _Observer(_Accumulator):
     """max over X, Y of |prediction for t_k+1 - signal at t_k+1|, in degrees (or deg/s)."""
-    def compute(run: _Run, out: dict):
-        r = run.r
-        worst = max(np.abs(r[estimate[a]][1:] - r[truth[a]][1:]).max() for a in SWING_AXES)
-        out[key] = float(np.degrees(worst))
-    return compute
+
+    def __init__(self, key, estimate, truth):
+        self.key, self.estimate, self.truth = key, estimate, truth
+        self.largest = {a: None for a in SWING_AXES}
+
+    def rows(self, chunk: _Chunk):
+        for a in SWING_AXES:
+            err = np.abs(chunk.row(self.estimate[a]) - chunk.row(self.truth[a]))
+            self.largest[a] = _running_max(self.largest[a], err)
+
+    def finish(self, run: _Run, out: dict):
+        worst = max(self.largest[a] for a in SWING_AXES)
+        out[self.key] = float(np.degrees(worst))
 
 
-def _transition_list(run: _Run, out: dict):
-    run.items = [{"transition": t.index, "start_s": t.first * run.h} for t in run.transitions]
-    out["transitions"] = run.items
+class _TransitionList(_Accumulator):
+    def finish(self, run: _Run, out: dict):
+        run.items = [{"transition": t.index, "start_s": t.first * run.h} for t in run.transitions]
+        out["transitions"] = run.items
 
 
-def _transition_peak_swing(theta, measured=False):
-    def compute(run: _Run, out: dict):
-        swing = run.swing(theta)
+class _TransitionPeakSwing(_Accumulator):
+    """Peak swing over the rows first..last+1 of every transition.
+
+    Sample k reads rows k and k+1, so a transition's peak is the largest of its samples'
+    ``max(swing(row k), swing(row k+1))``.  Should a transition number come back after others
+    (never with our planner), the rows in between count as well: they are the rows of the
+    blocks of samples between, whose maxima are kept."""
+
+    def __init__(self, theta, measured=False):
+        self.theta, self.measured = theta, measured
+        self.peak: dict = {}
+        self.blocks: list[list] = []           # [transition, max] of every block of samples, in order
+        self.last_block: dict = {}             # transition -> index of its latest block
+
+    def _swing(self, values: dict) -> np.ndarray:
+        return np.maximum(np.abs(values["x"]), np.abs(values["y"]))
+
+    def rows(self, chunk: _Chunk):
+        pair = np.maximum(self._swing({a: chunk.prev(self.theta[a]) for a in SWING_AXES}),
+                          self._swing({a: chunk.row(self.theta[a]) for a in SWING_AXES}))
+        for index, i0, i1, continues in chunk.blocks:
+            if index is None:
+                continue
+            block_max = pair[i0:i1].max()
+            if continues:
+                self.blocks[-1][1] = np.maximum(self.blocks[-1][1], block_max)
+                self.peak[index] = np.maximum(self.peak[index], block_max)
+                continue
+            peak = block_max
+            if index in self.last_block:           # back after other transitions
+                peak = np.maximum(peak, self.peak[index])
+                for _, between in self.blocks[self.last_block[index] + 1:]:
+                    peak = np.maximum(peak, between)
+            self.peak[index] = peak
+            self.blocks.append([index, block_max])
+            self.last_block[index] = len(self.blocks) - 1
+
+    def finish(self, run: _Run, out: dict):
+        key = _meas("peak_swing_deg", self.measured)
         for t, item in zip(run.transitions, run.items):
-            item[_meas("peak_swing_deg", measured)] = float(np.degrees(swing[t.first:t.last + 2].max()))
-    return compute
+            item[key] = float(np.degrees(self.peak[t.index]))
 
 
-def _end_error(position, measured=False):
+class _EndError(_Accumulator):
     """Error at the first sample at the goal: the plant at t_end against the reference of sample end."""
-    def compute(run: _Run, out: dict):
-        plant, ref, n = run.get(position), run.get(REFERENCE), run.n
-        key, key_xy = _meas("end_error_mm", measured), _meas("end_error_xy_mm", measured)
+
+    def __init__(self, position, measured=False):
+        self.position, self.measured = position, measured
+
+    def finish(self, run: _Run, out: dict):
+        key, key_xy = _meas("end_error_mm", self.measured), _meas("end_error_xy_mm", self.measured)
         for t, item in zip(run.transitions, run.items):
             if t.end is None:
                 continue
             end = t.end
             item["end_s"] = end * run.h
-            item[key] = {a: float(1e3 * (plant[a][end] - ref[a][min(end + 1, n)])) for a in AXES}
+            item[key] = {a: float(1e3 * (run.at(t, self.position[a], end)
+                                         - run.at(t, REFERENCE[a], min(end + 1, run.n)))) for a in AXES}
             item[key_xy] = math.hypot(item[key]["x"], item[key]["y"])
         ends = [item[key_xy] for item in run.items if key_xy in item]
-        out[_meas("max_end_of_transition_error_mm", measured)] = float(max(ends)) if ends else None
-    return compute
+        out[_meas("max_end_of_transition_error_mm", self.measured)] = float(max(ends)) if ends else None
 
 
-def _replanning(run: _Run, out: dict):
-    r = run.r
-    for t, item in zip(run.transitions, run.items):
-        if ZONE_DECEL in t.zones:
-            row = t.zones[ZONE_DECEL][0] + 1                  # the decelerating zone's first sample
-            item["t_b_replanned_s"] = float(r[T_B_REPLAN][row])
-            item["replan_branch"] = int(r[REPLAN_BRANCH][row])
+class _Replanning(_Accumulator):
+    def finish(self, run: _Run, out: dict):
+        for t, item in zip(run.transitions, run.items):
+            if ZONE_DECEL in t.zones:
+                row = t.zones[ZONE_DECEL][0] + 1              # the decelerating zone's first sample
+                item["t_b_replanned_s"] = float(run.at(t, T_B_REPLAN, row))
+                item["replan_branch"] = int(run.at(t, REPLAN_BRANCH, row))
 
 
-def _dwell_error(position, measured=False):
+class _DwellError(_Accumulator):
     """Error at the end of the dwell: the plant after its last sample against the reference."""
-    def compute(run: _Run, out: dict):
-        plant, ref, n = run.get(position), run.get(REFERENCE), run.n
-        key, key_xy = _meas("dwell_end_error_mm", measured), _meas("dwell_end_error_xy_mm", measured)
+
+    def __init__(self, position, measured=False):
+        self.position, self.measured = position, measured
+
+    def finish(self, run: _Run, out: dict):
+        key, key_xy = _meas("dwell_end_error_mm", self.measured), _meas("dwell_end_error_xy_mm", self.measured)
         for t, item in zip(run.transitions, run.items):
             if t.dwell is None:
                 continue
             end = t.dwell[1] + 1
             item["dwell_end_s"] = end * run.h
-            item[key] = {a: float(1e3 * (plant[a][end] - ref[a][min(end, n)])) for a in AXES}
+            item[key] = {a: float(1e3 * (run.at(t, self.position[a], end)
+                                         - run.at(t, REFERENCE[a], min(end, run.n)))) for a in AXES}
             item[key_xy] = math.hypot(item[key]["x"], item[key]["y"])
-    return compute
 
 
-def _swing_amplitude(run: _Run, out: dict):
+class _SwingAmplitude(_Accumulator):
     """sqrt(theta^2 + (omega/w)^2), w = sqrt(g/l), at the end of every constant-velocity zone."""
-    r = run.r
-    theta, omega, rope = run.get(THETA), run.get(OMEGA), r[ROPE]
-    for t, item in zip(run.transitions, run.items):
-        if ZONE_CONST in t.zones:
-            row = t.zones[ZONE_CONST][1] + 1                  # state at the end of the constant zone
-            w = math.sqrt(run.g / rope[row])
-            amp = [math.hypot(theta[a][row], omega[a][row] / w) for a in SWING_AXES]
-            item["swing_amplitude_end_constant_deg"] = float(np.degrees(max(amp)))
-    amps = [item["swing_amplitude_end_constant_deg"] for item in run.items
-            if "swing_amplitude_end_constant_deg" in item]
-    out["max_swing_amplitude_end_constant_deg"] = float(max(amps)) if amps else None
+
+    def finish(self, run: _Run, out: dict):
+        for t, item in zip(run.transitions, run.items):
+            if ZONE_CONST in t.zones:
+                row = t.zones[ZONE_CONST][1] + 1              # state at the end of the constant zone
+                w = math.sqrt(run.g / run.at(t, ROPE, row))
+                amp = [math.hypot(run.at(t, THETA[a], row), run.at(t, OMEGA[a], row) / w) for a in SWING_AXES]
+                item["swing_amplitude_end_constant_deg"] = float(np.degrees(max(amp)))
+        amps = [item["swing_amplitude_end_constant_deg"] for item in run.items
+                if "swing_amplitude_end_constant_deg" in item]
+        out["max_swing_amplitude_end_constant_deg"] = float(max(amps)) if amps else None
 
 
-def _replan_count(run: _Run, out: dict):
-    out["replan_count"] = int(run.r[REPLAN_COUNT][-1])
+class _ReplanCount(_Accumulator):
+    def finish(self, run: _Run, out: dict):
+        out["replan_count"] = int(run.last(REPLAN_COUNT))
 
 
-def _cost(run: _Run, out: dict):
-    r = run.r
-    out["wall_time_s"] = float(r.wall_time)
-    startup = r.meta.get("startup_s")
-    out["startup_s"] = float(startup) if startup is not None else None
-    # the cost of stepping alone: loading and initializing the FMUs is paid once per run
-    stepping = r.wall_time - (startup or 0.0)
-    out["us_per_step"] = float(1e6 * stepping / max(1, r.steps))
-    out["real_time_factor"] = float(out["simulated_time_s"] / r.wall_time) if r.wall_time > 0 else None
+class _Cost(_Accumulator):
+    def finish(self, run: _Run, out: dict):
+        r = run.results
+        out["wall_time_s"] = float(r.wall_time)
+        startup = r.meta.get("startup_s")
+        out["startup_s"] = float(startup) if startup is not None else None
+        # the cost of stepping alone: loading and initializing the FMUs is paid once per run
+        stepping = r.wall_time - (startup or 0.0)
+        out["us_per_step"] = float(1e6 * stepping / max(1, r.steps))
+        out["real_time_factor"] = float(out["simulated_time_s"] / r.wall_time) if r.wall_time > 0 else None
 
 
 _REFS = _v(REFERENCE)
 
 #: every metric, in the order of its keys in ``compute``'s dict; a stand-in follows its original
 METRICS: tuple[Metric, ...] = (
-    Metric("run", (), _run_facts, description="simulated time, steps, complete"),
-    Metric("peak_swing", _v(THETA), _peak_swing(THETA), description="peak |theta| overall and per axis"),
-    Metric("peak_swing_meas", _v(THETA_MEAS), _peak_swing(THETA_MEAS, True), replaces="peak_swing",
+    Metric("run", (), _RunFacts, description="simulated time, steps, complete"),
+    Metric("peak_swing", _v(THETA), partial(_PeakSwing, THETA), description="peak |theta| overall and per axis"),
+    Metric("peak_swing_meas", _v(THETA_MEAS), partial(_PeakSwing, THETA_MEAS, True), replaces="peak_swing",
            description="peak swing from the angle encoders"),
-    Metric("tracking", _REFS + _v(POSITION), _tracking(POSITION), description="RMS tracking error"),
-    Metric("tracking_meas", _REFS + _v(POSITION_MEAS), _tracking(POSITION_MEAS, True), replaces="tracking",
-           description="RMS tracking error against the encoders"),
-    Metric("tracking_moving", _REFS + _v(POSITION), _tracking_moving(POSITION), transitions="any",
+    Metric("tracking", _REFS + _v(POSITION), partial(_Tracking, POSITION), description="RMS tracking error"),
+    Metric("tracking_meas", _REFS + _v(POSITION_MEAS), partial(_Tracking, POSITION_MEAS, True),
+           replaces="tracking", description="RMS tracking error against the encoders"),
+    Metric("tracking_moving", _REFS + _v(POSITION), partial(_TrackingMoving, POSITION), transitions="any",
            description="RMS and max tracking error while a transition moves"),
-    Metric("tracking_moving_meas", _REFS + _v(POSITION_MEAS), _tracking_moving(POSITION_MEAS, True),
+    Metric("tracking_moving_meas", _REFS + _v(POSITION_MEAS), partial(_TrackingMoving, POSITION_MEAS, True),
            transitions="any", replaces="tracking_moving",
            description="RMS and max tracking error while moving, against the encoders"),
-    Metric("voltages", _v(VOLTAGE), _voltages, description="max |u| per axis"),
-    Metric("swing_observer", _v(THETA_EST, THETA), _observer("max_swing_observer_error_deg", THETA_EST, THETA),
+    Metric("voltages", _v(VOLTAGE), _Voltages, description="max |u| per axis"),
+    Metric("swing_observer", _v(THETA_EST, THETA),
+           partial(_Observer, "max_swing_observer_error_deg", THETA_EST, THETA),
            description="swing observer angle error against the true angle"),
     Metric("swing_observer_vs_encoder", _v(THETA_EST, THETA_MEAS),
-           _observer("max_swing_observer_error_vs_encoder_deg", THETA_EST, THETA_MEAS),
+           partial(_Observer, "max_swing_observer_error_vs_encoder_deg", THETA_EST, THETA_MEAS),
            description="swing observer angle error against the encoder"),
     Metric("swing_observer_rate", _v(OMEGA_EST, OMEGA),
-           _observer("max_swing_rate_observer_error_deg_s", OMEGA_EST, OMEGA),
+           partial(_Observer, "max_swing_rate_observer_error_deg_s", OMEGA_EST, OMEGA),
            description="swing observer rate error against the true rate"),
-    Metric("transitions", ZONES, _transition_list, description="the transitions, from the planner's zones"),
-    Metric("transitions_from_motion", _v(VELOCITY_REF), _transition_list, replaces="transitions",
+    Metric("transitions", ZONES, _TransitionList, description="the transitions, from the planner's zones"),
+    Metric("transitions_from_motion", _v(VELOCITY_REF), _TransitionList, replaces="transitions",
            description="the transitions, from the reference velocity"),
-    Metric("transition_peak_swing", _v(THETA), _transition_peak_swing(THETA), transitions="any",
+    Metric("transition_peak_swing", _v(THETA), partial(_TransitionPeakSwing, THETA), transitions="any",
            description="peak swing per transition and its dwell"),
-    Metric("transition_peak_swing_meas", _v(THETA_MEAS), _transition_peak_swing(THETA_MEAS, True),
+    Metric("transition_peak_swing_meas", _v(THETA_MEAS), partial(_TransitionPeakSwing, THETA_MEAS, True),
            transitions="any", replaces="transition_peak_swing",
            description="peak swing per transition from the angle encoders"),
-    Metric("end_error", _REFS + _v(POSITION), _end_error(POSITION), transitions="any",
+    Metric("end_error", _REFS + _v(POSITION), partial(_EndError, POSITION), transitions="any",
            description="error at the end of every transition"),
-    Metric("end_error_meas", _REFS + _v(POSITION_MEAS), _end_error(POSITION_MEAS, True), transitions="any",
-           replaces="end_error", description="error at the end of every transition, by the encoders"),
-    Metric("replanning", (T_B_REPLAN, REPLAN_BRANCH), _replanning, transitions="zones",
+    Metric("end_error_meas", _REFS + _v(POSITION_MEAS), partial(_EndError, POSITION_MEAS, True),
+           transitions="any", replaces="end_error",
+           description="error at the end of every transition, by the encoders"),
+    Metric("replanning", (T_B_REPLAN, REPLAN_BRANCH), _Replanning, transitions="zones",
            description="t_b' and the Fig. 6 branch of every decelerating zone"),
-    Metric("dwell_error", _REFS + _v(POSITION), _dwell_error(POSITION), transitions="any",
+    Metric("dwell_error", _REFS + _v(POSITION), partial(_DwellError, POSITION), transitions="any",
            description="error at the end of every dwell"),
-    Metric("dwell_error_meas", _REFS + _v(POSITION_MEAS), _dwell_error(POSITION_MEAS, True),
+    Metric("dwell_error_meas", _REFS + _v(POSITION_MEAS), partial(_DwellError, POSITION_MEAS, True),
            transitions="any", replaces="dwell_error", description="error at the end of every dwell, by the encoders"),
-    Metric("swing_amplitude", _v(THETA, OMEGA) + (ROPE,), _swing_amplitude, transitions="zones",
+    Metric("swing_amplitude", _v(THETA, OMEGA) + (ROPE,), _SwingAmplitude, transitions="zones",
            description="swing amplitude at the end of every constant-velocity zone"),
-    Metric("replan_count", (REPLAN_COUNT,), _replan_count, description="decelerating zones re-planned"),
-    Metric("cost", (), _cost, description="wall time, start-up, us per step, real-time factor"),
+    Metric("replan_count", (REPLAN_COUNT,), _ReplanCount, description="decelerating zones re-planned"),
+    Metric("cost", (), _Cost, description="wall time, start-up, us per step, real-time factor"),
 )
 
 
@@ -397,38 +590,305 @@ def needs(metric: Metric) -> tuple[str, ...]:
     return metric.needs + tuple(c for c in extra if c not in metric.needs)
 
 
-def _missing(metric: Metric, run: _Run) -> list[str]:
-    missing = [c for c in metric.needs if not run.r.has(c)]
-    if metric.transitions == "zones" and run.source != "zones":
-        missing += [c for c in ZONES if not run.r.has(c) and c not in missing]
-    elif metric.transitions == "any" and run.source is None:
-        missing += [c for c in ZONES + _v(VELOCITY_REF) if not run.r.has(c) and c not in missing]
+class _Record:
+    """Which columns a record has, and where its transitions come from."""
+
+    def __init__(self, columns):
+        self.columns = list(columns)
+        self._set = set(self.columns)
+        if all(c in self._set for c in ZONES):
+            self.source = "zones"
+        elif all(c in self._set for c in VELOCITY_REF.values()):
+            self.source = "motion"
+        else:
+            self.source = None
+
+    def has(self, column: str) -> bool:
+        return column in self._set
+
+
+def _missing(metric: Metric, record: _Record) -> list[str]:
+    missing = [c for c in metric.needs if not record.has(c)]
+    if metric.transitions == "zones" and record.source != "zones":
+        missing += [c for c in ZONES if not record.has(c) and c not in missing]
+    elif metric.transitions == "any" and record.source is None:
+        missing += [c for c in ZONES + _v(VELOCITY_REF) if not record.has(c) and c not in missing]
     return missing
+
+
+def plan(columns) -> tuple[list[Metric], list[dict]]:
+    """The metrics a record of ``columns`` gives, and the ``omitted`` list (see :func:`compute`).
+
+    It depends on the columns alone, so it is known before the first row."""
+    record = _Record(columns)
+    chosen: list[Metric] = []
+    omitted: list[dict] = []
+    left_out: dict[str, dict] = {}
+    for metric in METRICS:
+        if metric.replaces is not None and metric.replaces not in left_out:
+            continue                                   # the original is computed
+        missing = _missing(metric, record)
+        if missing:
+            entry = {"metric": metric.name, "missing": missing}
+            left_out[metric.name] = entry
+            omitted.append(entry)
+            continue
+        chosen.append(metric)
+        if metric.replaces is not None:
+            left_out[metric.replaces]["replaced_by"] = metric.name
+    return chosen, omitted
+
+
+# -- the stream ------------------------------------------------------------------------------------
+class _Kept:
+    """What the stream keeps of one transition."""
+
+    __slots__ = ("index", "first", "last", "zones", "rows")
+
+    def __init__(self, index, first):
+        self.index, self.first, self.last = index, first, first
+        self.zones: dict[int, list[int]] = {}          # zone -> [first, last] sample
+        self.rows: dict[object, dict[int, np.ndarray]] = {}   # what -> {row: values of _CAPTURED}
+
+
+class MetricStream:
+    """The metrics of a run, computed from its rows as they come, in windows.
+
+    ``feed(first_row, data, time)`` takes consecutive rows (``data[:, j]`` is ``columns[j]``,
+    ``time`` their times); ``metrics(results)`` ends the stream and returns the dict of
+    :func:`compute`, taking the run's facts (steps, complete, wall time, start-up) from
+    ``results``, whose rows it does not read.  The memory is a few rows of the columns the
+    metrics read, plus a few values per transition.
+
+    It is also a sink for ``Master.run(sink=...)`` (then the times are ``start_time + k h``).
+    """
+
+    def __init__(self, columns, step_size: float = 0.01, g: float = 9.81, v_rest: float = V_REST,
+                 metrics: bool = True, start_time: float = 0.0):
+        record = _Record(columns)
+        self.columns = record.columns
+        self.source = record.source
+        self.h, self.g, self.v_rest, self.t0 = float(step_size), g, v_rest, start_time
+        chosen, self.omitted = plan(self.columns) if metrics else ([], [])
+        self.accumulators = [(m, m.accumulator()) for m in chosen]
+        read: list[str] = []
+        if self.source == "zones":
+            read += ZONES
+        elif self.source == "motion":
+            read += _v(VELOCITY_REF)
+        for m in chosen:
+            read += m.needs
+        self.captured = [c for c in _CAPTURED if record.has(c)] if chosen and self.source else []
+        read += self.captured
+        self.read = list(dict.fromkeys(read))
+        self.index = {c: i for i, c in enumerate(self.read)}
+        self.positions = [self.columns.index(c) for c in self.read]
+        self.captured_at = {c: i for i, c in enumerate(self.captured)}
+        self._captured_idx = [self.index[c] for c in self.captured]
+        # stream state
+        self.rows_seen = 0
+        self.next_sample = 0           # the first sample not yet handed to the accumulators
+        self.tail = None               # the last two rows (the read columns)
+        self.t_first = self.t_last = None
+        self.closed = False
+        # transitions
+        self.kept: dict[int, _Kept] = {}
+        self.open_run = None           # [transition or None, zone, first sample] of the current run
+        self.motion_count = 0          # transitions found from the motion so far
+
+    # -- input ----------------------------------------------------------------------------------
+    def __call__(self, first_row: int, columns, data):
+        if list(columns) != self.columns:
+            raise ValueError("the columns changed between windows")
+        self.feed(first_row, data, self.t0 + self.h * np.arange(first_row, first_row + data.shape[0]))
+
+    def feed(self, first_row: int, data: np.ndarray, time) -> None:
+        """Rows ``first_row``, ``first_row + 1``, ... (they must follow the rows fed before)."""
+        if self.closed:
+            raise ValueError("the stream is closed")
+        if first_row != self.rows_seen:
+            raise ValueError(f"rows must come in order: expected row {self.rows_seen}, got {first_row}")
+        m = data.shape[0]
+        if not m:
+            return
+        time = np.asarray(time, dtype=float)
+        if self.rows_seen == 0:
+            self.t_first = time[0]
+        self.t_last = time[-1]
+        new = np.asarray(data[:, self.positions], dtype=float)
+        block = new if self.tail is None else np.concatenate([self.tail, new])
+        first = self.rows_seen - (0 if self.tail is None else self.tail.shape[0])
+        self.rows_seen += m
+        # sample k is complete once row k+2 is in: its look-ahead (the next sample's zone or
+        # velocity, the reference after the end of a zone) is known
+        upto = self.rows_seen - 2
+        if upto > self.next_sample:
+            self._samples(block, first, self.next_sample, upto, final=False)
+            self.next_sample = upto
+        self.tail = block[-2:].copy()
+
+    def close(self) -> None:
+        """No more rows: hand the last samples over."""
+        if self.closed:
+            return
+        self.closed = True
+        n = self.rows_seen - 1
+        if n >= 1 and self.next_sample < n:
+            first = self.rows_seen - self.tail.shape[0]
+            self._samples(self.tail, first, self.next_sample, n, final=True)
+            self.next_sample = n
+
+    # -- output ---------------------------------------------------------------------------------
+    def metrics(self, results: Results) -> dict:
+        """The metrics (see :func:`compute`); ``results`` gives steps, complete, wall time, meta."""
+        self.close()
+        if self.rows_seen < 2:
+            raise ValueError("the metrics need at least one step (two rows)")
+        run = _Run(self, results)
+        out: dict = {}
+        for _metric, accumulator in self.accumulators:
+            accumulator.finish(run, out)
+        out["omitted"] = [{k: list(v) if isinstance(v, list) else v for k, v in e.items()} for e in self.omitted]
+        return out
+
+    def transitions(self) -> list[Transition]:
+        """The transitions seen so far (complete once the stream is closed)."""
+        n = self.rows_seen - 1
+        out = []
+        for index in sorted(self.kept):
+            k = self.kept[index]
+            if self.source == "zones":
+                seg = {z: tuple(k.zones[z]) for z in _ZONE_ORDER if z in k.zones}
+                end = seg[ZONE_DECEL][1] + 1 if ZONE_DECEL in seg else None
+                out.append(Transition(index, k.first, k.last, end, seg.get(ZONE_REST), seg))
+            else:                                      # "decelerating" marks the moving samples here
+                moving, rest = k.zones.get(ZONE_DECEL), k.zones.get(ZONE_REST)
+                end = moving[1] + 1 if moving is not None and moving[1] + 1 < n else None
+                out.append(Transition(index, k.first, k.last, end, tuple(rest) if rest else None, {}))
+        return out
+
+    def _kept(self, index: int, column: str, row: int):
+        for rows in self.kept[index].rows.values():
+            if row in rows:
+                return rows[row][self.captured_at[column]]
+        raise KeyError(f"row {row} of transition {index} was not kept")
+
+    def _last(self, column: str):
+        return self.tail[-1, self.index[column]]
+
+    # -- the samples ----------------------------------------------------------------------------
+    def _samples(self, block: np.ndarray, first: int, k0: int, k1: int, final: bool) -> None:
+        """Samples k0 <= k < k1; ``block`` holds rows ``first`` .. (k1 + 1, and k1 + 2 unless final)."""
+        moving, blocks = None, []
+        labels = self._labels(block, first, k0, k1, final)
+        if labels is not None:
+            transition, zone, moving = labels
+            blocks = self._follow(block, first, k0, transition, zone)
+            if final and self.open_run is not None:
+                self._close_run(block, first, k1 - 1)
+        chunk = _Chunk(block, first, self.index, k0, k1, moving, blocks)
+        for _metric, accumulator in self.accumulators:
+            accumulator.rows(chunk)
+
+    def _labels(self, block, first, k0, k1, final):
+        """(transition, zone, moving) per sample; transition 0 is none (from the motion only)."""
+        if self.source == "zones":
+            rows = block[k0 + 1 - first:k1 + 1 - first]
+            zone = rows[:, self.index[ZONES[0]]].astype(int)
+            transition = rows[:, self.index[ZONES[1]]].astype(int)
+            return transition, zone, zone != ZONE_REST
+        if self.source == "motion":
+            upto = k1 + 1 if final else k1 + 2                 # the look-ahead sample k1, unless final
+            v = block[k0 + 1 - first:upto - first][:, [self.index[c] for c in VELOCITY_REF.values()]]
+            fast = np.any(np.abs(v) > self.v_rest, axis=1)
+            if final:
+                fast = np.r_[fast, False]                       # no sample after the last
+            now, after = fast[:-1], fast[1:]
+            moving = now | after                                # a transition starts one sample early
+            start = after & ~now
+            if k0 == 0:
+                start[0] |= now[0]
+            transition = self.motion_count + np.cumsum(start)
+            if transition.size:
+                self.motion_count = int(transition[-1])
+            zone = np.where(moving, ZONE_DECEL, ZONE_REST)
+            return transition, zone, moving
+        return None
+
+    def _follow(self, block, first, k0, transition, zone) -> list:
+        """Follow the runs of (transition, zone) of these samples; returns the chunk's blocks."""
+        if not transition.size:
+            return []
+        change = np.flatnonzero((transition[1:] != transition[:-1]) | (zone[1:] != zone[:-1])) + 1
+        starts = np.r_[0, change].tolist()
+        stops = np.r_[change, transition.size].tolist()
+        none = 0 if self.source == "motion" else None
+        before = self.open_run[0] if self.open_run is not None else ()
+        blocks: list[list] = []
+        for i0, i1, t, z in zip(starts, stops, transition[starts].tolist(), zone[starts].tolist()):
+            t = None if t == none else t
+            s, e = k0 + i0, k0 + i1 - 1
+            run = self.open_run
+            if i0 == 0 and run is not None and run[0] == t and run[1] == z:
+                self._extend(t, z, e)
+            else:
+                if run is not None:
+                    self._close_run(block, first, s - 1)
+                self._start_run(block, first, t, z, s, e)
+            if blocks and blocks[-1][0] == t:
+                blocks[-1][2] = i1
+            else:
+                blocks.append([t, i0, i1, i0 == 0 and before == t])
+        return [tuple(b) for b in blocks]
+
+    def _start_run(self, block, first, t, z, s, e):
+        self.open_run = [t, z, s]
+        if t is None:
+            return
+        kept = self.kept.get(t)
+        if kept is None:
+            kept = self.kept[t] = _Kept(t, s)
+        kept.last = e
+        if z in _ZONE_ORDER:
+            if z in kept.zones:
+                kept.zones[z][1] = e
+            else:
+                kept.zones[z] = [s, e]
+                if z == ZONE_DECEL and self.source == "zones" and self.captured:
+                    kept.rows["decelerating zone starts"] = {s + 1: self._row(block, first, s + 1)}
+
+    def _extend(self, t, z, e):
+        if t is None:
+            return
+        kept = self.kept[t]
+        kept.last = e
+        if z in kept.zones:
+            kept.zones[z][1] = e
+
+    def _close_run(self, block, first, e):
+        """The current run ended at sample e: keep the rows after it that the metrics read."""
+        t, z, _ = self.open_run
+        self.open_run = None
+        if t is None or not self.captured or z not in _ENDS_READ:
+            return
+        rows = {e + 1: self._row(block, first, e + 1)}
+        if e + 2 - first < block.shape[0]:
+            rows[e + 2] = self._row(block, first, e + 2)
+        self.kept[t].rows[z] = rows
+
+    def _row(self, block, first, row):
+        return block[row - first, self._captured_idx].copy()
 
 
 def compute(results: Results, g: float = 9.81) -> dict:
     """Metrics of a run of the crane system: swing, positioning, tracking, voltages, observer.
 
     Each metric of :data:`METRICS` is computed if its columns are recorded; the ``omitted`` list
-    at the end names every other one with the columns it missed (and its stand-in, if any)."""
-    run = _Run(results, g)
-    out: dict = {}
-    omitted: list[dict] = []
-    left_out: dict[str, dict] = {}
-    for metric in METRICS:
-        if metric.replaces is not None and metric.replaces not in left_out:
-            continue                                   # the original was computed
-        missing = _missing(metric, run)
-        if missing:
-            entry = {"metric": metric.name, "missing": missing}
-            left_out[metric.name] = entry
-            omitted.append(entry)
-            continue
-        metric.compute(run, out)
-        if metric.replaces is not None:
-            left_out[metric.replaces]["replaced_by"] = metric.name
-    out["omitted"] = omitted
-    return out
+    at the end names every other one with the columns it missed (and its stand-in, if any).
+    The record goes through :class:`MetricStream`, as the rows of a streamed run do."""
+    stream = MetricStream(results.columns, _step(results), g)
+    _feed(stream, results)
+    return stream.metrics(results)
 
 
 def settling(results: Results, position_mm: float = 1.0, swing_deg: float | None = None,

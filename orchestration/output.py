@@ -76,15 +76,20 @@ class RunFolder:
         """True if the folder holds an earlier run's complete results."""
         return (self.path / RESULTS).exists()
 
-    def commit_results(self, staged: Path) -> Path:
-        """Rename the staged results into place and remove every file of earlier runs."""
-        for name in (METRICS, PARTIAL, ERROR):
+    def remove_earlier_run(self) -> None:
+        """Remove every file of earlier runs (results, metrics, figures, animations, partial
+        results, errors): called just before a complete run's results are renamed into place."""
+        for name in (RESULTS, METRICS, PARTIAL, ERROR):
             (self.path / name).unlink(missing_ok=True)
-        for png in list(self.path.glob("fig*.png")) + list(self.path.glob(f"{PARTIAL_FIGURE_PREFIX}fig*.png")):
-            png.unlink()
-        final = self.path / RESULTS
-        os.replace(staged, final)
-        return final
+        for pattern in ("fig*.png", f"{PARTIAL_FIGURE_PREFIX}fig*.png", "animation.*",
+                        f"{PARTIAL_FIGURE_PREFIX}animation.*"):
+            for old in self.path.glob(pattern):
+                old.unlink()
+
+    def commit_results(self, staged: Path) -> Path:
+        """Rename the staged results into place, after removing every file of earlier runs."""
+        self.remove_earlier_run()
+        return commit_file(staged, self.path / RESULTS)
 
     def commit(self, staged: dict[Path, Path]) -> list[Path]:
         """Rename every staged temporary file to its final name."""
@@ -92,17 +97,17 @@ class RunFolder:
             os.replace(tmp, final)
         return list(staged)
 
-    def fail(self, message: str, partial: Optional[Results] = None, staged_partial: Optional[Path] = None,
+    def fail(self, message: str, partial: Optional[Results] = None, keep_partial: bool = False,
              earlier_note: bool = True) -> list[Path]:
         """What a failed or interrupted run leaves: its partial rows and ``error.txt``.
 
-        ``partial`` (in memory) or ``staged_partial`` (a streamed temporary file) holds the rows;
-        the earlier complete run's files stay as they are, and ``error.txt`` says so.
+        ``partial`` holds the rows in memory; ``keep_partial`` says that a streamed recording
+        already left them as ``results.partial.csv``.  The earlier complete run's files stay as
+        they are, and ``error.txt`` says so (``earlier_note``).
         """
         written = []
         final = self.path / PARTIAL
-        if staged_partial is not None and staged_partial.exists():
-            os.replace(staged_partial, final)
+        if keep_partial:
             written.append(final)
         elif partial is not None and partial.data.shape[0]:
             os.replace(write_csv(partial, final), final)
@@ -117,6 +122,12 @@ class RunFolder:
         written.append(self.path / ERROR)
         self._clean_temporaries()
         return written
+
+
+def commit_file(staged: Path, final: Path) -> Path:
+    """Rename a staged temporary file to its final name; returns the final name."""
+    os.replace(staged, final)
+    return final
 
 
 def _tmp(path: Path) -> Path:

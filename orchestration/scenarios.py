@@ -88,7 +88,7 @@ def parse_rename(items, where: str = "--rename") -> dict[str, dict[str, str]]:
 
 # -- TOML scenario files -------------------------------------------------------------------------
 _TOP_KEYS = {"name", "description", "trajectory", "scenario", "coupling", "stop_time", "max_time",
-             "fmus", "parameters", "rename", "schedule"}
+             "output_interval", "record", "fmus", "parameters", "rename", "schedule"}
 _SCHEDULE_KEYS = {"input", "times", "values"}
 
 
@@ -165,7 +165,8 @@ def load_scenario_file(path, base: Optional[SystemConfig] = None) -> tuple[str, 
 
     Keys: ``name``, ``description``, ``trajectory`` ("slow"/"fast"), ``scenario`` ("I"/"II"/
     "III"), ``coupling``, ``stop_time`` [s] (default: until the planner has finished, else the
-    planner FMU's DefaultExperiment stopTime), ``max_time`` [s], ``[fmus]`` role = path
+    planner FMU's DefaultExperiment stopTime), ``max_time`` [s], ``output_interval`` [s] and ``record``
+    (globs over ``<component>.<variable>``) for what results.csv holds, ``[fmus]`` role = path
     (relative to the file), ``[parameters.<role>]`` name = value, ``[rename.<role>]``
     fmu_name = "contract_name", and ``[[schedule]]`` tables with ``input`` ("plant.f_wind_x"),
     ``times`` [s] and ``values`` (held from each time on).  Every problem of the file is
@@ -177,9 +178,14 @@ def load_scenario_file(path, base: Optional[SystemConfig] = None) -> tuple[str, 
     for key in ("name", "description", "trajectory", "scenario", "coupling"):
         if key in data and not isinstance(data[key], str):
             problems.append(f"{path.name}: {key} must be a string, got {data[key]!r}")
-    for key in ("stop_time", "max_time"):
+    for key in ("stop_time", "max_time", "output_interval"):
         if key in data and not _number(data[key]):
             problems.append(f"{path.name}: {key} must be a number of seconds, got {data[key]!r}")
+    record = data.get("record")
+    if record is not None and not (isinstance(record, str) or (
+            isinstance(record, list) and record and all(isinstance(r, str) for r in record))):
+        problems.append(f"{path.name}: record must be a list of patterns over <component>.<variable> "
+                        f"(or one comma-separated string), got {record!r}")
     fmus = data.get("fmus", {})
     if not isinstance(fmus, dict):
         problems.append(f"{path.name}: [fmus] must be a table of role = path")
@@ -214,5 +220,8 @@ def load_scenario_file(path, base: Optional[SystemConfig] = None) -> tuple[str, 
     cfg = replace(cfg, components=components, parameters=params, renames=names, schedules=schedules,
                   coupling=coupling, stop_time=float(stop_time) if stop_time is not None else None,
                   stop_when=None if stop_time is not None else cfg.stop_when,
-                  max_time=float(data.get("max_time", cfg.max_time)))
+                  max_time=float(data.get("max_time", cfg.max_time)),
+                  output_interval=data.get("output_interval", cfg.output_interval),
+                  record=(tuple(record.split(",")) if isinstance(record, str) else tuple(record)) if record
+                  else cfg.record)
     return safe_name(str(data.get("name", path.stem)), "scenario name"), cfg

@@ -27,7 +27,7 @@ def build(fmu_dir):
 @pytest.fixture
 def instances(build):
     """``instances(role, name)`` -> a fresh FmuInstance of that role's FMU, closed after the test."""
-    from tests.fmi_harness import FmuInstance
+    from orchestration.fmu import FmuInstance
 
     made = []
 

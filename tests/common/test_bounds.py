@@ -16,7 +16,7 @@ import pytest
 from controller_fmu.variables import VARIABLES as CONTROLLER
 from crane_plant_fmu.variables import VARIABLES as PLANT
 from planner_fmu.variables import VARIABLES as PLANNER
-from tests.fmi_harness import ERROR, OK, FmuInstance
+from orchestration.fmu import ERROR, OK, FmuInstance
 
 ROLES = ("plant", "controller", "planner")
 TABLES = {"plant": PLANT, "controller": CONTROLLER, "planner": PLANNER}

@@ -6,6 +6,7 @@ import sys
 import pytest
 from fmpy import read_model_description
 
+from orchestration import plots
 from orchestration.build import ROOT
 from orchestration.output import read_csv
 from tests.orchestration.fakes import build_fake_plant
@@ -54,7 +55,7 @@ def test_plot_redraws_the_figures(fast_run):
         png.unlink()
     code, stdout, stderr = crane("plot", out)
     assert code == 0, stderr
-    assert len(list(out.glob("fig*.png"))) == 6
+    assert sorted(p.name for p in out.glob("fig*.png")) == sorted(plots.FIGURES)
 
 
 def one_line_error(code, stderr, expected_code):

@@ -1,12 +1,40 @@
-"""Generated documentation stays in step with the code it is generated from."""
+"""Generated documentation stays in step with the code it is generated from, and the equation
+map of ``docs/equations.md`` names every equation of the paper and only code that exists."""
+import re
+from pathlib import Path
+
 import pytest
 
 from cranefmi import contract
 from orchestration import docs
 
+ROOT = docs.ROOT
+EQUATIONS = ROOT / "docs" / "equations.md"
+#: the paper's numbered equations that the map must cover
+PAPER_EQUATIONS = range(1, 44)
 
+_ROW = re.compile(r"^\|\s*\((\d+)\)\s*\|")
+_REFERENCE = re.compile(r"`([A-Za-z0-9_./-]+\.py):([A-Za-z_][A-Za-z0-9_.]*)`")
+_NOT_IMPLEMENTED = "—"
+
+
+# -- generated blocks ----------------------------------------------------------------------------
 def test_generated_blocks_are_up_to_date():
     assert docs.stale() == [], "run: python -m orchestration.docs"
+
+
+def test_every_block_is_in_its_file_once():
+    for block in docs.BLOCKS:
+        text = (ROOT / block.file).read_text()
+        assert text.count(f"<!-- generated: {block.name} -->") == 1, block
+        assert text.count(f"<!-- end: {block.name} -->") == 1, block
+
+
+def test_each_fmu_page_carries_its_variable_table():
+    pages = {(b.file, b.name) for b in docs.BLOCKS}
+    for role in ("plant", "controller", "planner"):
+        assert (f"docs/{role}.md", f"{role}-variables") in pages
+    assert ("docs/contract.md", "contract") in pages and ("README.md", "contract") in pages
 
 
 def test_contract_table_has_one_row_per_signal_in_order():
@@ -16,16 +44,168 @@ def test_contract_table_has_one_row_per_signal_in_order():
     assert rows[17] == "| `theta_x_est` | rad | Real | controller | planner | optional |"
 
 
+def test_roles_table_lists_what_each_role_declares():
+    rows = [r.split(" | ") for r in docs.roles_table().splitlines()[2:]]
+    for role in contract.ROLES:
+        mine = [r for r in rows if r[0] == f"| {role}"]
+        assert [r[2].strip("`") for r in mine] == [s.name for s in contract.for_role(role)
+                                                   if s.causality_for(role) == "output"] + \
+            [s.name for s in contract.for_role(role) if s.causality_for(role) == "input"]
+        required = {r[2].strip("`") for r in mine if r[3] == "required"}
+        assert required == {s.name for s in contract.required(role)}
+
+
+@pytest.mark.parametrize("package, block", [("crane_plant_fmu", "plant-variables"),
+                                            ("controller_fmu", "controller-variables"),
+                                            ("planner_fmu", "planner-variables")])
+def test_variable_table_has_one_row_per_variable_in_order(package, block):
+    import importlib
+
+    table = importlib.import_module(f"{package}.variables").VARIABLES
+    rows = next(b.make for b in docs.BLOCKS if b.name == block)().splitlines()
+    assert rows[0] == "| name | causality | type | unit | start | range | description |"
+    assert [r.split(" | ")[0].removeprefix("| ").strip("`") for r in rows[2:]] == [v.name for v in table]
+    for row, v in zip(rows[2:], table):
+        # a row has exactly 7 cells: no unescaped pipe in a description breaks the table
+        assert len(re.split(r"(?<!\\)\|", row)) == 9, row
+        assert f"| {v.causality} | {v.type} | {v.unit or '-'} |" in row
+
+
+def _rows_by_name(table) -> dict[str, str]:
+    return {r.split(" | ")[0].removeprefix("| ").strip("`"): r for r in docs.variable_table(table).splitlines()}
+
+
+def test_variable_rows_show_start_and_range():
+    from crane_plant_fmu.variables import VARIABLES as PLANT
+    from planner_fmu.variables import VARIABLES as PLANNER
+
+    by_name = _rows_by_name(PLANT)
+    assert by_name["m"].startswith("| `m` | parameter | Real | kg | 0.8 | (0, inf) | load mass")
+    assert "| `theta_x0` | parameter | Real | rad | 0 | (-pi/2, pi/2) |" in by_name["theta_x0"]
+    assert "| Integer | - | 4096 | [1, inf) |" in by_name["encoder_ppr"]
+    assert "| Boolean | - | true | - |" in by_name["friction"]
+    assert "| [1e-06, 0.1] |" in by_name["max_substep"]
+    planner = _rows_by_name(PLANNER)
+    assert "1.5\\*\\|l_dot\\|max" in planner["k_theta_x"]     # pipes and asterisks escaped
+
+
 def test_a_stale_block_is_found_and_rewritten(tmp_path):
     readme = tmp_path / "README.md"
     readme.write_text("intro\n<!-- generated: contract -->\nold\n<!-- end: contract -->\nrest\n")
-    assert docs.stale(tmp_path) == ["README.md: contract"]
-    assert docs.write(tmp_path) == ["README.md"]
+    blocks = [b for b in docs.BLOCKS if b.file == "README.md"]
+    assert docs.stale(tmp_path, blocks) == ["README.md: contract"]
+    assert docs.write(tmp_path, blocks) == ["README.md"]
     text = readme.read_text()
     assert "old" not in text and text.startswith("intro\n<!-- generated: contract -->\n| signal |")
-    assert text.endswith("<!-- end: contract -->\nrest\n") and docs.stale(tmp_path) == []
+    assert text.endswith("<!-- end: contract -->\nrest\n") and docs.stale(tmp_path, blocks) == []
+
+
+def test_two_blocks_of_one_file_are_both_rewritten(tmp_path):
+    (tmp_path / "docs").mkdir()
+    page = tmp_path / "docs" / "contract.md"
+    page.write_text("<!-- generated: contract -->\nx\n<!-- end: contract -->\nmiddle\n"
+                    "<!-- generated: roles -->\ny\n<!-- end: roles -->\n")
+    blocks = [b for b in docs.BLOCKS if b.file == "docs/contract.md"]
+    assert docs.stale(tmp_path, blocks) == ["docs/contract.md: contract", "docs/contract.md: roles"]
+    assert docs.write(tmp_path, blocks) == ["docs/contract.md"]
+    text = page.read_text()
+    assert "\nx\n" not in text and "\ny\n" not in text and "\nmiddle\n" in text
+    assert docs.stale(tmp_path, blocks) == []
 
 
 def test_a_file_without_the_block_is_an_error():
     with pytest.raises(ValueError, match="no generated block 'contract'"):
         docs.render("nothing here", "contract", "x")
+
+
+def test_check_exits_1_on_a_stale_block(monkeypatch, capsys):
+    monkeypatch.setattr(docs, "stale", lambda: ["README.md: contract"])
+    assert docs.main(["--check"]) == 1
+    assert "out of date: README.md: contract" in capsys.readouterr().err
+
+
+# -- the equation map -----------------------------------------------------------------------------
+def equation_rows(text: str) -> dict[int, list[list[str]]]:
+    """``{n: [cells of each row of equation (n)]}`` of the tables of ``text``."""
+    rows: dict[int, list[list[str]]] = {}
+    for line in text.splitlines():
+        m = _ROW.match(line)
+        if m:
+            cells = [c.strip() for c in re.split(r"(?<!\\)\|", line.strip())[1:-1]]
+            rows.setdefault(int(m.group(1)), []).append(cells)
+    return rows
+
+
+def _defines(source: str, name: str) -> bool:
+    return re.search(rf"^\s*(?:async\s+)?(?:def|class)\s+{re.escape(name)}\b", source, re.M) is not None
+
+
+def reference_problems(text: str, root: Path) -> list[str]:
+    """Every ``file:function`` of ``text`` that does not exist under ``root``.
+
+    The file must exist, and every part of a dotted name (``Class.method``) must be defined in
+    it as ``def part`` or ``class part``.
+    """
+    problems = []
+    for file, dotted in sorted(set(_REFERENCE.findall(text))):
+        path = root / file
+        if not path.is_file():
+            problems.append(f"{file}:{dotted}: no file {file}")
+            continue
+        source = path.read_text()
+        missing = [part for part in dotted.split(".") if not _defines(source, part)]
+        if missing:
+            problems.append(f"{file}:{dotted}: {file} defines no {', '.join(missing)}")
+    return problems
+
+
+def coverage_problems(text: str) -> list[str]:
+    """Equations 1-43 without exactly one row, and rows with neither code nor a reason."""
+    rows = equation_rows(text)
+    problems = [f"equation ({n}) has no row" for n in PAPER_EQUATIONS if n not in rows]
+    problems += [f"equation ({n}) has {len(r)} rows" for n, r in rows.items() if len(r) > 1]
+    for n, found in rows.items():
+        for cells in found:
+            if len(cells) != 4:
+                problems.append(f"equation ({n}): {len(cells)} cells, not | (n) | what | where | note |")
+                continue
+            _, what, where, note = cells
+            if not what:
+                problems.append(f"equation ({n}) does not say what it is")
+            if where == _NOT_IMPLEMENTED:
+                if not note:
+                    problems.append(f"equation ({n}) is not implemented and the note does not say why")
+            elif not _REFERENCE.search(where):
+                problems.append(f"equation ({n}): where {where!r} names no file:function "
+                                f"(or {_NOT_IMPLEMENTED} with a reason)")
+    return problems
+
+
+def test_every_equation_of_the_paper_has_one_row():
+    assert coverage_problems(EQUATIONS.read_text()) == []
+
+
+def test_every_file_and_function_named_exists():
+    text = EQUATIONS.read_text()
+    assert len(set(_REFERENCE.findall(text))) > 30
+    assert reference_problems(text, ROOT) == []
+
+
+def test_the_checks_fail_on_a_missing_equation_and_a_wrong_name(tmp_path):
+    text = EQUATIONS.read_text()
+    without_7 = "\n".join(line for line in text.splitlines() if not line.startswith("| (7) |"))
+    assert coverage_problems(without_7) == ["equation (7) has no row"]
+    no_reason = text.replace("| (33) | storage function $V_\\theta$ | — | part of the stability proof; "
+                             "not needed at run time |", "| (33) | storage function $V_\\theta$ | — |  |")
+    assert no_reason != text and coverage_problems(no_reason) == [
+        "equation (33) is not implemented and the note does not say why"]
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "m.py").write_text("class Model:\n    def step(self):\n        pass\n\n\n"
+                                           "def f():\n    pass\n")
+    table = ("| (1) | x | `pkg/m.py:Model.step`, `pkg/m.py:f` | |\n"
+             "| (2) | y | `pkg/m.py:Model.solve`, `pkg/gone.py:f`, `pkg/m.py:g` | |\n")
+    assert reference_problems(table, tmp_path) == [
+        "pkg/gone.py:f: no file pkg/gone.py",
+        "pkg/m.py:Model.solve: pkg/m.py defines no solve",
+        "pkg/m.py:g: pkg/m.py defines no g",
+    ]

@@ -159,6 +159,22 @@ def test_full_record_exact_values():
     assert m["real_time_factor"] == pytest.approx(0.30 / 0.25, rel=1e-12)
 
 
+def test_rms_is_the_correctly_rounded_mean_of_the_squares():
+    """The squares' exact sum, divided once: the same bits however the rows are grouped."""
+    from fractions import Fraction
+
+    cols = record()
+    rng = np.random.default_rng(7)
+    for a in "xyl":
+        cols[c(a)] = cols[c(a)] + rng.normal(0.0, 1e-4, N + 1)
+    r = results(cols)
+    m = compute(r, g=G)
+    for a in "xyl":
+        squares = (r[c(f"{a}_ref")][1:] - r[c(a)][:-1]) ** 2
+        mean = float(sum(Fraction(v) for v in squares.tolist()) / N)
+        assert m["rms_tracking_error_mm"][a] == float(1e3 * math.sqrt(mean))
+
+
 def test_full_record_transitions():
     t1, t2 = compute(full(), g=G)["transitions"]
     assert list(t1) == ["transition", "start_s", "peak_swing_deg", "end_s", "end_error_mm", "end_error_xy_mm",

@@ -1,16 +1,28 @@
-"""``orchestration.plots``: each figure is drawn from the columns it needs, or skipped and named.
+"""``orchestration.plots``: each figure is drawn from the columns it needs, or skipped and named;
+its labels, units, legend, title, zones and line styles.
 
-The records are those of ``test_metrics`` (two transitions, every signal), with columns removed.
+The records are those of ``test_metrics`` (two transitions, every signal but the load's position),
+with columns removed.
 """
+import re
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from cranefmi import contract
 from orchestration import plots
-from tests.orchestration.test_metrics import ESTIMATES, PLANNED, TRUE_STATE, record, results
+from tests.orchestration.test_metrics import ESTIMATES, N, PLANNED, TRUE_STATE, H, record, results
+from tests.orchestration.test_metrics import ZONES as ZONES_COLUMNS
 
 ALL = ["fig08_trajectories.png", "fig09_voltages.png", "fig10_observer_errors.png", "fig11_swing.png",
-       "fig12_references.png", "fig13_tracking_error.png"]
+       "fig12_references.png", "fig13_tracking_error.png", "fig_load_path_xy.png", "fig_load_path_3d.png",
+       "fig_swing_amplitude.png"]
+TIME_PLOTS = ALL[:6] + ["fig_swing_amplitude.png"]
+ZONES = ["accelerating zone", "constant velocity zone", "decelerating zone"]
+MODIFIED = "modified (corrected, re-planned)"
+#: fig08's axes: position and tracking error of each axis, in this order
+POSITION_AXES, ERROR_AXES = (0, 2, 4), (1, 3, 5)
 
 
 def c(name):
@@ -22,7 +34,17 @@ def labels(ax):
 
 
 def footnote(fig):
-    return [t.get_text() for t in fig.texts]
+    return [t.get_text() for t in fig.texts if t is not getattr(fig, "_suptitle", None)]
+
+
+def legend(fig):
+    """The entries of the figure's legend (there is one, below the axes)."""
+    assert len(fig.legends) == 1 and all(ax.get_legend() is None for ax in fig.axes)
+    return [t.get_text() for t in fig.legends[0].get_texts()]
+
+
+def title(fig):
+    return fig.get_suptitle()
 
 
 def close(fig):
@@ -43,9 +65,13 @@ def test_every_figure_of_a_full_record(tmp_path):
 def test_full_figures_have_no_footnote_and_every_line():
     r = results(record())
     fig = plots.draw("fig12_references.png", r, "(t)")
-    assert footnote(fig) == [] and len(fig.axes) == 6
-    assert labels(fig.axes[0]) == ["original", "modified"]
-    assert [len(ax.lines) for ax in fig.axes] == [2] * 6
+    assert footnote(fig) == [] and len(fig.axes) == 9
+    assert labels(fig.axes[0]) == ["original (planned)", MODIFIED]
+    assert labels(fig.axes[2]) == ["hoist reference"]
+    assert [len(ax.lines) for ax in fig.axes] == [2, 2, 1] * 3          # rows: positions, velocities, accelerations
+    assert np.array_equal(fig.axes[2].lines[0].get_ydata(), r[c("l_ref")][1:])
+    assert np.array_equal(fig.axes[5].lines[0].get_ydata(), r[c("v_l_ref")][1:])
+    assert np.array_equal(fig.axes[8].lines[0].get_ydata(), r[c("a_l_cmd")][1:])
     close(fig)
     fig = plots.draw("fig10_observer_errors.png", r)
     assert [labels(ax) for ax in fig.axes] == [["theta_x", "theta_y"], ["omega_x", "omega_y"]]
@@ -71,31 +97,40 @@ def test_without_rate_estimates_fig10_draws_the_angles_only():
 def test_without_planned_accelerations_fig12_draws_the_modified_references():
     r = results(record(), drop=PLANNED)
     fig = plots.draw("fig12_references.png", r)
-    assert len(fig.axes) == 6
-    assert [len(ax.lines) for ax in fig.axes] == [1] * 6            # modified x_ref, v_ref, a_cmd only
-    assert labels(fig.axes[0]) == ["modified"]
+    assert len(fig.axes) == 9
+    assert [len(ax.lines) for ax in fig.axes] == [1] * 9            # modified x_ref, v_ref, a_cmd only
+    assert labels(fig.axes[0]) == [MODIFIED]
     assert footnote(fig) == ["not recorded: planner.a_x_ref, planner.a_y_ref"]
     close(fig)
     # no accelerations at all: two rows
-    fig = plots.draw("fig12_references.png", results(record(), drop=PLANNED + [c("a_x_cmd"), c("a_y_cmd")]))
-    assert len(fig.axes) == 4 and [len(ax.lines) for ax in fig.axes] == [1] * 4
-    assert footnote(fig) == ["not recorded: planner.a_x_ref, planner.a_y_ref, planner.a_x_cmd, planner.a_y_cmd"]
+    commands = [c("a_x_cmd"), c("a_y_cmd"), c("a_l_cmd")]
+    fig = plots.draw("fig12_references.png", results(record(), drop=PLANNED + commands))
+    assert len(fig.axes) == 6 and [len(ax.lines) for ax in fig.axes] == [1] * 6
+    assert footnote(fig) == ["not recorded: planner.a_x_ref, planner.a_y_ref, planner.a_x_cmd, planner.a_y_cmd, "
+                             "planner.a_l_cmd"]
     close(fig)
     # one planned acceleration: only that column has the original
     fig = plots.draw("fig12_references.png", results(record(), drop=[c("a_y_ref")]))
-    assert [len(ax.lines) for ax in fig.axes] == [2, 1, 2, 1, 2, 1]       # axes row by row: x, y
+    assert [len(ax.lines) for ax in fig.axes] == [2, 1, 1] * 3           # axes row by row: x, y, l
     close(fig)
 
 
 def test_without_the_true_state_the_encoders_are_drawn(tmp_path):
     r = results(record(), drop=TRUE_STATE)
     staged, omitted = plots.figures(r, tmp_path)
-    assert omitted == [{"figure": "fig10_observer_errors.png", "missing": [c("theta_x"), c("theta_y")]}]
-    assert len(staged) == 5
+    assert omitted == [{"figure": "fig10_observer_errors.png", "missing": [c("theta_x"), c("theta_y")]},
+                       {"figure": "fig_swing_amplitude.png",
+                        "missing": [c("theta_x"), c("theta_y"), c("omega_x"), c("omega_y")]}]
+    assert len(staged) == 7
     fig = plots.draw("fig08_trajectories.png", r)
-    assert [labels(ax) for ax in fig.axes] == [["encoder", "reference"]] * 3
+    assert [labels(fig.axes[i]) for i in POSITION_AXES] == [["encoder", "reference"]] * 3
+    assert [labels(fig.axes[i]) for i in ERROR_AXES] == [["tracking error (vs encoder)"]] * 3
     assert footnote(fig) == ["encoder for plant.x, plant.y, plant.l"]
     assert np.array_equal(fig.axes[0].lines[0].get_ydata(), r[c("x_meas")])
+    close(fig)
+    fig = plots.draw("fig_load_path_xy.png", r)
+    assert footnote(fig) == ["encoder for plant.x, plant.y; load computed from plant.x_meas, plant.y_meas, "
+                             "plant.l_meas, plant.theta_x_meas, plant.theta_y_meas"]
     close(fig)
     fig = plots.draw("fig11_swing.png", r)
     assert labels(fig.axes[0]) == ["theta_x (encoder)", "theta_y (encoder)"]
@@ -110,7 +145,7 @@ def test_without_the_true_state_the_encoders_are_drawn(tmp_path):
 def test_true_state_is_preferred_and_mixed_per_axis():
     r = results(record(), drop=[c("y")])
     fig = plots.draw("fig08_trajectories.png", r)
-    assert [labels(ax)[0] for ax in fig.axes] == ["actual", "encoder", "actual"]
+    assert [labels(fig.axes[i])[0] for i in POSITION_AXES] == ["actual", "encoder", "actual"]
     assert footnote(fig) == ["encoder for plant.y"]
     assert np.array_equal(fig.axes[0].lines[0].get_ydata(), r[c("x")])
     close(fig)
@@ -119,9 +154,10 @@ def test_true_state_is_preferred_and_mixed_per_axis():
 def test_without_any_position_fig08_and_fig13_name_every_alternative(tmp_path):
     drop = [c("x"), c("x_meas")]
     staged, omitted = plots.figures(results(record(), drop=drop), tmp_path)
-    assert omitted == [{"figure": "fig08_trajectories.png", "missing": drop},
-                       {"figure": "fig13_tracking_error.png", "missing": drop}]
-    assert [p.name for p in staged] == ALL[1:5]
+    assert omitted == [{"figure": name, "missing": drop} for name in
+                       ("fig08_trajectories.png", "fig13_tracking_error.png", "fig_load_path_xy.png",
+                        "fig_load_path_3d.png")]
+    assert [p.name for p in staged] == ALL[1:5] + ["fig_swing_amplitude.png"]
 
 
 def test_compare_swing_falls_back_to_the_encoders(tmp_path):
@@ -136,3 +172,206 @@ def test_figure_needs_are_contract_columns():
         for need in spec.needs + spec.optional:
             for column in (need,) if isinstance(need, str) else need:
                 assert contract.column(column.partition(".")[2]) == column, (spec.file, column)
+
+
+# -- what every figure says: title, units, legend, zones, line styles ----------------------------------
+OWN = {"planner": "/w/fmus/CranePlanner.fmu", "controller": "fmus/CraneController.fmu", "plant": "CranePlant.fmu"}
+LEGENDS = {
+    "fig08_trajectories.png": ["actual", "reference", "tracking error d_ref(k) - d(t_k)"] + ZONES,
+    "fig09_voltages.png": ["u_x", "u_y", "u_l", "±24 V limit"] + ZONES,
+    "fig10_observer_errors.png": ["theta_x", "theta_y", "omega_x", "omega_y"] + ZONES,
+    "fig11_swing.png": ["theta_x", "theta_y"] + ZONES,
+    "fig12_references.png": ["original (planned)", MODIFIED, "hoist reference"] + ZONES,
+    "fig13_tracking_error.png": ["e_x", "e_y", "e_l"] + ZONES,
+    "fig_load_path_xy.png": ["trolley reference", "trolley", "load", "start", "goal (transitions)"],
+    "fig_load_path_3d.png": ["trolley", "load", "goal"],
+    "fig_swing_amplitude.png": ["A_x", "A_y"] + ZONES,
+}
+TITLES = {"fig08_trajectories.png": "Trajectories", "fig09_voltages.png": "Control voltages",
+          "fig10_observer_errors.png": "Swing observer errors", "fig11_swing.png": "Load swing",
+          "fig12_references.png": "References", "fig13_tracking_error.png": "Tracking errors",
+          "fig_load_path_xy.png": "Trolley and load paths, top view",
+          "fig_load_path_3d.png": "Trolley and load paths",
+          "fig_swing_amplitude.png": "Swing amplitude √(θ² + (θ'/ω)²), ω = √(g/l), g = 9.81 m/s²"}
+UNIT = re.compile(r"\S \[[^\[\]]+\]$")
+
+
+def axis_labels(ax):
+    out = [ax.get_xlabel(), ax.get_ylabel()]
+    if hasattr(ax, "get_zlabel"):
+        out.append(ax.get_zlabel())
+    return out
+
+
+@pytest.mark.parametrize("file", ALL)
+def test_titles_name_the_run_and_the_foreign_fmus(file):
+    r = results(record())
+    for fmus in (None, {}, OWN):
+        fig = plots.draw(file, r, "(fast-III)", fmus=fmus)
+        assert title(fig) == f"{TITLES[file]} (fast-III)"
+        close(fig)
+    foreign = dict(OWN, plant="/tmp/x/LinearPlant.fmu", planner=Path("other/Planner2.fmu"))
+    fig = plots.draw(file, r, "(fast-III)", fmus=foreign)
+    assert title(fig) == f"{TITLES[file]} (fast-III)\nFMUs: planner = Planner2.fmu; plant = LinearPlant.fmu"
+    close(fig)
+
+
+def test_figures_pass_the_fmus_to_every_title(tmp_path, monkeypatch):
+    titles = {}
+    save = plots._save
+
+    def recording(fig, path):
+        titles[path.name] = title(fig)
+        return save(fig, path)
+
+    monkeypatch.setattr(plots, "_save", recording)
+    plots.figures(results(record()), tmp_path, title="(t)", fmus={"controller": "My.fmu"})
+    assert list(titles) == ALL
+    assert all(text.endswith("\nFMUs: controller = My.fmu") for text in titles.values())
+
+
+def test_foreign_fmus():
+    assert plots.foreign_fmus(None) == {} and plots.foreign_fmus(OWN) == {}
+    assert plots.foreign_fmus({"plant": "a/CranePlanner.fmu"}) == {"plant": "CranePlanner.fmu"}   # another role's
+    assert plots.heading("Load swing", "", {"controller": "x/C.fmu"}) == "Load swing\nFMUs: controller = C.fmu"
+
+
+def test_own_fmus_are_the_built_ones():
+    from orchestration.build import RECIPES
+
+    assert plots.OWN_FMUS == {role: f"{RECIPES[role].model_name}.fmu" for role in contract.ROLES}
+
+
+@pytest.mark.parametrize("file", ALL)
+def test_every_axis_states_its_unit(file):
+    fig = plots.draw(file, results(record()), "(t)")
+    for ax in fig.axes:
+        named = [text for text in axis_labels(ax) if text]
+        assert ax.get_ylabel() and named, (file, ax)
+        for text in named:
+            assert UNIT.search(text), (file, text)
+    xlabels = [ax.get_xlabel() for ax in fig.axes if ax.get_xlabel()]
+    if file in TIME_PLOTS:
+        assert xlabels and set(xlabels) == {"time [s]"}
+    else:
+        assert xlabels == ["travelling x [m]"] and fig.axes[0].get_ylabel() == "traversing y [m]"
+    close(fig)
+
+
+@pytest.mark.parametrize("file", ALL)
+def test_legend_entries_and_placement(file):
+    fig = plots.draw(file, results(record()), "(t)")
+    assert legend(fig) == LEGENDS[file]
+    fig.canvas.draw()
+    box = fig.legends[0].get_window_extent()
+    assert fig.bbox.x0 <= box.x0 and box.x1 <= fig.bbox.x1 and 0 <= box.y0      # within the figure
+    for ax in fig.axes:                        # the legend covers no axes (nor their labels), so no data
+        a = ax.get_tightbbox()
+        overlap = max(0.0, min(box.x1, a.x1) - max(box.x0, a.x0)) * max(0.0, min(box.y1, a.y1) - max(box.y0, a.y0))
+        assert overlap == 0.0, (file, ax)
+    close(fig)
+
+
+def test_footnote_stays_clear_of_the_legend():
+    fig = plots.draw("fig08_trajectories.png", results(record(), drop=TRUE_STATE), "(t)")
+    fig.canvas.draw()
+    note = next(t for t in fig.texts if t is not getattr(fig, "_suptitle", None)).get_window_extent()
+    box = fig.legends[0].get_window_extent()
+    assert note.y1 <= box.y0
+    assert all(note.y1 <= box.y0 <= box.y1 <= ax.get_tightbbox().y0 for ax in fig.axes)
+    close(fig)
+
+
+@pytest.mark.parametrize("file", TIME_PLOTS)
+def test_zones_are_shaded_on_every_time_plot(file):
+    fig = plots.draw(file, results(record()), "(t)")
+    for ax in fig.axes:
+        spans = [p for p in ax.patches]
+        assert len(spans) == 6, (file, ax)                 # 2 transitions x 3 zones
+        assert all(p.get_alpha() == plots.ZONE_ALPHA and p.get_zorder() == 0 for p in spans)
+    first = fig.axes[0].patches[0]                             # samples 0-2 accelerate: [t_0, t_3)
+    assert (first.get_x(), first.get_x() + first.get_width()) == pytest.approx((0.0, 3 * H), abs=1e-15)
+    close(fig)
+    # without the planner's zones: the transitions found from the reference motion
+    fig = plots.draw(file, results(record(), drop=ZONES_COLUMNS), "(t)")
+    assert all(len(ax.patches) == 2 for ax in fig.axes)
+    assert legend(fig)[-1] == "moving (from the reference motion)" and not set(ZONES) & set(legend(fig))
+    assert "zones from the reference motion (no planner.zone)" in footnote(fig)[0]
+    close(fig)
+
+
+def test_paths_are_not_shaded():
+    for file in ("fig_load_path_xy.png", "fig_load_path_3d.png"):
+        fig = plots.draw(file, results(record()))
+        assert all(not ax.patches for ax in fig.axes)
+        close(fig)
+
+
+@pytest.mark.parametrize("file", ["fig09_voltages.png", "fig10_observer_errors.png", "fig11_swing.png",
+                                  "fig13_tracking_error.png", "fig_swing_amplitude.png"])
+def test_axes_have_distinct_colours_and_styles(file):
+    fig = plots.draw(file, results(record()))
+    for ax in fig.axes:
+        lines = [line for line in ax.lines if not line.get_label().startswith("_")]
+        if file == "fig09_voltages.png":
+            lines = lines[:3]
+        assert len({line.get_color() for line in lines}) == len(lines)
+        assert len({line.get_linestyle() for line in lines}) == len(lines)
+    close(fig)
+
+
+def test_fig08_shows_the_tracking_error_below_each_axis():
+    r = results(record())
+    fig = plots.draw("fig08_trajectories.png", r)
+    assert len(fig.axes) == 6
+    for i, a in zip(ERROR_AXES, "xyl"):
+        err = fig.axes[i]
+        assert err.get_ylabel() == f"e_{a} [mm]"
+        assert np.array_equal(err.lines[0].get_ydata(), 1e3 * (r[c(f"{a}_ref")][1:] - r[c(a)][:-1]))
+    assert fig.axes[1].lines[0].get_ydata()[9] == -1e3 * 2 ** -10            # the offset of row 9
+    close(fig)
+
+
+def test_fig09_limit_has_one_legend_entry():
+    fig = plots.draw("fig09_voltages.png", results(record()))
+    limits = [line for line in fig.axes[0].lines if list(line.get_ydata()) in ([24, 24], [-24, -24])]
+    assert len(limits) == 2 and [line.get_label() for line in limits] == ["±24 V limit", "_nolegend_"]
+    close(fig)
+
+
+def test_swing_amplitude_values():
+    r = results(record())
+    fig = plots.draw("fig_swing_amplitude.png", r)
+    w = np.sqrt(plots.G / r[c("l")])
+    for line, a in zip(fig.axes[0].lines, "xy"):
+        assert np.allclose(line.get_ydata(), np.degrees(np.hypot(r[c(f"theta_{a}")], r[c(f"omega_{a}")] / w)),
+                           rtol=1e-15, atol=0)
+    close(fig)
+
+
+def test_goals_are_where_the_reference_rests():
+    assert plots.goals(results(record())) == [(1, 0.5, 0.0, 2.0), (2, 0.5, 0.5, 2.0)]
+    assert plots.goals(results(record(), drop=ZONES_COLUMNS)) == [(1, 0.5, 0.0, 2.0), (2, 0.5, 0.5, 2.0)]
+    fig = plots.draw("fig_load_path_xy.png", results(record()))
+    marks = [line for line in fig.axes[0].lines if line.get_marker() == "X"]
+    assert [(list(m.get_xdata()), list(m.get_ydata())) for m in marks] == [([0.5], [0.0]), ([0.5], [0.5])]
+    assert [t.get_text() for t in fig.axes[0].texts] == ["1", "2"]
+    close(fig)
+
+
+def test_load_position_recorded_or_computed():
+    cols = record()
+    xyz, how = plots.load_position(results(cols))
+    assert how == "computed from plant.x, plant.y, plant.l, plant.theta_x, plant.theta_y"
+    tx, ty, l = cols[c("theta_x")], cols[c("theta_y")], cols[c("l")]
+    assert np.array_equal(xyz[:, 0], cols[c("x")] + l * np.sin(tx) * np.cos(ty))
+    assert np.array_equal(xyz[:, 2], -l * np.cos(tx) * np.cos(ty))
+    cols.update({c("load_x"): np.ones(N + 1), c("load_y"): np.zeros(N + 1), c("load_z"): -np.ones(N + 1)})
+    xyz, how = plots.load_position(results(cols))
+    assert how == "recorded" and np.array_equal(xyz[:, 0], np.ones(N + 1))
+    xyz, how = plots.load_position(results(record(), drop=[c("theta_x"), c("theta_x_meas")]))
+    assert xyz is None and how == "not recorded"
+    fig = plots.draw("fig_load_path_xy.png", results(record(), drop=[c("theta_x"), c("theta_x_meas")]))
+    assert "load" not in labels(fig.axes[0])
+    assert footnote(fig) == ["not recorded: plant.load_x, plant.load_y, plant.load_z"]
+    close(fig)

@@ -1,7 +1,7 @@
 """The progress bar appears only on runs that take longer than a second."""
 import io
 
-from orchestration import cli
+from orchestration import progress as cli
 
 
 class Terminal(io.StringIO):
@@ -31,3 +31,12 @@ def test_no_progress_bar_into_a_log_file(monkeypatch):
     bar(27.0, 54.0)
     bar.close()
     assert stream.getvalue() == ""
+
+
+def test_progress_in_other_units(monkeypatch):
+    clock = iter([0.0, 2.0])
+    monkeypatch.setattr(cli.time, "perf_counter", lambda: next(clock))
+    stream = Terminal()
+    bar = cli.Progress("animate", stream, unit="frames")
+    bar(675, 1351)
+    assert stream.getvalue() == "\ranimate [" + "#" * 14 + " " * 16 + "] 675 of 1351 frames (  2.0 s wall)"

@@ -100,22 +100,31 @@ def test_signal_during_stepping_stops_between_steps(fmus, earlier, capsys, monke
     assert partial.steps == 200 and not partial.complete
 
 
-def test_sigint_while_the_results_are_written(fmus, earlier, capsys, monkeypatch):
+def test_sigint_while_a_window_of_results_is_streamed(fmus, earlier, capsys, monkeypatch):
     out, before = earlier
-    interrupt_at(monkeypatch, "orchestration.output.write_csv", when=lambda r, path: path.name == output.RESULTS)
-    assert_interrupted(out, before, capsys, run_in_process(fmus, out))
-    assert read_csv(out / output.PARTIAL).steps == 300          # every row of the run is kept
+    # 10 000 steps stream in windows of 4096: the signal comes while the first one is written
+    interrupt_at(monkeypatch, "orchestration.recorder.Recorder.__call__", when=lambda self, first, c, d: first == 0)
+    code = cli.main(["run", "--stop-time", "100", "--no-figures", "--out", str(out), *map(str, fmu_args(fmus))])
+    text = assert_interrupted(out, before, capsys, code)
+    assert text.startswith("interrupted at t = 40.97 s")          # the step after the window
+    assert read_csv(out / output.PARTIAL).steps == 4097            # every row of the run is kept
 
 
-def test_double_sigint_while_the_results_are_written_keeps_them(fmus, earlier, capsys, monkeypatch):
-    out, before = earlier
-    interrupt_at(monkeypatch, "orchestration.output.write_csv", times=2,
-                 when=lambda r, path: path.name == output.RESULTS)
-    assert_interrupted(out, before, capsys, run_in_process(fmus, out))
-    assert read_csv(out / output.PARTIAL).steps == 300
+@pytest.mark.parametrize("times", [1, 2])
+def test_sigint_while_the_results_are_committed_keeps_them(fmus, earlier, capsys, monkeypatch, times):
+    """Once the last step is done the results are complete: a signal (or two) while they are
+    renamed into place stops the metrics and figures, never the results."""
+    out, _ = earlier
+    interrupt_at(monkeypatch, "orchestration.recorder.Recorder.finish", times=times)
+    assert run_in_process(fmus, out) == 130
+    assert capsys.readouterr().err.strip().splitlines() == ["crane: interrupted at t = 3.00 s"]
+    assert read_csv(out / output.RESULTS).steps == 300
+    assert not (out / output.METRICS).exists() and not (out / output.PARTIAL).exists()
+    assert not list(out.glob(".*.tmp"))
+    assert (out / output.ERROR).read_text().startswith("interrupted after the run completed")
 
 
-@pytest.mark.parametrize("target", ["orchestration.metrics.compute", "orchestration.plots.figures"])
+@pytest.mark.parametrize("target", ["orchestration.recorder.Recorder.metrics", "orchestration.plots.figures"])
 def test_sigint_after_the_run_completed_keeps_its_results(fmus, earlier, capsys, monkeypatch, target):
     out, _ = earlier
     interrupt_at(monkeypatch, target)

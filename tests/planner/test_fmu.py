@@ -7,7 +7,7 @@ from fmpy.validation import validate_fmu
 
 from planner_fmu.model import Planner, PlannerParameters
 from planner_fmu.variables import INPUTS, OUTPUTS, PLAN_OUTPUTS, STEP_OUTPUTS
-from tests.fmi_harness import ERROR, OK, WARNING, FmuInstance
+from orchestration.fmu import ERROR, OK, WARNING, FmuInstance
 
 from .test_replan import SCENARIOS
 

@@ -4,7 +4,7 @@ import pytest
 
 from cranefmi.variables import defaults
 from crane_plant_fmu.variables import VARIABLES
-from tests.fmi_harness import FmuInstance
+from orchestration.fmu import FmuInstance
 from tests.plant.profiles import H, accuracy_profile
 from tests.plant.reference import simulate
 

@@ -11,13 +11,14 @@ and through :class:`orchestration.master.Master`.  The tests then check that the
   recorded voltages (the swap really ran it, with the step semantics of the contract);
 * the whole recorded run equals an offline closed loop of the project's controller and
   planner cores with the linear model, coupled as the master's coupling says;
-* the model itself is the linearization of ``01-plant.md``: its matrices equal an
-  independent Lagrangian linearization written here, and the nonlinear plant departs from it
-  at second order in the input amplitude;
+* the model itself is the linearization of the paper's eqs. (1)-(11) (``docs/plant.md``): its
+  matrices equal an independent Lagrangian linearization written here, and the nonlinear plant
+  departs from it at second order in the input amplitude;
 * what the linear model predicts in closed form: after the last transition the loop is the
-  autonomous linear system built from 02-controller.md's matrices and the plant's ZOH, whose
-  recorded states it follows (residual swing growing with feedforward, decaying without), and
-  the hoist settles 0.256 mm low without feedforward and on its reference with it.
+  autonomous linear system built from the controller's matrices (eqs. 19-23, 27) and the
+  plant's ZOH, whose recorded states it follows (residual swing growing with feedforward,
+  decaying without), and the hoist settles 0.256 mm low without feedforward and on its
+  reference with it.
 
 A plant lacking ``theta_x_meas`` or declaring ``u_x`` in mV is refused by ``crane run --plant``.
 Each comparison is also made against what it must *not* match (the real plant, the other
@@ -43,6 +44,7 @@ from controller_fmu.model import ControllerModel, ControllerParameters
 from controller_fmu.variables import INPUTS as CONTROLLER_INPUTS
 from controller_fmu.variables import OUTPUTS as CONTROLLER_OUTPUTS
 from controller_fmu.variables import VARIABLES as CONTROLLER_VARIABLES
+from orchestration import plots
 from orchestration.build import ROOT, FmuRecipe, build_fmu
 from orchestration.master import Master
 from orchestration.output import read_csv
@@ -72,7 +74,7 @@ CONTRACT_OUTPUTS = ("x_meas", "y_meas", "l_meas", "theta_x_meas", "theta_y_meas"
 
 
 # ------------------------------------------------------------------------------------------------
-# the linear model once more, written independently: Lagrangian linearization of 01-plant.md
+# the linear model once more, written independently: Lagrangian linearization of eqs. (1)-(11)
 # ------------------------------------------------------------------------------------------------
 #: generalized coordinates of the Lagrangian form and their rates
 Q = ("x", "y", "l", "theta_x", "theta_y")
@@ -82,8 +84,8 @@ QD = ("v_x", "v_y", "v_l", "omega_x", "omega_y")
 def lagrangian_model(p):
     r"""(A, B) of the crane linearized about the hanging load, in the state order ``STATES``.
 
-    Written from the structure 01-plant.md gives the exact model, not from the per-axis
-    substitution of the package: :math:`M(q)\ddot q = b`, with M the drive inertias
+    Written from the structure that gives the exact model (``docs/plant.md``), not from the
+    per-axis substitution of the package: :math:`M(q)\ddot q = b`, with M the drive inertias
     diag(J_e/r) plus the load's :math:`m J_p^T J_p`.  At :math:`\theta = 0`, :math:`l = l_0`
     the Jacobian of the load position is :math:`J_p = [[1,0,0,l_0,0],[0,1,0,0,l_0],[0,0,-1,0,0]]`;
     the potential :math:`m g p_z = -m g l C_x C_y` gives stiffness :math:`m g l_0` on both
@@ -344,7 +346,7 @@ def test_steps_are_exact_for_piecewise_constant_inputs():
 
 @pytest.mark.parametrize("axis", ["x", "y"])
 def test_nonlinear_plant_departs_from_the_linear_model_at_second_order(axis):
-    """01-plant.md's plant (friction off) and this model agree to first order in the input size.
+    """The nonlinear plant (friction off) and this model agree to first order in the input size.
 
     Small piecewise-constant voltages on one trolley drive and on the hoist (around the voltage
     that holds the load) and a small wind force on the load, for 3 s: the difference must shrink
@@ -399,7 +401,7 @@ def test_cli_runs_the_loop_with_the_linear_plant(cli_run, linear_fmu):
     assert metrics["components"]["plant"] == str(linear_fmu)
     assert metrics["complete"] and len(metrics["transitions"]) == 6
     # metrics and figures need only the contract's outputs
-    assert len(list(out.glob("fig*.png"))) == 6
+    assert sorted(p.name for p in out.glob("fig*.png")) == sorted(plots.FIGURES)
 
 
 def test_cli_plant_outputs_are_the_linear_model_driven_by_the_recorded_voltages(cli_run):
@@ -472,14 +474,14 @@ def test_the_recorded_load_force_is_the_linear_models(master_runs):
 
 
 # ------------------------------------------------------------------------------------------------
-# what the linear model predicts about the loop at rest, derived from 02-controller.md
+# what the linear model predicts about the loop at rest, derived from eqs. (19)-(23), (27)
 # ------------------------------------------------------------------------------------------------
 def rest_loop_matrix(axis, feedforward, l0):
     r"""One trolley direction of the closed loop at rest, linearized: X(k+1) = M X(k).
 
     X = [d - d_ref, v, theta, omega, d_hat - d_ref, v_hat] at t_k [m, m/s, rad, rad/s, m, m/s]:
     the linear plant (exact ZOH, swing about l0), the controller's observer (23) and law (22),
-    (27) with the spec's a1, b1, bd1 and Table 3 gains.  At rest s_ref is constant,
+    (27) with the ZOH a1, b1, bd1 of (19) and Table 3 gains.  At rest s_ref is constant,
     v_ref = uc = 0 (so f_cf = 0) and the load disturbance (12) is, to first order,
     :math:`\hat f_d = -r m g \theta_{meas}` with the unquantized angle of this plant; the swing
     rates enter it squared, so the swing observer drops out.
@@ -587,8 +589,8 @@ def test_cli_refuses_a_plant_lacking_theta_x_meas(fmus, tmp_path):
     fake = build_fake_plant(tmp_path, "swapnothetax", drop={"theta_x_meas"})
     args = [x for role, path in {**fmus, "plant": fake}.items() for x in (f"--{role}", path)]
     line = one_line(*crane("run", "--out", tmp_path / "o", *args)[::2])
-    assert line == ("plant FMU FakePlantSwapnothetax.fmu lacks required output 'theta_x_meas' of the contract "
-                    "(role plant)")
+    assert line == ("crane: error: plant FMU FakePlantSwapnothetax.fmu lacks required output 'theta_x_meas' of the "
+                    "contract (role plant)")
     assert not (tmp_path / "o" / "results.csv").exists()
 
 

@@ -1,7 +1,7 @@
 r"""The linearized crane: continuous model, exact ZOH discretization, state update.
 
-Derivation (from the exact equations of ``01-plant.md``)
----------------------------------------------------------
+Derivation (from the paper's exact equations (1)-(11), ``docs/plant.md``)
+--------------------------------------------------------------------------
 Linearize about the load hanging at rest: :math:`\theta_x = \theta_y = 0`,
 :math:`\dot\theta = 0`, :math:`\dot l = 0`, rope length :math:`l_0`; every product of two
 small quantities is dropped (:math:`\sin\theta \approx \theta`, :math:`\cos\theta \approx 1`,

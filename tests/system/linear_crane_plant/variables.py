@@ -1,8 +1,8 @@
 """Variable table of the LinearCranePlant FMU: the plant contract plus its own parameters.
 
-Inputs and outputs carry the names and units of the contract (``04-cosimulation.md``).  The
+Inputs and outputs carry the names and units of the contract (``docs/contract.md``).  The
 measurement outputs are *not* quantized: this plant has no encoders, ``*_meas`` equal the
-true states.  Parameter start values are the rig's (Table 1 as read in ``01-plant.md``),
+true states.  Parameter start values are the rig's (Table 1 as read in ``docs/plant.md``),
 written here again on purpose: this package shares no code or data with ``crane_plant_fmu``.
 """
 import math

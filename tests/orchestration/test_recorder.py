@@ -1,0 +1,409 @@
+"""``orchestration.recorder``: the output interval and record patterns (the exact rows and columns
+written), their refusals, files left by finish and abandon, the streamed metrics against
+``metrics.compute`` (exactly), the decimated copy for the figures, and the memory of a long run.
+"""
+import filecmp
+import json
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestration import metrics, output
+from orchestration.master import Master, RunInterrupted, Schedule, SimulationError
+from orchestration.metrics import MetricStream, compute
+from orchestration.recorder import Recorder, _Decimated, output_every, parse_record, recorded_columns
+from orchestration.scenarios import paper_case
+from orchestration.system import ConfigError
+from tests.orchestration.test_metrics import ESTIMATES, G, N, TRUE_STATE, ZONES, c, record, reference, results
+
+ROOT = Path(__file__).resolve().parents[2]
+H = 0.01
+#: what differs between two runs of the same system: the cost
+COST = ("wall_time_s", "startup_s", "us_per_step", "real_time_factor")
+
+
+def without_cost(m: dict) -> dict:
+    return {k: v for k, v in m.items() if k not in COST}
+
+
+def feed(sink, r, windows):
+    """Hand the rows of ``r`` to ``sink`` in windows of the sizes ``windows`` (cycled)."""
+    first, i = 0, 0
+    rows = r.data.shape[0]
+    while first < rows:
+        w = windows[i % len(windows)]
+        sink(first, r.columns, r.data[first:first + w])
+        first += w
+        i += 1
+
+
+def temporaries(folder: Path):
+    return sorted(p.name for p in folder.iterdir() if p.name.endswith(".tmp"))
+
+
+# -- the output interval ----------------------------------------------------------------------------
+def test_output_interval_in_steps():
+    assert output_every(None, H) == 1
+    assert output_every(0.01, H) == 1
+    assert output_every(0.25, H) == 25
+    assert output_every(0.3, H) == 30                      # 0.3 / 0.01 = 29.999999999999996
+    assert output_every(2, 0.5) == 4
+    assert output_every(np.float64(0.05), H) == 5
+    assert output_every(0.01 * (1 + 1e-10), H) == 1        # within 1e-9 relative
+
+
+@pytest.mark.parametrize("value, text", [
+    (0.015, "0.015 s is not"), (0.001, "0.001 s is not"), (0.01 * (1 + 1e-8), "0.01 s is not"),
+    (0.0, "0.0 is outside its valid range:"), (-1, "-1 is outside its valid range:"),
+    (float("nan"), "nan is outside its valid range:"), (float("inf"), "inf is outside its valid range:"),
+    ("1", "'1' is outside its valid range:"), (True, "True is outside its valid range:"),
+])
+def test_output_interval_refusals_name_the_key_and_its_range(value, text):
+    with pytest.raises(ConfigError) as err:
+        Recorder("results.csv", H, output_interval=value)
+    assert str(err.value) == (f"output_interval = {text} a whole multiple n x 0.01 s of the step size, "
+                              "n >= 1 (0.01, 0.02, 0.03, ... s)")
+
+
+# -- record patterns --------------------------------------------------------------------------------
+def test_parse_record():
+    assert parse_record("plant.theta_*, planner.zone") == ["plant.theta_*", "planner.zone"]
+    assert parse_record("plant.x") == ["plant.x"]
+    with pytest.raises(ConfigError) as err:
+        parse_record("plant.x,,plant.y")
+    assert str(err.value) == ("record = 'plant.x,,plant.y': an empty pattern; give globs over "
+                              "<component>.<variable>, separated by commas, e.g. plant.*,controller.u_*")
+
+
+@pytest.mark.parametrize("record_", [[], [""], [3], 3, ("plant.x", None)])
+def test_record_must_be_a_list_of_patterns(record_):
+    with pytest.raises(ConfigError) as err:
+        Recorder("results.csv", H, record=record_)
+    assert str(err.value) == (f"record = {record_!r} must be a non-empty list of patterns over "
+                              "<component>.<variable> (globs such as plant.*)")
+
+
+def test_check_selects_in_the_column_order_and_refuses_what_matches_nothing():
+    columns = ["planner.x_ref", "plant.x", "plant.theta_x", "controller.u_x", "plant.theta_y"]
+    rec = Recorder("results.csv", H, record=["plant.theta_*", "planner.x_ref", "time"])
+    assert rec.check(columns) == ["planner.x_ref", "plant.theta_x", "plant.theta_y"]
+    assert Recorder("results.csv", H).check(columns) == columns
+    assert Recorder("results.csv", H, record="plant.x").check(columns) == ["plant.x"]
+    assert Recorder("results.csv", H, record="controller.*, plant.x").check(columns) == ["plant.x", "controller.u_x"]
+    with pytest.raises(ConfigError) as err:
+        Recorder("results.csv", H, record=["plant.x", "plant.foo*"]).check(columns)
+    assert str(err.value) == ("record pattern 'plant.foo*' matches no recorded column (the columns are "
+                              "<component>.<variable> of planner, plant, controller, e.g. planner.x_ref)")
+    with pytest.raises(ConfigError) as err:
+        Recorder("results.csv", H, record=["Plant.x", "x"]).check(columns)      # case sensitive, whole name
+    assert err.value.problems == [
+        "record pattern 'Plant.x' matches no recorded column (the columns are <component>.<variable> of "
+        "planner, plant, controller, e.g. planner.x_ref)",
+        "record pattern 'x' matches no recorded column (the columns are <component>.<variable> of "
+        "planner, plant, controller, e.g. planner.x_ref)"]
+    assert str(err.value).startswith("2 problems: (1) record pattern 'Plant.x'")
+
+
+def test_a_pattern_matching_nothing_is_refused_at_the_first_window_too(tmp_path):
+    rec = Recorder(tmp_path / "results.csv", H, record=["plant.nothing"])
+    r = results(record())
+    with pytest.raises(ConfigError):
+        rec(0, r.columns, r.data[:5])
+    rec(5, r.columns, r.data[5:])                      # ignored once failed
+    assert rec.abandon(tmp_path / "results.partial.csv") is None
+    assert list(tmp_path.iterdir()) == []
+
+
+# -- the rows and columns written -------------------------------------------------------------------
+@pytest.mark.parametrize("windows", [[31], [1], [4, 3], [7, 2, 11]])
+def test_every_nth_row_row_0_and_the_last_row(tmp_path, windows):
+    r = results(record())                                # rows 0..30
+    rec = Recorder(tmp_path / "results.csv", H, output_interval=0.04, record=["plant.theta_*", "planner.zone"])
+    feed(rec, r, windows)
+    assert rec.finish() == tmp_path / "results.csv"
+    lines = (tmp_path / "results.csv").read_text().splitlines()
+    assert lines[0] == "time,plant.theta_x,plant.theta_x_meas,plant.theta_y,plant.theta_y_meas,planner.zone"
+    back = np.loadtxt(tmp_path / "results.csv", delimiter=",", skiprows=1)
+    rows = [0, 4, 8, 12, 16, 20, 24, 28, 30]             # every 4th step, and the last
+    assert back.shape == (len(rows), 6)
+    assert np.array_equal(back[:, 0], H * np.array(rows))
+    keep = [r.columns.index(name) for name in lines[0].split(",")[1:]]
+    assert np.array_equal(back[:, 1:], r.data[rows][:, keep])          # full precision: exact
+    assert rec.rows_written == len(rows) and temporaries(tmp_path) == []
+
+
+def test_the_last_row_is_not_written_twice(tmp_path):
+    r = results(record())
+    rec = Recorder(tmp_path / "results.csv", H, output_interval=0.05, record=["plant.x"])
+    feed(rec, r, [8])
+    rec.finish()
+    back = np.loadtxt(tmp_path / "results.csv", delimiter=",", skiprows=1)
+    assert np.array_equal(back[:, 0], H * np.arange(0, 31, 5))
+
+
+def test_a_repeated_window_is_taken_from_its_first_new_row(tmp_path):
+    r = results(record())
+    rec = Recorder(tmp_path / "results.csv", H, record=["plant.x"])
+    rec(0, r.columns, r.data[:10])
+    rec(5, r.columns, r.data[5:20])                     # rows 5..9 again
+    rec(20, r.columns, r.data[20:])
+    rec.finish()
+    back = np.loadtxt(tmp_path / "results.csv", delimiter=",", skiprows=1)
+    assert np.array_equal(back[:, 1], r["plant.x"])
+    assert repr(without_cost(rec.metrics(r))) == repr(without_cost(compute(r)))
+
+
+# -- finish and abandon -----------------------------------------------------------------------------
+def test_abandon_renames_what_was_written_with_the_last_row(tmp_path):
+    r = results(record())
+    rec = Recorder(tmp_path / "results.csv", H, output_interval=0.1, record=["plant.x"])
+    rec(0, r.columns, r.data[:14])
+    assert temporaries(tmp_path) == [".results.csv.tmp"]
+    assert rec.abandon(tmp_path / "results.partial.csv") == tmp_path / "results.partial.csv"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results.partial.csv"]
+    back = np.loadtxt(tmp_path / "results.partial.csv", delimiter=",", skiprows=1)
+    assert np.array_equal(back[:, 0], H * np.array([0, 10, 13]))
+
+
+def test_abandon_without_rows_or_without_a_partial_name_leaves_nothing(tmp_path):
+    rec = Recorder(tmp_path / "results.csv", H)
+    assert rec.abandon(tmp_path / "results.partial.csv") is None
+    r = results(record())
+    rec = Recorder(tmp_path / "results.csv", H)
+    rec(0, r.columns, r.data)
+    assert rec.abandon(None) is None
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(ValueError, match="no row was recorded"):
+        Recorder(tmp_path / "results.csv", H).finish()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failing_sink_leaves_no_temporary_file(tmp_path):
+    r = results(record())
+    rec = Recorder(tmp_path / "results.csv", H)
+    rec(0, r.columns, r.data[:10])
+    with pytest.raises(ValueError, match="columns changed"):
+        rec(10, r.columns[:-1], r.data[10:, :-1])
+    with pytest.raises(ValueError, match="failed"):
+        rec.finish()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_finish_to_another_name(tmp_path):
+    r = results(record())
+    rec = Recorder(tmp_path / "results.csv", H)
+    feed(rec, r, [13])
+    assert rec.finish(tmp_path / "other.csv") == tmp_path / "other.csv"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["other.csv"]
+
+
+# -- streamed metrics = batch metrics ---------------------------------------------------------------
+DROPS = {"full": [], "no zones": ZONES, "no true state": TRUE_STATE, "no estimates": ESTIMATES,
+         "no zones, no v_x_ref": ZONES + [c("v_x_ref")],
+         "required only": [k for k in record() if k not in {metrics.contract.column(s.name)
+                                                            for s in metrics.contract.SIGNALS if s.required}]}
+
+
+@pytest.mark.parametrize("drop", list(DROPS))
+@pytest.mark.parametrize("windows", [[1], [2], [3, 5], [31]])
+def test_streamed_metrics_equal_compute_on_records_with_missing_columns(tmp_path, drop, windows):
+    r = results(record(), drop=DROPS[drop])
+    rec = Recorder(tmp_path / "results.csv", H, g=G, output_interval=0.07)
+    feed(rec, r, windows)
+    rec.finish()
+    want, got = compute(r, g=G), rec.metrics(r)
+    assert list(got) == list(want)
+    assert repr(got) == repr(want)                     # bit for bit: repr of a float round-trips
+
+
+def test_the_motion_fallback_streams_too():
+    v_l = np.zeros(N)
+    v_l[[11, 12, 23, 24]] = -0.1
+    v_x = reference()["vx"].copy()
+    v_x[9:16] = 1e-12
+    v_x[28:] = 0.25
+    for r in (results(record(v_l=v_l), drop=ZONES), results(record(v_x=v_x), drop=ZONES)):
+        for w in (1, 2, 4):
+            stream = MetricStream(r.columns, H, G)
+            feed(lambda first, _cols, data: stream.feed(first, data, r.time[first:first + data.shape[0]]), r, [w])
+            assert repr(stream.metrics(r)) == repr(compute(r, g=G))
+
+
+def test_a_transition_number_that_comes_back():
+    # transition 1 in samples 0-9 and again 20-29 around transition 2: its peak swing spans 2's rows
+    cols = record()
+    numbers = np.array([1] * 10 + [2] * 10 + [1] * 10)
+    cols[c("transition")] = np.r_[1, numbers]
+    cols[c("theta_y")][14] = 0.3                               # a row of transition 2
+    r = results(cols)
+    want = compute(r, g=G)
+    assert [t["transition"] for t in want["transitions"]] == [1, 2]
+    assert want["transitions"][0]["peak_swing_deg"] == pytest.approx(np.degrees(0.5))
+    assert want["transitions"][1]["peak_swing_deg"] == pytest.approx(np.degrees(0.3))
+    cols[c("theta_x")][0] = 0.0                                # now the largest swing is transition 2's
+    r = results(cols)
+    m = compute(r, g=G)
+    assert m["transitions"][0]["peak_swing_deg"] == pytest.approx(np.degrees(0.3))   # rows 0..30
+    for w in (1, 3, 7):
+        stream = MetricStream(r.columns, H, G)
+        feed(lambda first, _cols, data: stream.feed(first, data, r.time[first:first + data.shape[0]]), r, [w])
+        assert repr(stream.metrics(r)) == repr(m)
+
+
+def test_the_exact_sum_does_not_depend_on_the_grouping():
+    rng = np.random.default_rng(3)
+    values = rng.normal(0, 1, 10_000) * 10.0 ** rng.integers(-300, 300, 10_000)
+    whole = metrics.ExactSum()
+    whole.add(values)
+    parts = metrics.ExactSum()
+    for chunk in np.array_split(values[::-1], 37):
+        parts.add(chunk)
+    assert whole.total == parts.total
+    from fractions import Fraction
+    assert whole.mean(values.size) == float(sum(Fraction(v) for v in values.tolist()) / values.size)
+    special = metrics.ExactSum()
+    special.add([1.0, np.inf])
+    assert special.mean(2) == np.inf
+    special.add([-np.inf])
+    assert np.isnan(special.mean(3))
+
+
+@pytest.fixture(scope="module")
+def paper_runs(fmus):
+    """fast III and slow I, in memory."""
+    return {case: Master(paper_case(*case, fmus=fmus)).run() for case in (("fast", "III"), ("slow", "I"))}
+
+
+@pytest.mark.parametrize("case", [("fast", "III"), ("slow", "I")])
+def test_streamed_metrics_equal_compute_on_paper_cases(fmus, paper_runs, tmp_path, case):
+    full = paper_runs[case]
+    cfg = paper_case(*case, fmus=fmus)
+    master = Master(cfg)
+    rec = Recorder(tmp_path / "results.csv", cfg.step_size, output_interval=0.5, record=["plant.*"])
+    assert set(rec.check(recorded_columns(master))) == {k for k in full.columns if k.startswith("plant.")}
+    streamed = master.run(sink=rec, window=1000)
+    rec.finish()
+    want, got = without_cost(compute(full)), without_cost(rec.metrics(streamed))
+    assert want["omitted"] == [] and len(want["transitions"]) == 6
+    assert list(got) == list(want) and repr(got) == repr(want)
+    back = output.read_csv(tmp_path / "results.csv")
+    assert back.columns == [k for k in full.columns if k.startswith("plant.")]
+    assert np.array_equal(back.time, full.time[::50])
+    assert np.array_equal(back.data, full.data[::50][:, [full.columns.index(k) for k in back.columns]])
+
+
+def test_streamed_metrics_from_the_motion_on_a_paper_case(paper_runs, tmp_path):
+    full = paper_runs[("fast", "III")]
+    keep = [i for i, k in enumerate(full.columns) if k not in ZONES]
+    no_zones = replace(full, columns=[full.columns[i] for i in keep], data=full.data[:, keep])
+    rec = Recorder(tmp_path / "results.csv", H, output_interval=1.0)
+    feed(rec, no_zones, [4096, 1, 333])
+    rec.finish()
+    assert repr(rec.metrics(no_zones)) == repr(compute(no_zones))
+    assert rec.metrics(no_zones)["omitted"][0] == {"metric": "transitions", "missing": list(ZONES),
+                                                   "replaced_by": "transitions_from_motion"}
+
+
+def test_every_row_every_column_is_the_csv_of_the_whole_run(fmus, paper_runs, tmp_path):
+    full = paper_runs[("fast", "III")]
+    master = Master(paper_case("fast", "III", fmus=fmus))
+    assert sorted(recorded_columns(master)) == sorted(full.columns)
+    rec = Recorder(tmp_path / "results.csv", H)
+    master.run(sink=rec, window=4096)
+    rec.finish()
+    os_tmp = output.write_csv(full, tmp_path / "whole.csv")
+    assert filecmp.cmp(tmp_path / "results.csv", os_tmp, shallow=False)
+
+
+# -- a failed or interrupted run --------------------------------------------------------------------
+def test_a_failed_run_leaves_the_partial_csv_up_to_the_failure(fmus, tmp_path):
+    cfg = paper_case("fast", "III", fmus=fmus)
+    cfg.schedules = [Schedule("plant.f_wind_x", [0.0, 0.5], [0.0, 60.0])]
+    rec = Recorder(tmp_path / "results.csv", cfg.step_size, output_interval=0.25, record=["plant.theta_x"])
+    with pytest.raises(SimulationError) as err:
+        Master(cfg).run(sink=rec, window=64)
+    steps = err.value.results.steps
+    assert rec.abandon(tmp_path / "results.partial.csv") == tmp_path / "results.partial.csv"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results.partial.csv"]
+    back = output.read_csv(tmp_path / "results.partial.csv")
+    assert back.time[-1] == steps * cfg.step_size and np.all(np.abs(back.data[:, 0]) < np.pi / 2)
+    assert np.array_equal(back.time[:-1], cfg.step_size * (25 * np.arange(back.time.size - 1)))
+
+
+def test_an_interrupted_run_leaves_the_partial_csv(fmus, tmp_path):
+    def progress(t, _end):
+        if t >= 3.0:
+            raise KeyboardInterrupt
+
+    rec = Recorder(tmp_path / "results.csv", H)
+    with pytest.raises(RunInterrupted):
+        Master(paper_case("fast", "III", fmus=fmus)).run(progress, sink=rec, window=128)
+    rec.abandon(tmp_path / "results.partial.csv")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results.partial.csv"]
+    assert output.read_csv(tmp_path / "results.partial.csv").time[-1] == pytest.approx(3.0)
+
+
+# -- the copy for the figures -----------------------------------------------------------------------
+@pytest.mark.parametrize("rows, capacity", [(31, 40), (31, 31), (31, 30), (1001, 16), (5000, 7), (77, 2)])
+def test_decimation_keeps_every_kth_row_within_its_bound(rows, capacity):
+    data = np.arange(rows, dtype=float)[:, None] * np.ones((1, 3))
+    rng = np.random.default_rng(rows)
+    copy = _Decimated(capacity)
+    first = 0
+    while first < rows:
+        w = int(rng.integers(1, 50))
+        copy.add(first, data[first:first + w])
+        first += w
+    k = copy.every
+    assert copy.count <= capacity and k & (k - 1) == 0
+    assert np.array_equal(copy.rows[:copy.count], data[::k])              # rows 0, k, 2k, ...
+    assert k == 1 or -(-rows // (k // 2)) > capacity                      # the smallest such power of two
+
+
+def test_figure_results(paper_runs, tmp_path):
+    full = paper_runs[("fast", "III")]
+    rec = Recorder(tmp_path / "results.csv", H, output_interval=54.0, max_figure_rows=1000)
+    feed(rec, full, [4096])
+    rec.finish()
+    fig = rec.figure_results(full)
+    assert fig.meta["decimated"] == {"every": 8, "steps": 5400} and fig.meta["step_size"] == 0.08
+    assert fig.columns == full.columns and np.array_equal(fig.data, full.data[::8])
+    assert np.array_equal(fig.time, full.time[::8]) and fig.steps == 5400 and fig.complete
+    whole = Recorder(tmp_path / "b.csv", H)
+    feed(whole, full, [4096])
+    fig = whole.figure_results(full)
+    assert "decimated" not in fig.meta and fig.meta["step_size"] == H
+    assert np.array_equal(fig.data, full.data) and np.array_equal(fig.time, full.time)
+    whole.abandon(None)
+    no_copy = Recorder(tmp_path / "c.csv", H, figures=False)
+    feed(no_copy, full, [4096])
+    with pytest.raises(ValueError):
+        no_copy.figure_results(full)
+    no_copy.abandon(None)
+
+
+# -- memory ---------------------------------------------------------------------------------------------
+def test_a_long_run_keeps_its_memory(fmus, tmp_path):
+    """2 x 10^5 steps (with a CSV row every 10 steps) within 100 MB of a 5400-step run."""
+    bench = ROOT / "bench" / "bench_long_run.py"
+    paths = json.dumps({k: str(v) for k, v in fmus.items()})
+
+    def start(steps):
+        return subprocess.Popen([sys.executable, str(bench), "child", "--steps", str(steps), "--out",
+                                 str(tmp_path / str(steps)), "--fmus", paths, "--output-interval", "0.1"],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    runs = {steps: start(steps) for steps in (5400, 200_000)}
+    done = {}
+    for steps, proc in runs.items():
+        out, err = proc.communicate(timeout=600)
+        assert proc.returncode == 0, err
+        done[steps] = json.loads(out.strip().splitlines()[-1])
+    base, long = done[5400], done[200_000]
+    assert long["steps"] == 200_000 and long["csv_rows"] == 20_001 and base["csv_rows"] == 541
+    assert long["figure_rows"] <= 20_000 and long["decimated"] == {"every": 16, "steps": 200_000}
+    assert long["peak_rss_mb"] - base["peak_rss_mb"] <= 100, (base, long)
