@@ -1,7 +1,7 @@
 """CraneController: the FMI 2.0 co-simulation slave around :class:`controller_fmu.model.ControllerModel`."""
-from cranefmi.slave import ModelError, TableSlave
+from cranefmi.slave import TableSlave
 
-from .model import ControllerError, ControllerModel, ControllerParameters
+from .model import ControllerModel, ControllerParameters
 from .variables import INPUTS, OUTPUTS, VARIABLES
 
 
@@ -28,23 +28,17 @@ class CraneController(TableSlave):
         self._out = self.block(OUTPUTS)
 
     def initialize(self, params):
-        try:
-            self.model = ControllerModel(ControllerParameters.from_mapping(params))
-            # inputs set in initialization mode are available here: show the estimates the
-            # observers start from (u stays 0 until the first sample, which starts them again
-            # from the inputs it reads; an input not valid yet is shown as its start value)
-            self.model.prime(self.initialization_inputs(self._in))
-        except ControllerError as err:
-            raise ModelError(str(err)) from None
+        # a ControllerError is a ModelError: TableSlave logs its message as the refusal
+        self.model = ControllerModel(ControllerParameters.from_mapping(params))
+        # inputs set in initialization mode are available here: show the estimates the
+        # observers start from (u stays 0 until the first sample, which starts them again
+        # from the inputs it reads; an input not valid yet is shown as its start value)
+        self.model.prime(self.initialization_inputs(self._in))
         self._write_outputs()
 
     def _write_outputs(self):
         self.store_outputs(self._out, self.model.outputs())
 
     def step(self, t, h):
-        values = self.values
-        try:
-            self.model.step(h, values[self._in])
-        except ControllerError as err:
-            raise ModelError(str(err)) from None
+        self.model.step(h, self.values[self._in])
         self._write_outputs()

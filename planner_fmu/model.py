@@ -70,19 +70,19 @@ from __future__ import annotations
 
 import math
 
+from cranefmi.sampling import MAX_SAMPLES_PER_STEP, check_sample_time, samples_in
 from .profile import Plan, PlannerError, PlannerParameters, make_plan
 from .replan import replan_deceleration
-from .variables import (BRANCH_NOT_YET, MULTIPLE_RTOL, ZONE_ACCELERATING,
-                        ZONE_CONSTANT, ZONE_DECELERATING, ZONE_REST)
+from .variables import BRANCH_NOT_YET, ZONE_ACCELERATING, ZONE_CONSTANT, ZONE_DECELERATING, ZONE_REST
 
-__all__ = ["Planner", "PlannerError", "PlannerParameters", "Plan", "make_plan", "swing_correction"]
+# MAX_SAMPLES_PER_STEP (from cranefmi.sampling) is re-exported for existing imports
+__all__ = ["Planner", "PlannerError", "PlannerParameters", "Plan", "make_plan", "swing_correction",
+           "MAX_SAMPLES_PER_STEP"]
 
 _sin, _cos = math.sin, math.cos
 
 #: ``length`` of the final rest phase: never reached by the counter
 _FOREVER = -1
-#: largest number of samples of one doStep (an absurd step size is refused, not run for hours)
-MAX_SAMPLES_PER_STEP = 1_000_000
 
 
 def swing_correction(k_x: float, k_y: float, theta_x: float, omega_x: float,
@@ -286,25 +286,13 @@ class Planner:
 
     # -- one communication step ------------------------------------------------------------------------
     def samples_in(self, h: float) -> int:
-        """Number of samples n of a step h = n*T_s, or PlannerError."""
-        T_s = self.T_s
-        n = round(h / T_s) if math.isfinite(h / T_s) else 0
-        if n < 1 or abs(h - n * T_s) > MULTIPLE_RTOL * abs(h):
-            raise PlannerError(f"step size h = {h!r} s is not a whole multiple of the sampling time "
-                               f"T_s = {T_s!r} s (h/T_s = {h / T_s:.12g}, relative tolerance "
-                               f"{MULTIPLE_RTOL:g}); the planner is a discrete-time system")
-        if n > MAX_SAMPLES_PER_STEP:
-            raise PlannerError(f"step size h = {h!r} s is {n} samples of T_s = {T_s!r} s; "
-                               f"at most {MAX_SAMPLES_PER_STEP} per doStep")
-        return n
+        """Number of samples n of a step h = n*T_s, or PlannerError (``cranefmi.sampling.samples_in``)."""
+        return samples_in(h, self.T_s, PlannerError, "the planner")
 
-    def check_time(self, t: float):
-        """PlannerError unless t is the time of the current sample, t0 + k*T_s."""
-        expected = self.t0 + self.k * self.T_s
-        if abs(t - expected) > MULTIPLE_RTOL * max(abs(t), abs(expected), self.T_s):
-            raise PlannerError(f"doStep at t = {t!r} s, but the planner is at sample {self.k} "
-                               f"(t = {expected!r} s): communication points must follow each other "
-                               f"without gaps or repeats (t_next = t + h)")
+    def check_time(self, t: float) -> None:
+        """PlannerError unless t is the time of the current sample, t0 + k*T_s
+        (``cranefmi.sampling.check_sample_time``)."""
+        check_sample_time(t, self.t0, self.k, self.T_s, PlannerError, "the planner")
 
     def step(self, n: int, theta_x: float, omega_x: float, theta_y: float, omega_y: float) -> tuple:
         """Outputs of sample k (``variables.STEP_OUTPUTS``), then advance the state to k + n.

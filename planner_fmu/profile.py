@@ -35,12 +35,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from cranefmi.errors import ModelError
 from cranefmi.variables import TableParameters
 from .variables import (EQ43_FACTOR, FROM_TRAJECTORY, MULTIPLE_RTOL, TABLE_2, TRAJECTORIES,
                         VARIABLES)
 
 
-class PlannerError(Exception):
+class PlannerError(ModelError):
     """The planner refuses a parameter set, a step or an input; the message says why."""
 
 

@@ -53,13 +53,14 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+from cranefmi.errors import ModelError
 from .variables import (BRANCH_ACCELERATION, BRANCH_BOTH, BRANCH_NONE, BRANCH_VELOCITY,
                         MULTIPLE_RTOL, REPLAN_MAX_CYCLES)
 
 _ceil = math.ceil
 
 
-class ReplanError(ArithmeticError):
+class ReplanError(ModelError):
     """The re-planning could not meet the limits (only possible with non-finite input)."""
 
 

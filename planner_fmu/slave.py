@@ -8,9 +8,9 @@ full timing convention.
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
 
-from cranefmi.slave import ModelError, TableSlave
+from cranefmi.slave import TableSlave
 
-from .model import Planner, PlannerError, PlannerParameters, make_plan
+from .model import Planner, PlannerParameters, make_plan
 from .variables import INPUTS, PLAN_OUTPUTS, STEP_OUTPUTS, VARIABLES
 
 _DEFAULT_PLAN = make_plan(PlannerParameters.paper())
@@ -44,10 +44,8 @@ class CranePlanner(TableSlave):
         self._plan_slice = slice(vr[PLAN_OUTPUTS[0]], vr[PLAN_OUTPUTS[-1]] + 1)
 
     def initialize(self, params):
-        try:
-            core = Planner(PlannerParameters.from_mapping(params), t0=self._start_time)
-        except PlannerError as err:
-            raise ModelError(str(err)) from None
+        # PlannerError and ReplanError are ModelErrors: TableSlave logs their message as the refusal
+        core = Planner(PlannerParameters.from_mapping(params), t0=self._start_time)
         for message in core.warnings:
             self.log(message, Fmi2Status.warning)
         self.store_outputs(self._plan_slice, core.plan.outputs())
@@ -60,9 +58,6 @@ class CranePlanner(TableSlave):
         core = self.core
         values = self.values
         i = self._in
-        try:
-            n = core.samples_in(h)
-            core.check_time(t)
-            self.store_outputs(self._step_slice, core.step(n, values[i[0]], values[i[1]], values[i[2]], values[i[3]]))
-        except PlannerError as err:
-            raise ModelError(str(err)) from None
+        n = core.samples_in(h)
+        core.check_time(t)
+        self.store_outputs(self._step_slice, core.step(n, values[i[0]], values[i[1]], values[i[2]], values[i[3]]))

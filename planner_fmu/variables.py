@@ -21,6 +21,7 @@ parameters -- setting them too would over-determine the plan -- but ``plan_*`` o
 """
 import math
 
+from cranefmi.sampling import MULTIPLE_RTOL
 from cranefmi.variables import Variable, contract_input, contract_output, output, parameter
 
 #: Table 2 rows that differ between the trajectories: t_b [s], t_f [s], l_low [m], l_high [m].
@@ -51,8 +52,8 @@ T_S = 0.01
 FROM_TRAJECTORY = 0.0
 #: eq. (43): output strict passivity needs k_theta >= EQ43_FACTOR * |l_dot|_max
 EQ43_FACTOR = 1.5
-#: relative tolerance of "a duration is a whole multiple of T_s"
-MULTIPLE_RTOL = 1e-9
+# the relative tolerance of "a duration is a whole multiple of T_s" is MULTIPLE_RTOL, imported
+# above from cranefmi.sampling (1e-9): the one every core uses for its step sizes too
 #: the paper's bound on the cycles of the re-planning flowchart (section 5, Fig. 6)
 REPLAN_MAX_CYCLES = 15
 

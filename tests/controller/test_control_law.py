@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from controller_fmu.model import (ControllerError, ControllerModel, ControllerParameters, coulomb,
-                                  load_forces)
+from controller_fmu.disturbance import LoadDisturbance, coulomb, load_forces
+from controller_fmu.model import ControllerError, ControllerModel, ControllerParameters
 from controller_fmu.variables import INPUTS, OUTPUTS
 
 from . import spec
@@ -89,6 +89,19 @@ def test_friction_term_follows_the_sign_of_the_reference_velocity():
     assert coulomb(-1e-12, 23e-4, 21e-4) == -21e-4
     assert coulomb(0.0, 23e-4, 21e-4) == 0.0
     assert coulomb(-0.0, 23e-4, 21e-4) == 0.0
+
+
+def test_load_disturbance_of_the_parameters_is_the_spec_closed_form():
+    """f_d_hat = r F + f_cf of (12)-(15) with the paper's r_i, alpha_i, m and g, at random states."""
+    f_hat = LoadDisturbance.from_parameters(ControllerParameters.paper())
+    rng = np.random.default_rng(9)
+    for _ in range(200):
+        tx, ty, wx, wy, l = rng.uniform(-1.2, 1.2), rng.uniform(-1.2, 1.2), rng.normal(), rng.normal(), rng.uniform(0.1, 1)
+        ax, ay, al = rng.normal(size=3)
+        vref = rng.normal(size=3) * (rng.uniform(size=3) > 0.3)        # some exactly 0: no friction
+        np.testing.assert_allclose(f_hat.compute(tx, ty, wx, wy, l, ax, ay, al, *vref),
+                                   spec.f_hat_closed_form(tx, ty, wx, wy, l, ax, ay, al, vref),
+                                   rtol=1e-12, atol=1e-15)
 
 
 def test_holding_the_load_takes_about_minus_one_volt():
@@ -257,8 +270,17 @@ def test_non_multiple_step_is_refused(h):
     assert model.samples == 0
 
 
-def test_step_within_the_relative_tolerance_is_accepted():
+@pytest.mark.parametrize("h, n", [(0.02 * (1 + 5e-10), 2), (0.01, 1), (1.0, 100)])
+def test_step_within_the_relative_tolerance_runs_whole_samples(h, n):
     model = ControllerModel(ControllerParameters.paper())
-    assert model.samples_in(0.02 * (1 + 5e-10)) == 2
-    assert model.samples_in(0.01) == 1
-    assert model.samples_in(1.0) == 100
+    inp = dict.fromkeys(INPUTS, 0.0)
+    inp.update(l_meas=0.4, l_ref=0.4)
+    model.step(h, [inp[name] for name in INPUTS])
+    assert model.samples == n
+
+
+def test_an_absurd_step_is_refused_before_any_sample():
+    model = ControllerModel(ControllerParameters.paper())
+    with pytest.raises(ControllerError, match="at most 1000000 per doStep"):
+        model.step(1e300 * 0.01, [0.4 if name in ("l_meas", "l_ref") else 0.0 for name in INPUTS])
+    assert model.samples == 0

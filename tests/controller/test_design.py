@@ -4,8 +4,10 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from controller_fmu.model import (AXES, AxisDesign, ControllerError, ControllerModel, ControllerParameters,
-                                  axis_designs, stability_problems)
+from cranefmi.errors import ModelError
+from controller_fmu.design import (AXES, AxisDesign, ControllerError, ControllerParameters, axis_designs,
+                                   stability_problems)
+from controller_fmu.model import ControllerModel
 from controller_fmu.variables import VARIABLES
 
 from . import spec
@@ -66,21 +68,24 @@ def test_zero_damping_is_the_limit_of_the_zoh():
 
 @pytest.mark.parametrize("axis", AXES)
 def test_feedforward_identities(designs, axis):
-    """A_m - B Phi_ff = A, B_m = B Gamma_ff, B Lambda_ff = -W_d (paper section 4.2), to 1e-12."""
+    """A_m - B Phi_ff = A, B_m = B Gamma_ff, B Lambda_ff = -W_d (paper section 4.2), to 1e-12.
+
+    Phi_ff = [0, ff_velocity], Gamma_ff = ff_acceleration, Lambda_ff = ff_disturbance are the
+    core's gains; A_m, B_m (reference model (24)-(25)) and W_d are the spec's.
+    """
     d = designs[axis]
-    A, B, W, A_m, B_m = (np.array(x) for x in (d.A, d.B, d.W_d, d.A_m, d.B_m))
-    Phi, Gamma, Lam = np.array(d.Phi_ff), d.Gamma_ff, d.Lambda_ff
+    A, B = np.array(d.A), np.array(d.B)
+    A_s, B_s, W_s, C_s, K_s, L_s = spec.matrices(axis)
+    A_m = np.array([[1.0, spec.T_S], [0.0, 1.0]])       # d_ref(k+1) = d_ref + T_s v_ref, v_ref(k+1) = v_ref + T_s uc
+    B_m = np.array([[0.0], [spec.T_S]])
+    Phi, Gamma, Lam = np.array([[0.0, d.ff_velocity]]), d.ff_acceleration, d.ff_disturbance
     np.testing.assert_allclose(A_m - B @ Phi, A, rtol=0, atol=1e-12)
     np.testing.assert_allclose(B * Gamma, B_m, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(B * Lam, -W, rtol=0, atol=1e-12)
-    # and the core's matrices are the spec's
-    A_s, B_s, W_s, C_s, K_s, L_s = spec.matrices(axis)
-    for mine, theirs in ((A, A_s), (B, B_s), (W, W_s), (np.array(d.C), C_s), (np.array(d.K), K_s),
-                         (np.array(d.L), L_s)):
+    np.testing.assert_allclose(B * Lam, -W_s, rtol=0, atol=1e-12)
+    # and the core's matrices are the spec's (W_d = [0, -bd1]^T enters the observer as -bd1)
+    for mine, theirs in ((A, A_s), (B, B_s), (np.array([[0.0], [-d.bd1]]), W_s), (np.array(d.C), C_s),
+                         (np.array(d.K), K_s), (np.array(d.L), L_s)):
         np.testing.assert_allclose(mine, theirs, rtol=1e-13, atol=0)
-    # reference model of the spec: v_ref(k+1) = v_ref + T_s uc, d_ref(k+1) = d_ref + T_s v_ref
-    np.testing.assert_array_equal(A_m, [[1.0, spec.T_S], [0.0, 1.0]])
-    np.testing.assert_array_equal(B_m, [[0.0], [spec.T_S]])
 
 
 @pytest.mark.parametrize("axis", AXES)
@@ -134,6 +139,13 @@ def test_unstable_swing_observer_is_refused(axis):
     assert f"swing observer theta_{axis}: A_O-L_O*C_O has spectral radius {abs(worst):.6g}" in str(info.value)
     other = "y" if axis == "x" else "x"
     assert f"theta_{other}" not in str(info.value)
+
+
+def test_an_unstable_design_is_a_model_error():
+    """The slave needs no translation: a ControllerError is the ModelError it logs."""
+    assert issubclass(ControllerError, ModelError)
+    with pytest.raises(ModelError, match="unstable design refused"):
+        ControllerModel(ControllerParameters.paper(l1_x=2.5))
 
 
 def test_marginal_stability_is_refused():

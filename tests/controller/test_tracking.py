@@ -18,7 +18,8 @@ times :math:`\max|\delta|`.
 import numpy as np
 import pytest
 
-from controller_fmu.model import AxisController, AxisDesign
+from controller_fmu.design import AxisDesign
+from controller_fmu.law import AxisController
 
 from . import spec
 

@@ -1,7 +1,9 @@
 """Timeline of the experiment (paper section 6.2): forward, dwell, return, dwell, three times."""
 import pytest
 
-from planner_fmu.model import Planner, PlannerParameters
+from cranefmi.errors import ModelError
+from planner_fmu.model import Planner, PlannerError, PlannerParameters
+from planner_fmu.replan import ReplanError
 from planner_fmu.variables import ZONE_ACCELERATING, ZONE_CONSTANT, ZONE_DECELERATING, ZONE_REST
 
 from .helpers import T_S, run_core
@@ -106,3 +108,20 @@ def test_multi_sample_step_equals_single_samples_with_held_inputs():
         assert out_a[:-2] == outs_b[0][:-2]
         assert out_a[-2:] == outs_b[-1][-2:]
     assert (a.x, a.vx, a.y, a.vy, a.l, a.vl, a.k) == (b.x, b.vx, b.y, b.vy, b.l, b.vl, b.k)
+
+
+def test_refusals_of_the_core_are_model_errors():
+    """A plan, a step size or a communication point refused by the core is a ModelError, logged as it is."""
+    assert issubclass(PlannerError, ModelError) and issubclass(ReplanError, ModelError)
+    with pytest.raises(PlannerError, match="t_f"):
+        Planner(PlannerParameters.paper(t_f=1.0))
+    planner = Planner(PlannerParameters.paper(), t0=2.0)
+    assert planner.samples_in(0.03) == 3
+    with pytest.raises(PlannerError, match="the planner runs whole samples only"):
+        planner.samples_in(0.015)
+    planner.check_time(2.0)
+    planner.step(3, 0.0, 0.0, 0.0, 0.0)
+    planner.check_time(2.03)
+    for t in (2.0, 2.02, 2.04):                       # a repeat, a rollback, a gap
+        with pytest.raises(PlannerError, match=r"the planner is at sample 3 \(t = 2.03"):
+            planner.check_time(t)
