@@ -5,16 +5,21 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test build bench clean system-packages golden
+.PHONY: run test lint build bench clean system-packages golden
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --quiet -e ".[test,libcosim,ecos,sweep]"
 	touch $(STAMP)
 
 build: $(STAMP)
 	$(BIN)/crane build
+
+# ruff (pyflakes, bugbear, isort) and mypy on the packages, configured in pyproject.toml
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/mypy
 
 run: build
 	$(BIN)/crane run

@@ -39,3 +39,11 @@ def instances(build):
     yield make
     for inst in made:
         inst.close()
+
+
+@pytest.fixture(scope="session")
+def fmus(build):
+    """{role: path} of the freshly built FMUs of the three roles."""
+    from orchestration.scenarios import ROLES
+
+    return {role: build(role) for role in ROLES}

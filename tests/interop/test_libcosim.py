@@ -24,8 +24,6 @@ The residual (about 3e-14)
     0.01 and agrees bit for bit, see ``test_ecos.py``.)
 """
 import json
-import subprocess
-import sys
 import zipfile
 from dataclasses import replace
 from xml.etree import ElementTree as ET
@@ -34,14 +32,14 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from orchestration.build import ROOT
 from orchestration.libcosim_engine import LibcosimMaster
 from orchestration.master import Master, Schedule, SimulationError
-from orchestration.output import read_csv
 from orchestration.osp import OSP_NS, export_osp
+from orchestration.output import read_csv
 from orchestration.scenarios import paper_case
 from orchestration.ssp import export_ssp, resolved_parameters
 from orchestration.system import ConfigError
+from tests.helpers.cli import crane, fmu_args
 
 TOLERANCE = 1e-9
 
@@ -197,16 +195,6 @@ def test_bad_configuration_is_a_config_error(config):
         LibcosimMaster(replace(config, stop_time=0.0))
 
 
-def crane(*args):
-    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *map(str, args)], cwd=ROOT,
-                          capture_output=True, text=True, timeout=300)
-    return proc.returncode, proc.stdout, proc.stderr
-
-
-def fmu_args(fmus):
-    return [x for role, path in fmus.items() for x in (f"--{role}", path)]
-
-
 def test_crane_run_engine_libcosim_writes_results_and_metrics(fmus, jacobi, tmp_path):
     out = tmp_path / "fast-III"
     code, stdout, stderr = crane("run", "--engine", "libcosim", "--no-figures", "--out", out, *fmu_args(fmus))
@@ -244,7 +232,7 @@ def test_an_input_the_controller_cannot_use_is_refused_in_its_first_step_not_an_
     that must use it.  Run in a subprocess all the same, so that a regression that lets libcosim
     abort cannot take the test session down.
     """
-    from tests.orchestration.fakes import build_fake_plant
+    from tests.helpers.fakes import build_fake_plant
 
     fake = build_fake_plant(tmp_path, "zeros", doc="a plant whose outputs stay at their start values")
     code, stdout, stderr = crane("run", "--engine", "libcosim", "--no-figures", "--out", tmp_path / "o",

@@ -1,25 +1,13 @@
 """The crane CLI end to end: files written, one-line errors, no complete-looking partial runs."""
 import json
-import subprocess
-import sys
 
 import pytest
 from fmpy import read_model_description
 
 from orchestration import plots
-from orchestration.build import ROOT
 from orchestration.output import read_csv
-from tests.orchestration.fakes import build_fake_plant
-
-
-def crane(*args, cwd=ROOT):
-    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *map(str, args)], cwd=cwd,
-                          capture_output=True, text=True, timeout=300)
-    return proc.returncode, proc.stdout, proc.stderr
-
-
-def fmu_args(fmus):
-    return [x for role, path in fmus.items() for x in (f"--{role}", path)]
+from tests.helpers.cli import crane, fmu_args
+from tests.helpers.fakes import build_fake_plant
 
 
 @pytest.fixture(scope="module")
@@ -92,9 +80,11 @@ def test_fmu_lacking_a_contract_variable(tmp_path, fmus):
 
 
 def test_unit_mismatch(tmp_path, fmus):
+    """The one CLI-level check of the unit rule (the rule itself: tests/orchestration/test_contract_rules.py)."""
     fake = build_fake_plant(tmp_path, "clim", units={"u_l": "mV"})
     code, _, stderr = crane("run", "--out", tmp_path / "o", *fmu_args({**fmus, "plant": fake}))
-    assert "unit mismatch" in one_line_error(code, stderr, 2)
+    assert one_line_error(code, stderr, 2) == ("crane: error: unit mismatch: controller.u_l [V] feeds plant.u_l [mV] "
+                                               "(CraneController.fmu -> FakePlantClim.fmu)")
 
 
 def test_component_error_mid_run_names_it_and_keeps_the_earlier_run(tmp_path, fmus):

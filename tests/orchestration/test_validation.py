@@ -4,7 +4,7 @@ import pytest
 from orchestration.master import Master, Schedule
 from orchestration.scenarios import FREE_INPUTS, paper_case
 from orchestration.system import ConfigError, connect, load_component
-from tests.orchestration.fakes import build_fake_plant
+from tests.helpers.fakes import build_fake_plant
 
 
 def test_reference_system_connects_every_input_once(fmus):
@@ -39,14 +39,6 @@ def test_plant_lacking_a_contract_input_is_named(fmus, tmp_path):
     fake = build_fake_plant(tmp_path, "nouy", drop={"u_y"})
     with pytest.raises(ConfigError, match=r"lacks required input 'u_y'"):
         Master(paper_case(fmus={**fmus, "plant": fake}))
-
-
-def test_unit_mismatch_is_refused(fmus, tmp_path):
-    fake = build_fake_plant(tmp_path, "millivolt", units={"u_x": "mV"})
-    with pytest.raises(ConfigError) as err:
-        Master(paper_case(fmus={**fmus, "plant": fake}))
-    message = str(err.value)
-    assert "unit mismatch" in message and "controller.u_x [V]" in message and "plant.u_x [mV]" in message
 
 
 @pytest.mark.parametrize("params,fragment", [

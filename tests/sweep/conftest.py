@@ -1,13 +1,6 @@
 import pytest
 
-from orchestration.scenarios import ROLES
 from tests.sweep.helpers import write_sweep
-
-
-@pytest.fixture(scope="session")
-def fmus(build):
-    """{role: path} of the freshly built FMUs."""
-    return {role: build(role) for role in ROLES}
 
 
 @pytest.fixture

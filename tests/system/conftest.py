@@ -2,14 +2,8 @@ import pytest
 
 from orchestration.master import Master
 from orchestration.metrics import compute
-from orchestration.scenarios import ROLES, paper_case
+from orchestration.scenarios import paper_case
 from tests.golden import CASES as GOLDEN_CASES
-
-
-@pytest.fixture(scope="session")
-def fmus(build):
-    """{role: path} of the freshly built FMUs."""
-    return {role: build(role) for role in ROLES}
 
 
 @pytest.fixture(scope="session")

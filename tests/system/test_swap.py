@@ -20,15 +20,13 @@ and through :class:`orchestration.master.Master`.  The tests then check that the
   decaying without), and the hoist settles 0.256 mm low without feedforward and on its
   reference with it.
 
-A plant lacking ``theta_x_meas`` or declaring ``u_x`` in mV is refused by ``crane run --plant``.
+A plant lacking ``theta_x_meas`` is refused by ``crane run --plant`` (the unit rule: ``tests/orchestration``).
 Each comparison is also made against what it must *not* match (the real plant, the other
 coupling), so a swap that silently ran the real plant, or changed coupling semantics, fails.
 """
 import ast
 import json
 import math
-import subprocess
-import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -39,13 +37,13 @@ from fmpy.validation import validate_fmu
 from scipy.integrate import solve_ivp
 from scipy.signal import cont2discrete
 
-from cranefmi.variables import defaults
 from controller_fmu.model import ControllerModel, ControllerParameters
 from controller_fmu.variables import INPUTS as CONTROLLER_INPUTS
 from controller_fmu.variables import OUTPUTS as CONTROLLER_OUTPUTS
 from controller_fmu.variables import VARIABLES as CONTROLLER_VARIABLES
+from cranefmi.variables import defaults
 from orchestration import plots
-from orchestration.build import ROOT, FmuRecipe, build_fmu
+from orchestration.build import FmuRecipe, build_fmu
 from orchestration.master import Master
 from orchestration.output import read_csv
 from orchestration.scenarios import PAPER_CASES, TRAJECTORIES, paper_case
@@ -53,7 +51,8 @@ from planner_fmu.model import Planner, PlannerParameters
 from planner_fmu.variables import INPUTS as PLANNER_INPUTS
 from planner_fmu.variables import STEP_OUTPUTS as PLANNER_STEP_OUTPUTS
 from planner_fmu.variables import VARIABLES as PLANNER_VARIABLES
-from tests.orchestration.fakes import build_fake_plant
+from tests.helpers.cli import crane
+from tests.helpers.fakes import build_fake_plant
 from tests.system.linear_crane_plant.model import LinearCrane, continuous_model
 from tests.system.linear_crane_plant.variables import OUTPUTS as LINEAR_OUTPUTS
 from tests.system.linear_crane_plant.variables import STATES
@@ -240,12 +239,6 @@ def replay_open_loop(results, coupling="gauss-seidel"):
 # ------------------------------------------------------------------------------------------------
 # fixtures
 # ------------------------------------------------------------------------------------------------
-def crane(*args):
-    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *map(str, args)], cwd=ROOT,
-                          capture_output=True, text=True, timeout=300)
-    return proc.returncode, proc.stdout, proc.stderr
-
-
 @pytest.fixture(scope="session")
 def linear_fmu(tmp_path_factory):
     """LinearCranePlant.fmu built from ``tests/system/linear_crane_plant`` with the project's plumbing."""
@@ -594,9 +587,3 @@ def test_cli_refuses_a_plant_lacking_theta_x_meas(fmus, tmp_path):
     assert not (tmp_path / "o" / "results.csv").exists()
 
 
-def test_cli_refuses_a_plant_declaring_u_x_in_millivolt(fmus, tmp_path):
-    fake = build_fake_plant(tmp_path, "swapmillivolt", units={"u_x": "mV"})
-    args = [x for role, path in {**fmus, "plant": fake}.items() for x in (f"--{role}", path)]
-    line = one_line(*crane("run", "--out", tmp_path / "o", *args)[::2])
-    assert ("unit mismatch: controller.u_x [V] feeds plant.u_x [mV] "
-            "(CraneController.fmu -> FakePlantSwapmillivolt.fmu)") in line
