@@ -23,10 +23,16 @@ def test_every_module_is_unique_to_its_fmu_or_shared_and_identical(archives):
     for role, files in archives.items():
         for name, content in files.items():
             owners[name][role] = content
+    # a package that several FMUs ship is shared: cranefmi and pythonfmu by all, and an FMU's own
+    # package by the FMUs that build on it (the shaper planner ships the planner's profiles);
+    # whatever is shared must be identical, or one process would run whichever came first
+    own = {RECIPES[role].package for role in ROLES}
+    extras = {str(e) for role in ROLES for e in RECIPES[role].extra}
     for name, by_role in owners.items():
         top = name.split("/")[1].removesuffix(".py")
         if len(by_role) > 1:
-            assert top in SHARED_PACKAGES or top == "pythonfmu", f"{name} shipped by {sorted(by_role)}"
+            assert top in SHARED_PACKAGES or top == "pythonfmu" or (top in own and top in extras), \
+                f"{name} shipped by {sorted(by_role)}"
             assert len(set(by_role.values())) == 1, f"{name} differs between {sorted(by_role)}"
 
 
