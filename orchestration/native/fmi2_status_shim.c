@@ -249,8 +249,13 @@ static int ensure_python(const char *dir, int *ours) {
  * Exit handlers run last-registered first, so a handler registered after the binary has been
  * loaded runs before its C++ globals are destroyed: it releases the state through pythonfmu's
  * own finalizePythonInterpreter, and the later destructors find nothing left to free.  (If the
- * importer unloads this library first, the handler runs then, with the same effect.)  Only
- * where the Python came with our FMUs: a host's own Python is left as it is. */
+ * importer unloads this library first, the handler runs then, with the same effect.)  This holds
+ * in every host: in a Python process (fmpy, our master, pytest) the interpreter is finalized
+ * before the C exit handlers run, and pythonfmu's destructor then read freed memory at exit
+ * (valgrind: "Invalid read ... in finalizePythonInterpreter", a block freed by operator delete),
+ * which aborted one process in a few with "corrupted double-linked list".  With the handler,
+ * finalizePythonInterpreter runs once, while its state is still whole; for a host's own Python it
+ * only releases pythonfmu's bookkeeping (it never finalizes an interpreter it did not start). */
 static void (*inner_finalize)(void) = NULL;
 
 static void finalize_inner_at_exit(void) {
@@ -281,7 +286,8 @@ static void load_inner(void) {
         set_load_error("%s", dlerror());
         return;
     }
-    if (python_is_ours) release_inner_state_at_exit();
+    (void)python_is_ours;
+    release_inner_state_at_exit();
 }
 
 static void *inner_symbol(const char *name) {
