@@ -78,6 +78,7 @@ import csv
 import io
 import math
 import os
+import signal
 import sys
 import time
 from dataclasses import dataclass, field, replace
@@ -86,7 +87,10 @@ from typing import Any, Optional, Sequence, TextIO
 
 import numpy as np
 
+from . import interrupts
 from .build import FMU_DIR, RECIPES
+from .interrupts import RunInterrupted
+from .output import RunFolder
 from .master import Master, Results, SimulationError, SystemConfig
 from .metrics import compute, find_transitions
 from .scenarios import TRAJECTORIES, paper_case
@@ -537,15 +541,12 @@ class BenchmarkRun:
 OUTPUTS = ("benchmark.csv", "benchmark.md", "robustness.csv", "swing_overlay.png", "benchmark_bars.png")
 
 
-def _prepare(out: Path) -> Path:
-    """Create ``out`` and remove what an earlier benchmark left there."""
-    out.mkdir(parents=True, exist_ok=True)
-    for name in OUTPUTS:
+def _remove_earlier(out: Path) -> None:
+    """Remove what an earlier benchmark left in ``out`` (just before this one's files go in)."""
+    for name in OUTPUTS + ("error.txt",):
         (out / name).unlink(missing_ok=True)
-    for pattern in ("robustness_*.png", ".*.tmp"):
-        for path in out.glob(pattern):
-            path.unlink()
-    return out
+    for path in out.glob("robustness_*.png"):
+        path.unlink()
 
 
 def _stage_text(out: Path, name: str, text: str) -> Path:
@@ -583,7 +584,7 @@ def run_benchmark(trajectory: str = "fast", fmus: Optional[dict] = None, out: Op
     ConfigError
         At start-up, before any run (module docstring).
     """
-    from .sweep import check_cluster_args, execute
+    from .sweep import check_cluster_args
 
     fmus = {**default_fmus(), **(fmus or {})}
     chosen = select(strategies)
@@ -604,15 +605,32 @@ def run_benchmark(trajectory: str = "fast", fmus: Optional[dict] = None, out: Op
     tasks = robustness_tasks(chosen, trajectory, fmus, axes, points, l_design) if robustness else []
     if tasks:
         Master(tasks[0]["config"])           # a ConfigError names the first problem, before any run
-    out = _prepare(Path(out) if out is not None else Path("results") / f"benchmark-{trajectory}")
+    out = Path(out) if out is not None else Path("results") / f"benchmark-{trajectory}"
+    # one run per folder, nothing of an earlier benchmark lost: its files stay until this one's
+    # are complete; SIGINT/SIGTERM stop between runs and leave error.txt beside them
+    with interrupts.deferred(), RunFolder(out) as folder:
+        try:
+            return _run_into(folder.path, chosen, trajectory, fmus, l_design, tasks, workers, scheduler,
+                             figures, axes, skipped, stream)
+        except (KeyboardInterrupt, interrupts.Interrupted, RunInterrupted) as err:
+            signum = getattr(err, "signum", signal.SIGINT)
+            folder.fail("benchmark interrupted before its files were written")
+            raise RunInterrupted(0.0, signum) from None
+
+
+def _run_into(out: Path, chosen, trajectory, fmus, l_design, tasks, workers, scheduler, figures, axes, skipped,
+              stream) -> BenchmarkRun:
     for message in skipped:
         if stream is not None:
             print(f"crane: note: {message}", file=stream)
     started = time.perf_counter()
     table = run_table(chosen, trajectory, fmus, l_design, stream=stream)
+    interrupts.check()
     table_s = time.perf_counter() - started
     rows, robustness_s, n_workers, startup_s = [], 0.0, 0, 0.0
     if tasks:
+        from .sweep import execute
+
         if stream is not None:
             where = f"the cluster at {scheduler}" if scheduler else \
                 f"a local cluster of {workers or os.cpu_count()} worker processes"
@@ -625,10 +643,12 @@ def run_benchmark(trajectory: str = "fast", fmus: Optional[dict] = None, out: Op
         robustness_s = time.perf_counter() - started
     try:
         staged = _stage_outputs(out, table, rows, trajectory, l_design, figures, axes if tasks else [], fmus)
+        interrupts.check()
     except BaseException:
         for tmp in out.glob(".*.tmp"):
             tmp.unlink(missing_ok=True)
         raise
+    _remove_earlier(out)
     for final, tmp in staged.items():
         os.replace(tmp, final)
     return BenchmarkRun(table, rows, skipped, list(staged), table_s, robustness_s, n_workers, startup_s)

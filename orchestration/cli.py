@@ -9,6 +9,7 @@ import json
 import sys
 from dataclasses import replace
 from pathlib import Path
+from typing import Optional, Sequence
 
 from .experiments import ENGINES, PostProcessingError, RefusedError, run_case
 from .progress import Progress
@@ -189,6 +190,12 @@ def _cmd_sweep(args) -> int:
     return run_sweep_command(args)
 
 
+def _cmd_benchmark(args) -> int:
+    from .benchmark import run_benchmark_command
+
+    return run_benchmark_command(args)
+
+
 def _cmd_env(args) -> int:
     """What a non-Python FMI tool needs in its environment to load these FMUs."""
     import sysconfig
@@ -346,6 +353,12 @@ def make_parser() -> argparse.ArgumentParser:
     sw.add_argument("--scheduler", help="address of an existing Dask scheduler (instead of a local cluster)")
     sw.add_argument("--out", help="output folder (default results/sweep-<name>)")
     sw.set_defaults(func=_cmd_sweep)
+    from .benchmark import add_arguments as benchmark_arguments
+
+    bm = sub.add_parser("benchmark", help="anti-sway strategies (paper I-III, ZV/ZVD/EI fixed and scheduled, "
+                                          "LQR) on one plant: table, figures, robustness curves on Dask")
+    benchmark_arguments(bm)
+    bm.set_defaults(func=_cmd_benchmark)
     en = sub.add_parser("env", help="print the environment a C/C++ FMI tool needs to load these FMUs")
     en.set_defaults(func=_cmd_env)
     pl = sub.add_parser("plot", help="redraw the figures of a run folder")
@@ -360,7 +373,7 @@ def make_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv=None) -> int:
+def main(argv: Optional[Sequence[str]] = None) -> int:
     from . import interrupts
     from .master import RunInterrupted, SimulationError
 

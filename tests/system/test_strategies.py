@@ -149,3 +149,29 @@ def test_benchmark_robustness_runs_on_the_sweep_engine(strategy_fmus, tmp_path):
     assert ("mass", 0.4, "paper-II") in by and ("mass", 1.6, "ZVD-fixed") in by
     for s in ("paper-II", "ZVD-fixed"):
         assert by[("gust", 1.0, s)]["residual_swing_deg"] > by[("gust", 0.0, s)]["residual_swing_deg"]
+
+
+def test_an_interrupted_benchmark_keeps_the_earlier_one(strategy_fmus, tmp_path, monkeypatch):
+    """SIGINT while the table runs: exit 130 for the CLI, the earlier benchmark's files as they were."""
+    import os
+    import signal
+    from pathlib import Path
+
+    from orchestration import cli
+
+    out = tmp_path / "bench"
+    out.mkdir()
+    (out / "benchmark.csv").write_text("an earlier benchmark\n")
+    original = benchmark.run_table
+
+    def interrupted_table(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGINT)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(benchmark, "run_table", interrupted_table)
+    code = cli.main(["benchmark", "--strategies", "paper-III", "--no-robustness", "--no-figures", "--out", str(out),
+                     "--fmu-dir", str(Path(strategy_fmus["plant"]).parent)])
+    assert code == 130
+    assert (out / "benchmark.csv").read_text() == "an earlier benchmark\n"
+    assert (out / "error.txt").read_text().startswith("benchmark interrupted before its files were written")
+    assert not list(out.glob(".*.tmp"))
