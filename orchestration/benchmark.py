@@ -40,8 +40,9 @@ Per strategy, over the moves of the run (the planner's transitions); swing ampli
 * ``u2_xy_V2s``: :math:`\int (u_x^2 + u_y^2)\,dt` over the run, the trolley drives' effort.
 
 Both files hold simulated quantities only (no wall times): the same FMUs give the same files.
-Every file is written under a temporary name and renamed when all are done; a benchmark first
-removes what an earlier one left in its folder.
+Every file is written under a temporary name and renamed when all are done; only then are an
+earlier benchmark's files in the folder removed (a refused or interrupted benchmark leaves them
+as they were, beside ``error.txt``), and the folder is locked while a benchmark runs.
 ``swing_overlay.png`` draws the swing of every strategy over the first move and its dwell, on
 one time axis from the move's start; ``benchmark_bars.png`` draws the table as bars.
 
