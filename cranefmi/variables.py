@@ -16,8 +16,8 @@ the contract and check that the FMU's role really consumes / produces it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
-from typing import ClassVar, Iterable, Mapping, Optional, Union
+from dataclasses import Field, dataclass, fields
+from typing import Any, ClassVar, Iterable, Mapping, Optional, Self, Union
 
 from . import contract
 from .units import UNITS
@@ -137,17 +137,17 @@ def _number(value: Number) -> str:
     return short if float(short) == value else repr(value)
 
 
-def parameter(name, start, unit=None, description="", **kw) -> Variable:
+def parameter(name: str, start: Number, unit: Optional[str] = None, description: str = "", **kw: Any) -> Variable:
     """Shorthand for a parameter row."""
     return Variable(name, "parameter", start, unit, description, **kw)
 
 
-def input_(name, start, unit=None, description="", **kw) -> Variable:
+def input_(name: str, start: Number, unit: Optional[str] = None, description: str = "", **kw: Any) -> Variable:
     """Shorthand for an input row."""
     return Variable(name, "input", start, unit, description, **kw)
 
 
-def output(name, unit=None, description="", start=0.0, **kw) -> Variable:
+def output(name: str, unit: Optional[str] = None, description: str = "", start: Number = 0.0, **kw: Any) -> Variable:
     """Shorthand for an output row."""
     return Variable(name, "output", start, unit, description, **kw)
 
@@ -156,7 +156,8 @@ def output(name, unit=None, description="", start=0.0, **kw) -> Variable:
 _OUTPUT_START = {"Real": 0.0, "Integer": 0, "Boolean": False}
 
 
-def _contract_row(role: str, name: str, causality: str, start, description: str, kw: dict) -> Variable:
+def _contract_row(role: str, name: str, causality: str, start: Optional[Number], description: str,
+                  kw: dict[str, Any]) -> Variable:
     signal = contract.signal(name)
     taken = sorted({"unit", "type"} & set(kw))
     if taken:
@@ -171,13 +172,13 @@ def _contract_row(role: str, name: str, causality: str, start, description: str,
     return Variable(name, causality, start, signal.unit, description, type=signal.type, **kw)
 
 
-def contract_input(role: str, name: str, start, description: str, **kw) -> Variable:
+def contract_input(role: str, name: str, start: Number, description: str, **kw: Any) -> Variable:
     """Row of the contract signal ``name`` that ``role`` consumes: name, unit and type from
     :mod:`cranefmi.contract` (ValueError if the role does not consume it)."""
     return _contract_row(role, name, "input", start, description, kw)
 
 
-def contract_output(role: str, name: str, description: str, start=None, **kw) -> Variable:
+def contract_output(role: str, name: str, description: str, start: Optional[Number] = None, **kw: Any) -> Variable:
     """Row of the contract signal ``name`` that ``role`` produces: name, unit and type from
     :mod:`cranefmi.contract` (ValueError if the role does not produce it).  ``start``
     defaults to 0 of the signal's type."""
@@ -232,11 +233,14 @@ class TableParameters:
     A subclass sets ``TABLE`` (its variable table) and ``KIND`` (a word for messages).
     """
 
-    TABLE: ClassVar[tuple] = ()
+    TABLE: ClassVar[tuple[Variable, ...]] = ()
     KIND: ClassVar[str] = ""
+    # declared, not defined: every subclass is a dataclass, which defines it (this tells the type
+    # checker so; the mixin itself has no such attribute, and dataclass ignores a ClassVar)
+    __dataclass_fields__: ClassVar[dict[str, Field[Any]]]
 
     @classmethod
-    def paper(cls, **overrides):
+    def paper(cls, **overrides: Number) -> Self:
         """The paper's configuration, with optional overrides by name (KeyError if unknown)."""
         values = dict(defaults(cls.TABLE))
         unknown = set(overrides) - set(values)
@@ -246,6 +250,6 @@ class TableParameters:
         return cls(**values)
 
     @classmethod
-    def from_mapping(cls, values: Mapping):
+    def from_mapping(cls, values: Mapping[str, Any]) -> Self:
         """The fields of the dataclass, read by name from ``values``."""
         return cls(**{f.name: values[f.name] for f in fields(cls)})

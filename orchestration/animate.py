@@ -42,9 +42,10 @@ import os
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Optional
+from typing import TYPE_CHECKING, BinaryIO, Callable, Optional, cast
 
 import numpy as np
+import numpy.typing as npt
 from matplotlib.animation import AbstractMovieWriter, FFMpegWriter
 
 from cranefmi import contract
@@ -52,6 +53,14 @@ from cranefmi import contract
 from . import output
 from .master import Results
 from .system import ConfigError
+
+if TYPE_CHECKING:
+    import subprocess
+
+    from matplotlib.artist import Artist
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from mpl_toolkits.mplot3d import Axes3D
+    from mpl_toolkits.mplot3d.art3d import Line3D, Line3DCollection
 
 #: the animation's file name in a run folder (a partial run's carries the partial prefix)
 DEFAULT_NAME = "animation.gif"
@@ -94,14 +103,14 @@ class Camera:
     height: int
 
     @classmethod
-    def of(cls, ax) -> "Camera":
+    def of(cls, ax: Axes3D) -> "Camera":
         """The camera of a drawn 3D axes."""
         fig = ax.get_figure()
         width, height = (int(round(v)) for v in fig.canvas.get_width_height(physical=True))
         return cls(np.array(ax.M, dtype=float), np.array(ax.transData.get_matrix(), dtype=float), width, height)
 
 
-def project(points_xyz, camera: Camera) -> np.ndarray:
+def project(points_xyz: npt.ArrayLike, camera: Camera) -> np.ndarray:
     """Pixel coordinates (u, v) of rig points [m] in a frame drawn with ``camera``.
 
     ``points_xyz`` is one point (3,) or many (N, 3).  u counts from the frame's left edge to the
@@ -162,7 +171,8 @@ class _Motion:
 
     def at(self, t: np.ndarray) -> dict:
         """Per frame time: trolley (n, 3), load (n, 3) or None, reference (n, 3) or None, zone (n,) or None."""
-        out = {"trolley": np.column_stack([np.interp(t, self.time, self.trolley[:, i]) for i in range(3)])}
+        out: dict[str, Optional[np.ndarray]] = {
+            "trolley": np.column_stack([np.interp(t, self.time, self.trolley[:, i]) for i in range(3)])}
         out["load"] = (None if self.load is None else
                        np.column_stack([np.interp(t, self.time, self.load[:, i]) for i in range(3)]))
         if self.reference is not None:
@@ -200,7 +210,7 @@ class Scene:
 
     def __init__(self, results: Results, title: str = "", fps: float = 25.0, speed: float = 1.0,
                  trace_s: float = TRACE_S, dpi: int = DPI):
-        from matplotlib.backends.backend_agg import FigureCanvasAgg       # its own canvas: no pyplot, no backend
+        from matplotlib.backends.backend_agg import FigureCanvasAgg  # its own canvas: no pyplot, no backend
         from matplotlib.figure import Figure
         from matplotlib.lines import Line2D
         from mpl_toolkits.mplot3d import art3d
@@ -215,8 +225,9 @@ class Scene:
         self._stride = max(1, int(round(trace_s / h / 150)))
 
         self.fig = fig = Figure(figsize=FIGSIZE, dpi=dpi)
-        FigureCanvasAgg(fig)
-        self.ax = ax = fig.add_axes((0.0, 0.0, 1.0, 0.93), projection="3d")
+        self.canvas = FigureCanvasAgg(fig)              # fig.canvas, as the Agg canvas it is
+        # matplotlib's stubs type add_axes as Axes whatever the projection; "3d" makes an Axes3D
+        self.ax = ax = cast("Axes3D", fig.add_axes((0.0, 0.0, 1.0, 0.93), projection="3d"))
         ax.computed_zorder = False                      # the load is drawn above the rope and its trace
         lo, hi = m.bounds()
         span = max(hi[0] - lo[0], hi[1] - lo[1], -lo[2], 0.1)
@@ -248,12 +259,14 @@ class Scene:
         self._bridge_y = (ya, yb)
         # moving artists
         self.bridge, = ax.plot([0, 0], [ya, yb], [0, 0], color=TROLLEY_COLOUR, lw=3.0, zorder=2, clip_on=False)
-        self.ghost = None
+        self.ghost: Optional[Line3D] = None
         if self.state["reference"] is not None:
             self.ghost, = ax.plot([0], [0], [0], "o", ms=11, mfc="none", mec=REFERENCE_COLOUR, mew=1.6, zorder=3,
                                   clip_on=False)
         self.trolley, = ax.plot([0], [0], [0], "s", ms=7, color=TROLLEY_COLOUR, zorder=4, clip_on=False)
-        self.rope = self.load = self.trace = None
+        self.rope: Optional[Line3D] = None
+        self.load: Optional[Line3D] = None
+        self.trace: Optional[Line3DCollection] = None
         if self.state["load"] is not None:
             self.trace = art3d.Line3DCollection([np.zeros((2, 3))], lw=1.6, zorder=5, clip_on=False)
             ax.add_collection3d(self.trace)
@@ -281,12 +294,12 @@ class Scene:
         if self.state["zone"] is not None:
             self.zone = fig.text(0.015, 0.885, "", fontsize=9, ha="left", va="top")
 
-        self.moving = [a for a in (self.bridge, self.ghost, self.trace, self.trolley, self.rope, self.load,
-                                   self.clock, self.zone) if a is not None]
+        self.moving: list[Artist] = [a for a in (self.bridge, self.ghost, self.trace, self.trolley, self.rope,
+                                                 self.load, self.clock, self.zone) if a is not None]
         for a in self.moving:
             a.set_visible(False)
         fig.canvas.draw()
-        self._background = fig.canvas.copy_from_bbox(fig.bbox)
+        self._background = self.canvas.copy_from_bbox(fig.bbox)
         self.camera = Camera.of(ax)
         for a in self.moving:
             a.set_visible(True)
@@ -298,6 +311,7 @@ class Scene:
     def _trace(self, t: float, end: np.ndarray):
         """Segments (n, 2, 3) and colours (n, 4) of the load's path over (t - trace_s, t]."""
         m = self.motion
+        assert m.load is not None                       # a trace is drawn with the load only
         first = int(np.searchsorted(m.time, t - self.trace_s, side="right"))
         last = int(np.searchsorted(m.time, t, side="right"))
         idx = np.arange(first, last, self._stride)
@@ -312,7 +326,7 @@ class Scene:
         """Draw frame ``i`` on the canvas; returns the canvas's RGBA pixels (a view, height x width x 4)."""
         s, t = self.state, float(self.times[i])
         x, y, _ = s["trolley"][i]
-        canvas = self.fig.canvas
+        canvas = self.canvas
         canvas.restore_region(self._background)
         ya, yb = self._bridge_y
         self.bridge.set_data_3d([x, x], [ya, yb], [0.0, 0.0])
@@ -321,6 +335,7 @@ class Scene:
             xr, yr, _ = s["reference"][i]
             self.ghost.set_data_3d([xr], [yr], [0.0])
         if self.load is not None:
+            assert self.trace is not None and self.rope is not None      # made with the load
             p = s["load"][i]
             segs, colours = self._trace(t, p)
             self.trace.set_segments(segs)
@@ -338,7 +353,7 @@ class Scene:
                 self.ax.draw_artist(a)
         return np.asarray(canvas.buffer_rgba())
 
-    def close(self):
+    def close(self) -> None:
         self.fig.clear()
 
 
@@ -350,7 +365,9 @@ def _palette(samples: list[np.ndarray]) -> np.ndarray:
     strip = np.concatenate([f[..., :3] for f in samples], axis=0)
     fitted = Image.fromarray(np.ascontiguousarray(strip), "RGB").quantize(
         colors=255, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
-    pal = np.array(fitted.getpalette()[:3 * 255], dtype=np.uint8).reshape(-1, 3)
+    colours = fitted.getpalette()
+    assert colours is not None                      # a quantized image has a palette
+    pal = np.array(colours[:3 * 255], dtype=np.uint8).reshape(-1, 3)
     used = np.unique(np.asarray(fitted))
     return pal[used]
 
@@ -383,7 +400,8 @@ class _GifWriter(AbstractMovieWriter):
     TRANSPARENT = 255
 
     def __init__(self, fps: float, palette: np.ndarray):
-        super().__init__(fps=fps)
+        # matplotlib's stubs say int; the writers take any rate > 0 (12.5 frames per second)
+        super().__init__(fps=fps)  # type: ignore[arg-type]
         self.palette = palette
         self.lut = _lookup(palette)
         pal = np.zeros((256, 3), dtype=np.uint8)
@@ -393,8 +411,8 @@ class _GifWriter(AbstractMovieWriter):
             pal[j] = (j, 255 - j, (37 * j) % 256)
         self._pal_bytes = pal.tobytes()
         self.frames = 0
-        self._file = None
-        self._previous = None
+        self._file: Optional[BinaryIO] = None
+        self._previous: Optional[np.ndarray] = None
         self._cs = 0                             # centiseconds written so far
 
     def setup(self, fig, outfile, dpi=None):
@@ -417,7 +435,8 @@ class _GifWriter(AbstractMovieWriter):
     def grab_frame(self, **savefig_kwargs):
         from PIL import GifImagePlugin
 
-        idx = self._indices(np.asarray(self.fig.canvas.buffer_rgba()))
+        assert self._file is not None                   # setup opened it
+        idx = self._indices(np.asarray(cast("FigureCanvasAgg", self.fig.canvas).buffer_rgba()))
         self.frames += 1
         cs = int(round(self.frames * 100.0 / self.fps)) - self._cs     # rounding does not add up
         self._cs += cs
@@ -460,11 +479,18 @@ class _Mp4Writer(FFMpegWriter):
 
     The output has a temporary name, so the container format is given explicitly."""
 
-    def __init__(self, fps: float):
-        super().__init__(fps=fps, codec="h264", extra_args=["-pix_fmt", "yuv420p", "-f", "mp4"])
+    #: ffmpeg, started by matplotlib's MovieWriter in ``setup`` (private, so not in its stubs)
+    _proc: subprocess.Popen[bytes]
 
-    def grab_frame(self, **savefig_kwargs):
-        self._proc.stdin.write(self.fig.canvas.buffer_rgba())
+    def __init__(self, fps: float):
+        # matplotlib's stubs say int; ffmpeg takes any rate > 0 (12.5 frames per second)
+        super().__init__(fps=fps, codec="h264",  # type: ignore[arg-type]
+                         extra_args=["-pix_fmt", "yuv420p", "-f", "mp4"])
+
+    def grab_frame(self, **savefig_kwargs: object) -> None:
+        stdin = self._proc.stdin
+        assert stdin is not None                        # MovieWriter opens a pipe
+        stdin.write(cast("FigureCanvasAgg", self.fig.canvas).buffer_rgba())
 
     def abandon(self):
         proc = getattr(self, "_proc", None)
@@ -516,7 +542,7 @@ def _components(csv_path: Path) -> dict:
         return {}
 
 
-def animate(run_dir, out=None, speed: float = 1.0, fps: float = 25.0,
+def animate(run_dir: str | Path, out: Optional[str | Path] = None, speed: float = 1.0, fps: float = 25.0,
             progress: Optional[Callable[[int, int], None]] = None, *, title: Optional[str] = None,
             fmus: Optional[dict] = None, results: Optional[Results] = None) -> Path:
     """Write the animation of a run; returns its path.
@@ -582,6 +608,7 @@ def animate(run_dir, out=None, speed: float = 1.0, fps: float = 25.0,
     scene = Scene(results, title=title, fps=fps, speed=speed)
     total = len(scene)
     tmp = out.with_name(f".{out.name}.tmp")
+    writer: _GifWriter | _Mp4Writer
     if kind == ".gif":
         picks = sorted({0, total // 4, total // 2, (3 * total) // 4, total - 1})
         writer = _GifWriter(fps, _palette([scene.render(i).copy() for i in picks]))

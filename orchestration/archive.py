@@ -5,6 +5,7 @@ import stat
 import tempfile
 import zipfile
 from pathlib import Path, PurePosixPath
+from typing import Optional
 
 from .system import ConfigError
 
@@ -17,7 +18,7 @@ def check_member(name: str, archive: Path) -> PurePosixPath:
     return path
 
 
-def safe_extract(archive, target=None, prefix="crane_") -> Path:
+def safe_extract(archive: str | Path, target: Optional[str | Path] = None, prefix: str = "crane_") -> Path:
     """Extract ``archive`` into ``target`` (a new temporary folder by default) and return it.
 
     Entries with an absolute path, a drive letter, a '..' component or a symbolic-link mode

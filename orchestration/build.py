@@ -14,6 +14,7 @@ import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Iterable, Optional
 
 # Imported now, while ``pythonfmu`` still resolves to the installed package: once an FMU
 # built with it is loaded in this process, its resources folder (which ships pythonfmu's
@@ -88,8 +89,8 @@ def build_fmu(recipe: FmuRecipe, out_dir: Path = FMU_DIR) -> Path:
         raise BuildError(f"pythonfmu at {Path(pythonfmu.__file__).parent} has no binary for this platform")
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="crane_build_") as tmp:
-        tmp = Path(tmp)
+    with tempfile.TemporaryDirectory(prefix="crane_build_") as tmp_name:
+        tmp = Path(tmp_name)
         stage = tmp / "stage"
         stage.mkdir()
         script = stage / f"{recipe.model_name}.py"
@@ -124,7 +125,7 @@ def imported_distributions(packages: list[Path]) -> dict[str, str]:
     import importlib.metadata
 
     shipped = {p.name for p in packages} | {"pythonfmu"}
-    found = set()
+    found: set[str] = set()
     for package in packages:
         for source in sorted(package.rglob("*.py")):
             for node in ast.walk(ast.parse(source.read_text(), str(source))):
@@ -247,7 +248,7 @@ def _finish_archive(raw: Path, dest: Path, model_name: str, work: Path) -> None:
             out.writestr(info, entries[name])
 
 
-def build_all(out_dir: Path = FMU_DIR, roles=None) -> list[Path]:
+def build_all(out_dir: Path = FMU_DIR, roles: Optional[Iterable[str]] = None) -> list[Path]:
     """Build every FMU of the project (or those of ``roles``)."""
     roles = list(RECIPES) if roles is None else roles
     return [build_fmu(RECIPES[r], out_dir) for r in roles]

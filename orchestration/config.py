@@ -9,11 +9,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional
+from typing import TYPE_CHECKING, Optional, Union
 
 import numpy as np
 
 from .system import ConfigError
+
+if TYPE_CHECKING:
+    from fmpy.model_description import ScalarVariable
 
 COUPLINGS = ("gauss-seidel", "jacobi")
 
@@ -83,7 +86,7 @@ class SystemConfig:
 MAX_STEPS = 10 ** 8
 
 
-def check_stop_time(stop_time, start_time: float, step_size: float) -> list[str]:
+def check_stop_time(stop_time: object, start_time: float, step_size: float) -> list[str]:
     """Problems of a stop time [s]: it must be a finite number after the start, at most MAX_STEPS steps."""
     if isinstance(stop_time, bool) or not isinstance(stop_time, (int, float)) or not np.isfinite(stop_time):
         return [f"stop_time = {stop_time!r} must be a finite number of seconds in "
@@ -96,7 +99,7 @@ def check_stop_time(stop_time, start_time: float, step_size: float) -> list[str]
     return []
 
 
-def coerce(var, value, label: str):
+def coerce(var: ScalarVariable, value: object, label: str) -> Union[float, int, bool]:
     """``value`` as the FMI type of ``var``; ConfigError unless it has that type already.
 
     A Real takes integers and floats (never strings or booleans); Integer and Boolean take

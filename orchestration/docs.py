@@ -21,7 +21,7 @@ import importlib
 import re
 import sys
 from pathlib import Path
-from typing import Callable, Iterable, NamedTuple
+from typing import Callable, Iterable, NamedTuple, Optional, Sequence
 
 from cranefmi import contract
 
@@ -167,7 +167,7 @@ def write(root: Path = ROOT, blocks: Iterable[Block] = BLOCKS) -> list[str]:
     return changed
 
 
-def main(argv=None) -> int:
+def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m orchestration.docs", description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="exit 1 if a generated block is out of date")
     args = parser.parse_args(argv)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Optional, TextIO
 
 from . import interrupts
 from .config import SystemConfig
@@ -16,10 +17,15 @@ from .interrupts import RunInterrupted
 from .progress import Progress
 from .system import ConfigError
 
+if TYPE_CHECKING:                      # imported when a master is made: libcosim's is optional
+    from .libcosim_engine import LibcosimMaster
+    from .master import Master
+    from .results import Results
+
 ENGINES = ("fmpy", "libcosim")
 
 
-def make_master(cfg, engine: str = "fmpy"):
+def make_master(cfg: SystemConfig, engine: str = "fmpy") -> Master | LibcosimMaster:
     """The master of an engine: ours (fmpy) or libcosim's (Jacobi only)."""
     if engine == "fmpy":
         from .master import Master
@@ -41,7 +47,7 @@ class RefusedError(Exception):
     a refused configuration like a ConfigError, found by the FMU rather than by the CLI."""
 
 
-def report_system(master, stream=None) -> None:
+def report_system(master: Master | LibcosimMaster, stream: Optional[TextIO] = None) -> None:
     """The warnings of a system and the presets it skipped, on stderr."""
     stream = stream if stream is not None else sys.stderr
     report = master.report()
@@ -53,7 +59,7 @@ def report_system(master, stream=None) -> None:
 
 
 def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, quiet: bool = False,
-             engine: str = "fmpy", animate: bool = False):
+             engine: str = "fmpy", animate: bool = False) -> tuple[Results, dict[str, Any], list[Path]]:
     """Run one configuration into ``out_dir``; returns (results, metrics, written paths).
 
     The order makes sure that nothing is lost or mixed (see :mod:`orchestration.output`):
@@ -73,13 +79,13 @@ def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, 
     The returned Results hold the (bounded, possibly decimated) rows the figures are drawn from.
     """
     from . import output, plots
+    from .master import Master
     from .metrics import compute
     from .recorder import Recorder, recorded_columns
 
     master = make_master(cfg, engine)
-    streaming = engine == "fmpy"          # libcosim's engine hands its rows over at the end
     recorder = None
-    if streaming:
+    if isinstance(master, Master):        # it streams; libcosim's engine hands its rows over at the end
         recorder = Recorder(Path(out_dir) / output.RESULTS, cfg.step_size, cfg.start_time,
                             output_interval=cfg.output_interval, record=cfg.record)
         recorder.check(recorded_columns(master))
@@ -88,7 +94,7 @@ def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, 
             report_system(master)
         progress = Progress(name) if not quiet else None
         try:
-            results = master.run(progress, sink=recorder) if streaming else master.run(progress)
+            results = master.run(progress, sink=recorder) if isinstance(master, Master) else master.run(progress)
         except (SimulationError, RunInterrupted) as err:
             if progress:
                 progress.close()
@@ -108,14 +114,14 @@ def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, 
             raise
         if progress:
             progress.close()
-        if interrupts.pending() is not None:      # the signal came after the last step
-            err = RunInterrupted(float(results.time[-1]) if len(results.time) else cfg.start_time,
-                                 interrupts.pending())
+        signum = interrupts.pending()
+        if signum is not None:                    # the signal came after the last step
+            late = RunInterrupted(float(results.time[-1]) if len(results.time) else cfg.start_time, signum)
             if recorder:
-                folder.fail(str(err), keep_partial=recorder.abandon(folder.file(output.PARTIAL)) is not None)
+                folder.fail(str(late), keep_partial=recorder.abandon(folder.file(output.PARTIAL)) is not None)
             else:
-                folder.fail(str(err), partial=results)
-            raise err
+                folder.fail(str(late), partial=results)
+            raise late
         folder.remove_earlier_run()
         if recorder:
             final = recorder.finish(folder.file(output.RESULTS))

@@ -19,7 +19,7 @@ from typing import Optional
 
 #: the signals deferred, and the exit code the shell convention gives each (128 + number)
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
-EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
+EXIT_CODES: dict[int, int] = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
 
 class Interrupted(Exception):

@@ -81,7 +81,7 @@ class _Samples:
         lib = libcosimc()
         self._real = lib.cosim_observer_slave_get_real_samples
         self._int = lib.cosim_observer_slave_get_integer_samples
-        for f, kind in ((self._real, ctypes.c_double), (self._int, ctypes.c_int)):
+        for f in (self._real, self._int):
             f.restype = ctypes.c_int64
             f.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_uint32, ctypes.c_int64, ctypes.c_size_t,
                           ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]

@@ -51,9 +51,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import partial
-from typing import Callable, Optional
+from typing import Any, Callable, Iterable, Optional, TypeVar
 
 import numpy as np
+import numpy.typing as npt
 
 from cranefmi import contract
 
@@ -120,7 +121,7 @@ class ExactSum:
         self.total = 0
         self.special = 0.0
 
-    def add(self, values) -> None:
+    def add(self, values: npt.ArrayLike) -> None:
         v = np.asarray(values, dtype=float).ravel()
         if not v.size:
             return
@@ -176,7 +177,7 @@ class Transition:
     zones: dict
 
 
-def find_transitions(results: Results, v_rest: float = V_REST):
+def find_transitions(results: Results, v_rest: float = V_REST) -> tuple[list[Transition], Optional[str]]:
     """The transitions of a run and where they come from: ``(list of Transition, source)``.
 
     ``source`` is ``"zones"`` (from ``planner.zone`` and ``planner.transition``), ``"motion"``
@@ -294,7 +295,7 @@ def _meas(key: str, measured: bool) -> str:
     return f"{stem}_meas_{unit}"
 
 
-def _running_max(old, chunk_values: np.ndarray):
+def _running_max(old: Optional[float], chunk_values: np.ndarray) -> Optional[float]:
     """``max(old, max(chunk_values))``, NaN propagating as numpy's max does (old None: none yet)."""
     if not chunk_values.size:
         return old
@@ -302,10 +303,21 @@ def _running_max(old, chunk_values: np.ndarray):
     return new if old is None else np.maximum(old, new)
 
 
+_T = TypeVar("_T")
+
+
+def _known(value: Optional[_T]) -> _T:
+    """``value``, set once the stream has read a sample (a running maximum, the first time, the
+    last rows): the metrics need one, so the ValueError is for a caller that skipped the checks."""
+    if value is None:
+        raise ValueError("no sample has been read")
+    return value
+
+
 class _RunFacts(_Accumulator):
     def finish(self, run: _Run, out: dict):
         r, stream = run.results, run.stream
-        out["simulated_time_s"] = float(stream.t_last - stream.t_first)
+        out["simulated_time_s"] = float(_known(stream.t_last) - _known(stream.t_first))
         out["steps"] = int(r.steps)
         out["complete"] = bool(r.complete)
 
@@ -313,17 +325,17 @@ class _RunFacts(_Accumulator):
 class _PeakSwing(_Accumulator):
     def __init__(self, theta, measured=False):
         self.theta, self.measured = theta, measured
-        self.peak = {a: None for a in SWING_AXES}
+        self.peak: dict[str, Optional[float]] = {a: None for a in SWING_AXES}
 
     def rows(self, chunk: _Chunk):
         for a in SWING_AXES:
             self.peak[a] = _running_max(self.peak[a], np.abs(chunk.rows(self.theta[a])))
 
     def finish(self, run: _Run, out: dict):
-        both = np.maximum(self.peak["x"], self.peak["y"])
+        both = np.maximum(_known(self.peak["x"]), _known(self.peak["y"]))
         out[_meas("peak_swing_deg", self.measured)] = float(np.degrees(both))
         for a in SWING_AXES:
-            out[_meas(f"peak_swing_{a}_deg", self.measured)] = float(np.degrees(self.peak[a]))
+            out[_meas(f"peak_swing_{a}_deg", self.measured)] = float(np.degrees(_known(self.peak[a])))
 
 
 def _tracking_error(chunk: _Chunk, position: dict[str, str], a: str) -> np.ndarray:
@@ -351,7 +363,7 @@ class _TrackingMoving(_Accumulator):
     def __init__(self, position, measured=False):
         self.position, self.measured = position, measured
         self.squares = {a: ExactSum() for a in AXES}
-        self.largest = {a: None for a in AXES}
+        self.largest: dict[str, Optional[float]] = {a: None for a in AXES}
         self.count = 0
 
     def rows(self, chunk: _Chunk):
@@ -367,19 +379,19 @@ class _TrackingMoving(_Accumulator):
         out[_meas("rms_tracking_error_moving_mm", self.measured)] = {
             a: float(1e3 * math.sqrt(self.squares[a].mean(self.count))) if moved else 0.0 for a in AXES}
         out[_meas("max_tracking_error_moving_mm", self.measured)] = {
-            a: float(1e3 * self.largest[a]) if moved else 0.0 for a in AXES}
+            a: float(1e3 * _known(self.largest[a])) if moved else 0.0 for a in AXES}
 
 
 class _Voltages(_Accumulator):
     def __init__(self):
-        self.largest = {a: None for a in AXES}
+        self.largest: dict[str, Optional[float]] = {a: None for a in AXES}
 
     def rows(self, chunk: _Chunk):
         for a in AXES:
             self.largest[a] = _running_max(self.largest[a], np.abs(chunk.row(VOLTAGE[a])))
 
     def finish(self, run: _Run, out: dict):
-        out["max_abs_u_V"] = {a: float(self.largest[a]) for a in AXES}
+        out["max_abs_u_V"] = {a: float(_known(self.largest[a])) for a in AXES}
 
 
 class _Observer(_Accumulator):
@@ -387,7 +399,7 @@ class _Observer(_Accumulator):
 
     def __init__(self, key, estimate, truth):
         self.key, self.estimate, self.truth = key, estimate, truth
-        self.largest = {a: None for a in SWING_AXES}
+        self.largest: dict[str, Optional[float]] = {a: None for a in SWING_AXES}
 
     def rows(self, chunk: _Chunk):
         for a in SWING_AXES:
@@ -395,7 +407,7 @@ class _Observer(_Accumulator):
             self.largest[a] = _running_max(self.largest[a], err)
 
     def finish(self, run: _Run, out: dict):
-        worst = max(self.largest[a] for a in SWING_AXES)
+        worst = max(_known(self.largest[a]) for a in SWING_AXES)
         out[self.key] = float(np.degrees(worst))
 
 
@@ -581,6 +593,7 @@ METRICS: tuple[Metric, ...] = (
 
 def needs(metric: Metric) -> tuple[str, ...]:
     """Every column a metric can read: its own and those of the transitions it relies on."""
+    extra: tuple[str, ...]
     if metric.transitions == "zones":
         extra = ZONES
     elif metric.transitions == "any":
@@ -597,7 +610,7 @@ class _Record:
         self.columns = list(columns)
         self._set = set(self.columns)
         if all(c in self._set for c in ZONES):
-            self.source = "zones"
+            self.source: Optional[str] = "zones"
         elif all(c in self._set for c in VELOCITY_REF.values()):
             self.source = "motion"
         else:
@@ -616,7 +629,7 @@ def _missing(metric: Metric, record: _Record) -> list[str]:
     return missing
 
 
-def plan(columns) -> tuple[list[Metric], list[dict]]:
+def plan(columns: Iterable[str]) -> tuple[list[Metric], list[dict]]:
     """The metrics a record of ``columns`` gives, and the ``omitted`` list (see :func:`compute`).
 
     It depends on the columns alone, so it is known before the first row."""
@@ -688,12 +701,14 @@ class MetricStream:
         # stream state
         self.rows_seen = 0
         self.next_sample = 0           # the first sample not yet handed to the accumulators
-        self.tail = None               # the last two rows (the read columns)
-        self.t_first = self.t_last = None
+        self.tail: Optional[np.ndarray] = None        # the last two rows (the read columns)
+        self.t_first: Optional[float] = None
+        self.t_last: Optional[float] = None
         self.closed = False
         # transitions
         self.kept: dict[int, _Kept] = {}
-        self.open_run = None           # [transition or None, zone, first sample] of the current run
+        # [transition or None, zone, first sample] of the current run
+        self.open_run: Optional[list[Any]] = None
         self.motion_count = 0          # transitions found from the motion so far
 
     # -- input ----------------------------------------------------------------------------------
@@ -702,7 +717,7 @@ class MetricStream:
             raise ValueError("the columns changed between windows")
         self.feed(first_row, data, self.t0 + self.h * np.arange(first_row, first_row + data.shape[0]))
 
-    def feed(self, first_row: int, data: np.ndarray, time) -> None:
+    def feed(self, first_row: int, data: np.ndarray, time: npt.ArrayLike) -> None:
         """Rows ``first_row``, ``first_row + 1``, ... (they must follow the rows fed before)."""
         if self.closed:
             raise ValueError("the stream is closed")
@@ -734,8 +749,9 @@ class MetricStream:
         self.closed = True
         n = self.rows_seen - 1
         if n >= 1 and self.next_sample < n:
-            first = self.rows_seen - self.tail.shape[0]
-            self._samples(self.tail, first, self.next_sample, n, final=True)
+            tail = _known(self.tail)
+            first = self.rows_seen - tail.shape[0]
+            self._samples(tail, first, self.next_sample, n, final=True)
             self.next_sample = n
 
     # -- output ---------------------------------------------------------------------------------
@@ -758,13 +774,13 @@ class MetricStream:
         for index in sorted(self.kept):
             k = self.kept[index]
             if self.source == "zones":
-                seg = {z: tuple(k.zones[z]) for z in _ZONE_ORDER if z in k.zones}
+                seg = {z: _span(k.zones[z]) for z in _ZONE_ORDER if z in k.zones}
                 end = seg[ZONE_DECEL][1] + 1 if ZONE_DECEL in seg else None
                 out.append(Transition(index, k.first, k.last, end, seg.get(ZONE_REST), seg))
             else:                                      # "decelerating" marks the moving samples here
                 moving, rest = k.zones.get(ZONE_DECEL), k.zones.get(ZONE_REST)
                 end = moving[1] + 1 if moving is not None and moving[1] + 1 < n else None
-                out.append(Transition(index, k.first, k.last, end, tuple(rest) if rest else None, {}))
+                out.append(Transition(index, k.first, k.last, end, _span(rest) if rest else None, {}))
         return out
 
     def _kept(self, index: int, column: str, row: int):
@@ -774,7 +790,7 @@ class MetricStream:
         raise KeyError(f"row {row} of transition {index} was not kept")
 
     def _last(self, column: str):
-        return self.tail[-1, self.index[column]]
+        return _known(self.tail)[-1, self.index[column]]
 
     # -- the samples ----------------------------------------------------------------------------
     def _samples(self, block: np.ndarray, first: int, k0: int, k1: int, final: bool) -> None:
@@ -867,7 +883,7 @@ class MetricStream:
 
     def _close_run(self, block, first, e):
         """The current run ended at sample e: keep the rows after it that the metrics read."""
-        t, z, _ = self.open_run
+        t, z, _ = _known(self.open_run)
         self.open_run = None
         if t is None or not self.captured or z not in _ENDS_READ:
             return
@@ -878,6 +894,12 @@ class MetricStream:
 
     def _row(self, block, first, row):
         return block[row - first, self._captured_idx].copy()
+
+
+def _span(first_last: list[int]) -> tuple[int, int]:
+    """A zone's ``[first, last]`` sample as a tuple."""
+    first, last = first_last
+    return first, last
 
 
 def compute(results: Results, g: float = 9.81) -> dict:
@@ -924,12 +946,13 @@ def settling(results: Results, position_mm: float = 1.0, swing_deg: float | None
     missing = [c for c in position_cols + swing_cols if not r.has(c)]
     if source is None:
         missing += [c for c in ZONES + _v(VELOCITY_REF) if not r.has(c)]
-    out = {"settling_time_s": None, "per_transition": [], "residual_swing_deg": None, "missing": missing}
+    out: dict[str, Any] = {"settling_time_s": None, "per_transition": [], "residual_swing_deg": None,
+                           "missing": missing}
     if n < 1 or source is None:
         return out
     h = float(r.meta.get("step_size", 0.01))
     chosen = _settling_transitions(transitions)
-    amp = None
+    amp: Optional[np.ndarray] = None
     if all(r.has(c) for c in swing_cols):
         w = np.sqrt(g / r[ROPE])
         amp = np.degrees(np.maximum(np.hypot(r[THETA["x"]], r[OMEGA["x"]] / w),
@@ -939,22 +962,23 @@ def settling(results: Results, position_mm: float = 1.0, swing_deg: float | None
     if not all(r.has(c) for c in position_cols) or (swing_deg is not None and amp is None):
         return out
     x, y, x_ref, y_ref = r[POSITION["x"]], r[POSITION["y"]], r[REFERENCE["x"]], r[REFERENCE["y"]]
-    per = []
+    per: list[Optional[float]] = []
     for t in chosen:
         start, end = t.end, t.dwell[1] + 1                             # plant rows
         rows = np.arange(start, end + 1)
         ref_rows = np.minimum(rows + 1, n)                              # sample k's reference is row k+1
         err_mm = 1e3 * np.hypot(x[rows] - x_ref[ref_rows], y[rows] - y_ref[ref_rows])
         ok = err_mm <= position_mm
-        if swing_deg is not None:
+        if swing_deg is not None and amp is not None:     # amp is known when swing_deg is given
             ok &= amp[rows] <= swing_deg
         if not ok[-1]:
             per.append(None)
             continue
         bad = np.flatnonzero(~ok)
         per.append(float((bad[-1] + 1) * h) if bad.size else 0.0)
-    settled = bool(per) and all(t is not None for t in per)
-    out["settling_time_s"] = max(per) if settled else None
+    times = [t for t in per if t is not None]
+    settled = bool(per) and len(times) == len(per)
+    out["settling_time_s"] = max(times) if settled else None
     out["per_transition"] = per
     return out
 

@@ -68,7 +68,7 @@ def system_structure(cfg: SystemConfig, resolved: Optional[tuple[dict, float]] =
     return root
 
 
-def export_osp(cfg: SystemConfig, path, resolved: Optional[tuple[dict, float]] = None) -> Path:
+def export_osp(cfg: SystemConfig, path: str | Path, resolved: Optional[tuple[dict, float]] = None) -> Path:
     """Write ``cfg`` as an OspSystemStructure.xml at ``path`` (temporary name, renamed when complete).
 
     Parameters

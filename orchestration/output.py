@@ -18,7 +18,7 @@ import fcntl
 import json
 import os
 from pathlib import Path
-from typing import Optional
+from typing import Any, Optional, Sequence, TextIO
 
 import numpy as np
 
@@ -37,9 +37,9 @@ PARTIAL_FIGURE_PREFIX = "partial-"
 class RunFolder:
     """The output folder of one run, locked while the run goes on (a context manager)."""
 
-    def __init__(self, path):
+    def __init__(self, path: str | Path):
         self.path = Path(path)
-        self._lock = None
+        self._lock: Optional[int] = None
 
     def __enter__(self) -> "RunFolder":
         try:
@@ -145,7 +145,7 @@ def write_csv(results: Results, path: Path) -> Path:
     return tmp
 
 
-def write_json(obj, path: Path) -> Path:
+def write_json(obj: Any, path: Path) -> Path:
     tmp = _tmp(Path(path))
     tmp.write_text(json.dumps(obj, indent=2, sort_keys=False) + "\n")
     return tmp
@@ -169,14 +169,14 @@ class CsvSink:
     ``finish()`` renames it to its final name; an unfinished stream never looks complete.
     """
 
-    def __init__(self, path, step_size: float, start_time: float = 0.0):
+    def __init__(self, path: str | Path, step_size: float, start_time: float = 0.0):
         self.path = Path(path)
         self.tmp = _tmp(self.path)
         self.h, self.t0 = step_size, start_time
-        self.file = None
+        self.file: Optional[TextIO] = None
         self.rows = 0
 
-    def __call__(self, first_row: int, columns, data):
+    def __call__(self, first_row: int, columns: Sequence[str], data: np.ndarray) -> None:
         if self.file is None:
             self.file = open(self.tmp, "w")
             self.file.write(",".join(["time"] + list(columns)) + "\n")
@@ -185,11 +185,13 @@ class CsvSink:
         self.rows += data.shape[0]
 
     def finish(self) -> Path:
+        if self.file is None:
+            raise ValueError("no row was streamed")
         self.file.close()
         os.replace(self.tmp, self.path)
         return self.path
 
-    def abandon(self):
+    def abandon(self) -> None:
         if self.file is not None:
             self.file.close()
         self.tmp.unlink(missing_ok=True)

@@ -29,13 +29,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Mapping, Optional, Union
+from typing import TYPE_CHECKING, Callable, Mapping, Optional, Union
 
 import numpy as np
 
 from cranefmi import contract
 
 from .master import Results
+
+if TYPE_CHECKING:                       # matplotlib is imported when a figure is drawn
+    from matplotlib.figure import Figure
 
 Need = Union[str, tuple[str, ...]]
 
@@ -102,7 +105,7 @@ def heading(name: str, title: str = "", fmus: Optional[Mapping[str, object]] = N
     return text
 
 
-def load_position(r: Results):
+def load_position(r: Results) -> tuple[Optional[np.ndarray], str]:
     """The load's position per row, ``(array (n, 3) or None, how)``.
 
     ``how`` is ``"recorded"`` (``plant.load_x/y/z``), ``"computed from <columns>"`` (as the plant
@@ -131,7 +134,7 @@ class _Signals:
         self.not_recorded: list[str] = []
         self.instead: list[tuple[str, str]] = []        # (wanted, drawn instead)
         self.notes: list[str] = []
-        self._spans = None
+        self._spans: Optional[list[tuple[float, float, str, str]]] = None
         self.shaded: list[str] = []                     # zone labels drawn, in order
 
     def get(self, column: str):
@@ -268,7 +271,7 @@ def _finish(fig, s: _Signals, ncols: int = 6):
     fig.get_layout_engine().set(rect=(0.0, y, 1.0, 1.0 - y))
 
 
-def original_reference(r: Results, axis: str):
+def original_reference(r: Results, axis: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Integrate the planned accelerations a_ref with the reference model (24)-(25)."""
     h = float(r.meta.get("step_size", 0.01))
     a = r[_c(f"a_{axis}_ref")][1:]
@@ -433,13 +436,15 @@ def goals(r: Results) -> list[tuple[int, float, float, float]]:
     n = r.data.shape[0] - 1
     refs = [r[_c(f"{a}_ref")] for a in "xyl"]
     transitions, _ = find_transitions(r)
-    out = []
+    out: list[tuple[int, float, float, float]] = []
     for t in transitions:
         sample = t.end if t.end is not None else t.last
         row = min(sample + 1, n)                      # sample k's reference is row k+1
-        out.append((t.index, *(float(v[row]) for v in refs)))
+        x, y, l = (float(v[row]) for v in refs)
+        out.append((t.index, x, y, l))
     if not out:
-        out.append((0, *(float(v[-1]) for v in refs)))
+        x, y, l = (float(v[-1]) for v in refs)
+        out.append((0, x, y, l))
     return out
 
 
@@ -532,7 +537,7 @@ class FigureSpec:
     description: str
     needs: tuple[Need, ...]
     optional: tuple[str, ...]
-    draw: Callable[[_Signals], object]
+    draw: Callable[[_Signals], Figure]
     title: str = ""
 
 
@@ -594,7 +599,7 @@ def missing(spec: FigureSpec, results: Results) -> list[str]:
     return out
 
 
-def draw(file: str, results: Results, title: str = "", fmus: Optional[Mapping[str, object]] = None):
+def draw(file: str, results: Results, title: str = "", fmus: Optional[Mapping[str, object]] = None) -> Figure:
     """The matplotlib figure ``file`` of :data:`FIGURES` (KeyError naming the columns it misses).
 
     ``title`` names the run (e.g. ``"(fast-III)"``); ``fmus`` ({role: FMU path or file name}) is

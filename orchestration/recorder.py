@@ -36,11 +36,11 @@ import math
 import os
 from fnmatch import fnmatchcase
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Optional, Sequence, TextIO
 
 import numpy as np
 
-from .master import Results
+from .master import Master, Results
 from .metrics import MetricStream
 from .system import ConfigError
 
@@ -54,7 +54,7 @@ INTERVAL_TOLERANCE = 1e-9
 _WRITE_ROWS = 256
 
 
-def output_every(output_interval, step_size: float) -> int:
+def output_every(output_interval: object, step_size: float) -> int:
     """n, the number of steps per recorded row, of ``output_interval`` [s] (None: every step).
 
     ConfigError unless it is a finite number of seconds > 0 that is a whole multiple of the step
@@ -82,7 +82,7 @@ def parse_record(text: str) -> list[str]:
     return patterns
 
 
-def _patterns(record) -> Optional[tuple[str, ...]]:
+def _patterns(record: object) -> Optional[tuple[str, ...]]:
     if record is None:
         return None
     items = parse_record(record) if isinstance(record, str) else record
@@ -92,7 +92,7 @@ def _patterns(record) -> Optional[tuple[str, ...]]:
     return tuple(dict.fromkeys(items))
 
 
-def recorded_columns(master) -> list[str]:
+def recorded_columns(master: Master) -> list[str]:
     """The columns a :class:`~orchestration.master.Master` records, known before its run.
 
     Every Real, Integer and Boolean output of every component, as ``<component>.<variable>``
@@ -149,7 +149,8 @@ class Recorder:
     max_figure_rows : the copy's size at most.
     """
 
-    def __init__(self, path, step_size: float, start_time: float = 0.0, output_interval=None,
+    def __init__(self, path: str | Path, step_size: float, start_time: float = 0.0,
+                 output_interval: Optional[float] = None,
                  record: Optional[Sequence[str]] = None, g: float = 9.81, figures: bool = True,
                  max_figure_rows: int = MAX_FIGURE_ROWS):
         self.path = Path(path)
@@ -162,10 +163,11 @@ class Recorder:
         self.columns: Optional[list[str]] = None       # every column of the run
         self.stream: Optional[MetricStream] = None
         self.figure_copy: Optional[_Decimated] = None
-        self.file = None
+        self.file: Optional[TextIO] = None
         self.rows_seen = 0                               # rows received
         self.rows_written = 0                            # rows in the CSV
-        self._last = None                                # (row, time, selected values) of the last row
+        # (row, time, selected values) of the last row
+        self._last: Optional[tuple[int, np.ndarray, np.ndarray]] = None
         self._last_written = -1                          # number of the last row in the CSV
         self.failed = False
         self.done = False
@@ -200,7 +202,7 @@ class Recorder:
         self._fmt = ",".join(["%.17g"] * (1 + len(self.selected))) + "\n"
 
     # -- the sink -------------------------------------------------------------------------------
-    def __call__(self, first_row: int, columns, data: np.ndarray) -> None:
+    def __call__(self, first_row: int, columns: Sequence[str], data: np.ndarray) -> None:
         """Rows ``first_row``, ``first_row + 1``, ... of the run (``Master.run(sink=...)``).
 
         A window that repeats rows already received is taken from the first new row on."""
@@ -221,6 +223,7 @@ class Recorder:
             first = first_row + skip
             rows = np.arange(first, first + data.shape[0])
             time = self.t0 + self.h * rows
+            assert self.stream is not None                  # _start made it
             self.stream.feed(first, data, time)
             if self.figure_copy is not None:
                 self.figure_copy.add(first, data)
@@ -235,6 +238,7 @@ class Recorder:
             raise
 
     def _write(self, time: np.ndarray, values: np.ndarray) -> None:
+        assert self.file is not None                        # _start opened it
         for i in range(0, time.shape[0], _WRITE_ROWS):
             block = np.column_stack([time[i:i + _WRITE_ROWS], values[i:i + _WRITE_ROWS]])
             self.file.write((self._fmt * block.shape[0]) % tuple(block.ravel().tolist()))
@@ -248,7 +252,7 @@ class Recorder:
             self._last_written = row
 
     # -- the end --------------------------------------------------------------------------------
-    def finish(self, final_path=None) -> Path:
+    def finish(self, final_path: Optional[str | Path] = None) -> Path:
         """Write the last row (if not recorded yet), close the CSV and rename it to ``final_path``
         (default: ``path``).  ValueError (and nothing left on disk) if it failed or got no row."""
         if self.failed or self.file is None:
@@ -268,7 +272,7 @@ class Recorder:
             self.stream.close()
         return final
 
-    def abandon(self, partial_path=None) -> Optional[Path]:
+    def abandon(self, partial_path: Optional[str | Path] = None) -> Optional[Path]:
         """End a failed or interrupted recording.
 
         What was written, with the last row received, is renamed to ``partial_path``; if no row
@@ -300,7 +304,7 @@ class Recorder:
     def figure_results(self, results: Results) -> Results:
         """The copy for the figures as Results (every column; see the module docstring)."""
         copy = self.figure_copy
-        if copy is None or copy.rows is None:
+        if copy is None or copy.rows is None or self.columns is None:    # _start sets columns before the copy
             raise ValueError("no copy for the figures was kept")
         k, count = copy.every, copy.count
         meta = dict(results.meta)

@@ -17,7 +17,7 @@ from __future__ import annotations
 import tomllib
 from dataclasses import replace
 from pathlib import Path
-from typing import Optional
+from typing import Iterable, Mapping, Optional
 
 from cranefmi import contract
 
@@ -52,7 +52,7 @@ def default_fmus(fmu_dir: Path = FMU_DIR) -> dict[str, Path]:
     return {role: Path(fmu_dir) / f"{RECIPES[role].model_name}.fmu" for role in ROLES}
 
 
-def paper_case(trajectory: str = "fast", scenario: str = "III", fmus: Optional[dict] = None,
+def paper_case(trajectory: str = "fast", scenario: str = "III", fmus: Optional[Mapping[str, Path]] = None,
                coupling: str = "gauss-seidel") -> SystemConfig:
     """The SystemConfig of one of the paper's six cases.
 
@@ -63,7 +63,7 @@ def paper_case(trajectory: str = "fast", scenario: str = "III", fmus: Optional[d
         raise ConfigError(f"unknown trajectory {trajectory!r}; choose one of {', '.join(TRAJECTORIES)}")
     if scenario not in PAPER_CASES:
         raise ConfigError(f"unknown scenario {scenario!r}; choose one of {', '.join(PAPER_CASES)}")
-    presets = {role: dict(values) for role, values in PAPER_CASES[scenario].items()}
+    presets: dict[str, dict[str, object]] = {role: dict(values) for role, values in PAPER_CASES[scenario].items()}
     presets.setdefault("planner", {})["trajectory"] = TRAJECTORIES[trajectory]
     components = default_fmus()
     components.update(fmus or {})
@@ -72,7 +72,7 @@ def paper_case(trajectory: str = "fast", scenario: str = "III", fmus: Optional[d
                         stop_when=STOP_WHEN, stop_estimate=STOP_ESTIMATE)
 
 
-def parse_rename(items, where: str = "--rename") -> dict[str, dict[str, str]]:
+def parse_rename(items: Iterable[str], where: str = "--rename") -> dict[str, dict[str, str]]:
     """``["controller.voltage_x=u_x", ...]`` -> ``{"controller": {"voltage_x": "u_x"}}``."""
     out: dict[str, dict[str, str]] = {}
     for item in items:
@@ -136,8 +136,8 @@ def _tables(path: Path, data: dict, key: str, problems: list[str]) -> dict[str, 
     return out
 
 
-def _schedules(path: Path, entries, problems: list[str]) -> list[Schedule]:
-    schedules = []
+def _schedules(path: Path, entries: object, problems: list[str]) -> list[Schedule]:
+    schedules: list[Schedule] = []
     if not isinstance(entries, list):
         problems.append(f"{path.name}: [[schedule]] entries must be tables")
         return schedules
@@ -160,7 +160,7 @@ def _schedules(path: Path, entries, problems: list[str]) -> list[Schedule]:
     return schedules
 
 
-def load_scenario_file(path, base: Optional[SystemConfig] = None) -> tuple[str, SystemConfig]:
+def load_scenario_file(path: str | Path, base: Optional[SystemConfig] = None) -> tuple[str, SystemConfig]:
     """Read a TOML scenario file; returns (name, SystemConfig).
 
     Keys: ``name``, ``description``, ``trajectory`` ("slow"/"fast"), ``scenario`` ("I"/"II"/

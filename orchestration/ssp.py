@@ -13,14 +13,10 @@ from __future__ import annotations
 
 import os
 import shutil
-import tempfile
 import zipfile
-from dataclasses import replace
 from pathlib import Path
 from typing import Optional
 from xml.etree import ElementTree as ET
-
-from fmpy import read_model_description
 
 from cranefmi import contract
 
@@ -141,7 +137,7 @@ def system_description(cfg: SystemConfig, name: str, sources: dict[str, str],
     return root
 
 
-def export_ssp(cfg: SystemConfig, path, name: str = "crane",
+def export_ssp(cfg: SystemConfig, path: str | Path, name: str = "crane",
                resolved: Optional[tuple[dict, float]] = None) -> Path:
     """Write ``cfg`` as an SSP archive at ``path`` (temporary name, renamed when complete).
 
@@ -164,11 +160,19 @@ def export_ssp(cfg: SystemConfig, path, name: str = "crane",
     return path
 
 
-def _typed_value(node) -> tuple[str, object]:
+def _attribute(node: ET.Element, name: str, where: str) -> str:
+    """The attribute ``name`` of ``node``; ConfigError naming ``where`` if the node lacks it."""
+    value = node.get(name)
+    if value is None:
+        raise ConfigError(f"{where}: {node.tag.rpartition('}')[2]} without the attribute {name!r}")
+    return value
+
+
+def _typed_value(node: ET.Element) -> tuple[str, object]:
     for kind in ("Real", "Integer", "Boolean"):
         typed = node.find(f"ssv:{kind}", NS)
         if typed is not None:
-            text = typed.get("value")
+            text = _attribute(typed, "value", f"parameter {node.get('name')!r}")
             if kind == "Real":
                 return kind, float(text)
             if kind == "Integer":
@@ -180,7 +184,7 @@ def _typed_value(node) -> tuple[str, object]:
 class SspSystem:
     """An SSP archive unpacked for a run; ``config`` is its SystemConfig, ``close()`` removes the files."""
 
-    def __init__(self, path, coupling: Optional[str] = None, validate: bool = True):
+    def __init__(self, path: str | Path, coupling: Optional[str] = None, validate: bool = True):
         self.path = Path(path)
         if not self.path.exists():
             raise ConfigError(f"SSP file {self.path} does not exist")
@@ -198,7 +202,7 @@ class SspSystem:
             self.close()
             raise
 
-    def _read(self, coupling):
+    def _read(self, coupling: Optional[str]) -> tuple[str, SystemConfig]:
         ssd = self.folder / "SystemStructure.ssd"
         if not ssd.exists():
             raise ConfigError(f"{self.path.name} has no SystemStructure.ssd")
@@ -206,9 +210,10 @@ class SspSystem:
         system = root.find("ssd:System", NS)
         if system is None:
             raise ConfigError(f"{self.path.name}: SystemStructure.ssd has no System")
-        components, params = {}, {}
+        components: dict[str, Path] = {}
+        params: dict[str, dict[str, object]] = {}
         for comp in system.findall("ssd:Elements/ssd:Component", NS):
-            name, source = comp.get("name"), comp.get("source", "")
+            name, source = _attribute(comp, "name", self.path.name), comp.get("source", "")
             if comp.get("type", FMU_TYPE) != FMU_TYPE:
                 raise ConfigError(f"{self.path.name}: component {name} is not an FMU ({comp.get('type')})")
             fmu = (self.folder / source).resolve()
@@ -220,9 +225,9 @@ class SspSystem:
                     raise ConfigError(f"{self.path.name}: component {name}: parameter files (.ssv) are not "
                                       "supported, use inline ParameterValues")
                 for p in binding.findall("ssd:ParameterValues/ssv:ParameterSet/ssv:Parameters/ssv:Parameter", NS):
-                    params.setdefault(name, {})[p.get("name")] = _typed_value(p)[1]
-        connections = tuple((c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
-                            for c in system.findall("ssd:Connections/ssd:Connection", NS))
+                    where = f"{self.path.name}: component {name}"
+                    params.setdefault(name, {})[_attribute(p, "name", where)] = _typed_value(p)[1]
+        connections = tuple(self._connection(c) for c in system.findall("ssd:Connections/ssd:Connection", NS))
         # the SSD lists sources first (for hosts that initialize in document order); our
         # master steps the roles in dataflow order, the others after them in document order
         rank = {role: i for i, role in enumerate(contract.ROLES)}
@@ -231,10 +236,11 @@ class SspSystem:
         start, stop, step = 0.0, None, 0.01
         if experiment is not None:
             start = float(experiment.get("startTime", 0.0))
-            stop = float(experiment.get("stopTime")) if experiment.get("stopTime") else None
+            stop_text = experiment.get("stopTime")
+            stop = float(stop_text) if stop_text else None
             fixed = experiment.find("ssd:Annotations/ssc:Annotation/osp:Algorithm/osp:FixedStepAlgorithm", NS)
             if fixed is not None:
-                step = float(fixed.get("baseStepSize"))
+                step = float(_attribute(fixed, "baseStepSize", self.path.name))
         if stop is None:
             raise ConfigError(f"{self.path.name}: the DefaultExperiment needs a stopTime")
         cfg = SystemConfig(components=components, parameters=params, connections=connections,
@@ -242,11 +248,18 @@ class SspSystem:
                            coupling=coupling or "gauss-seidel")
         return safe_name(root.get("name") or self.path.stem, "SSP system name"), cfg
 
-    def close(self):
+    def _connection(self, node: ET.Element) -> tuple[str, str, str, str]:
+        """(source, output, target, input) of a Connection; one to a connector of the system itself
+        (no startElement or endElement) is not supported."""
+        start, output, end, input_ = (_attribute(node, a, self.path.name)
+                                      for a in ("startElement", "startConnector", "endElement", "endConnector"))
+        return start, output, end, input_
+
+    def close(self) -> None:
         shutil.rmtree(self.folder, ignore_errors=True)
 
-    def __enter__(self):
+    def __enter__(self) -> SspSystem:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()

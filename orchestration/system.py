@@ -18,10 +18,17 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Mapping, Optional
+from typing import TYPE_CHECKING, Iterable, Mapping, Optional
+
+from fmpy import read_model_description
 
 from cranefmi import contract
-from fmpy import read_model_description
+
+if TYPE_CHECKING:
+    from fmpy.model_description import ModelDescription, ScalarVariable
+
+#: an explicit connection (an SSD's): (source component, its output, target component, its input)
+ExplicitConnection = tuple[str, str, str, str]
 
 
 class ConfigError(Exception):
@@ -30,7 +37,7 @@ class ConfigError(Exception):
     ``problems`` lists every problem found (the message joins them).
     """
 
-    def __init__(self, problems):
+    def __init__(self, problems: str | Iterable[str]):
         self.problems = [problems] if isinstance(problems, str) else list(problems)
         if len(self.problems) == 1:
             text = self.problems[0]
@@ -101,7 +108,7 @@ class ComponentInfo:
 
     name: str
     path: Path
-    model_description: object = field(repr=False)
+    model_description: ModelDescription = field(repr=False)
     role: Optional[str] = None
     renames: dict[str, str] = field(default_factory=dict)
 
@@ -124,7 +131,7 @@ class ComponentInfo:
         return {key: Port(self.name, v.name, v.type, _unit(v), v.valueReference, v.causality, key)
                 for key, v in self._by_key.items() if v.causality == causality}
 
-    def variable(self, key: str):
+    def variable(self, key: str) -> Optional[ScalarVariable]:
         """The fmpy ScalarVariable of system name ``key``, or None."""
         return self._by_key.get(key)
 
@@ -133,7 +140,7 @@ class ComponentInfo:
         return ComponentInfo(self.name, self.path, self.model_description, self.role, dict(renames))
 
 
-def _unit(variable) -> Optional[str]:
+def _unit(variable: ScalarVariable) -> Optional[str]:
     if variable.unit:
         return variable.unit
     if variable.declaredType is not None and getattr(variable.declaredType, "unit", None):
@@ -141,7 +148,7 @@ def _unit(variable) -> Optional[str]:
     return None
 
 
-def load_component(name: str, path, role: Optional[str] = None) -> ComponentInfo:
+def load_component(name: str, path: str | Path, role: Optional[str] = None) -> ComponentInfo:
     """Read the model description of ``path``; ConfigError if it is not a co-simulation FMU."""
     path = Path(path)
     if not path.exists():
@@ -203,11 +210,12 @@ class Wiring:
 
 def _role_problems(info: ComponentInfo, connected: set[Port]) -> list[str]:
     """What the contract asks of a role and ``info`` does not give (connected ports aside)."""
-    problems = []
+    problems: list[str] = []
     if info.role is None:
         return problems
     for sig in contract.for_role(info.role):
         causality = sig.causality_for(info.role)
+        assert causality is not None            # for_role gives the signals the role produces or consumes
         port = info.ports(causality).get(sig.name)
         if port is None:
             var = info.variable(sig.name)
@@ -226,7 +234,8 @@ def _role_problems(info: ComponentInfo, connected: set[Port]) -> list[str]:
     return problems
 
 
-def _pair_checks(src: Port, dst: Port, by_name, problems: list[str], unchecked: list[Connection]) -> None:
+def _pair_checks(src: Port, dst: Port, by_name: Mapping[str, ComponentInfo], problems: list[str],
+                 unchecked: list[Connection]) -> None:
     """Type and unit rules of one connection; unit-less Real pairs go to ``unchecked``."""
     if src.type != dst.type:
         problems.append(f"type mismatch: {src} is {src.type}, {dst} is {dst.type}")
@@ -239,13 +248,13 @@ def _pair_checks(src: Port, dst: Port, by_name, problems: list[str], unchecked: 
         unchecked.append(Connection(src, dst))
 
 
-def _unit_warnings(unchecked: list[Connection], by_name) -> list[str]:
+def _unit_warnings(unchecked: list[Connection], by_name: Mapping[str, ComponentInfo]) -> list[str]:
     """One warning per pair of components whose connections could not be unit-checked."""
     groups: dict[tuple[str, str], list[Connection]] = {}
     for c in unchecked:
         groups.setdefault((c.source.component, c.target.component), []).append(c)
     out = []
-    for (src, dst), conns in groups.items():
+    for conns in groups.values():
         unitless = sorted({by_name[c.source.component if not c.source.unit else c.target.component].path.name
                            for c in conns})
         pairs = ", ".join(f"{c.source} {unit_text(c.source.unit)} -> {c.target} {unit_text(c.target.unit)}"
@@ -254,7 +263,7 @@ def _unit_warnings(unchecked: list[Connection], by_name) -> list[str]:
     return out
 
 
-def _unfed_warnings(unfed: list[Port], by_name) -> list[str]:
+def _unfed_warnings(unfed: list[Port], by_name: Mapping[str, ComponentInfo]) -> list[str]:
     """One warning per component whose inputs have no producer and keep their start values."""
     groups: dict[str, list[Port]] = {}
     for port in unfed:
@@ -305,7 +314,10 @@ def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), us
         for port in comp.ports("output").values():
             outputs.setdefault(port.key, []).append(port)
     scenario = {s.name for s in contract.scenario_inputs()}
-    connections, unfed, quiet_unfed, unchecked = [], [], [], []
+    connections: list[Connection] = []
+    unfed: list[Port] = []
+    quiet_unfed: list[Port] = []
+    unchecked: list[Connection] = []
     for comp in components:
         for port in comp.ports("input").values():
             sources = [p for p in outputs.get(port.key, []) if p.component != comp.name]
@@ -333,7 +345,8 @@ def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), us
     return Wiring(connections, warnings, [f"{p.component}.{p.key}" for p in unfed + quiet_unfed])
 
 
-def infer_renames(components: list[ComponentInfo], connections) -> dict[str, dict[str, str]]:
+def infer_renames(components: list[ComponentInfo], connections: Iterable[ExplicitConnection]
+                  ) -> dict[str, dict[str, str]]:
     """Name mappings implied by explicit connections (an SSD's) whose one end has a contract name.
 
     A connection ``controller.voltage_x -> plant.u_x`` tells that the controller's
@@ -354,7 +367,8 @@ def infer_renames(components: list[ComponentInfo], connections) -> dict[str, dic
     return out
 
 
-def connect_explicit(components: list[ComponentInfo], connections, free_inputs: Iterable[str] = (),
+def connect_explicit(components: list[ComponentInfo], connections: Iterable[ExplicitConnection],
+                     free_inputs: Iterable[str] = (),
                      use_contract: bool = True) -> Wiring:
     """Validate a given connection list ``(source, output, target, input)`` (an SSD's), by own names.
 
@@ -367,7 +381,8 @@ def connect_explicit(components: list[ComponentInfo], connections, free_inputs: 
     scheduled = set(free_inputs)
     problems: list[str] = []
     unchecked: list[Connection] = []
-    out, fed = [], {}
+    out: list[Connection] = []
+    fed: dict[str, Port] = {}
     for source, output, target, input_ in connections:
         where = f"(connection {source}.{output} -> {target}.{input_})"
         missing = [comp for comp in (source, target) if comp not in by_name]
@@ -392,7 +407,8 @@ def connect_explicit(components: list[ComponentInfo], connections, free_inputs: 
         fed[label] = src
         _pair_checks(src, dst, by_name, problems, unchecked)
         out.append(Connection(src, dst))
-    unfed, quiet_unfed = [], []
+    unfed: list[Port] = []
+    quiet_unfed: list[Port] = []
     scenario = {s.name for s in contract.scenario_inputs()}
     for comp in components:
         for port in comp.ports("input").values():

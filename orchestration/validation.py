@@ -13,8 +13,16 @@ from typing import Optional
 import numpy as np
 
 from .config import COUPLINGS, SystemConfig, check_stop_time, coerce
-from .system import (ComponentInfo, ConfigError, Connection, apply_renames, connect, connect_explicit,
-                     infer_renames, load_component)
+from .system import (
+    ComponentInfo,
+    ConfigError,
+    Connection,
+    apply_renames,
+    connect,
+    connect_explicit,
+    infer_renames,
+    load_component,
+)
 
 
 class System:
@@ -99,13 +107,17 @@ class System:
                     except ConfigError as err:
                         problems.append(str(err))
                     self.parameters.setdefault(comp, {})[name] = value
+
+        def declares(comp: str, name: str, causality: str) -> bool:
+            var = by_name[comp].variable(name) if comp in by_name else None
+            return var is not None and var.causality == causality
+
         self.init_links = []
         for link in self.config.init_links:
             src, out, dst, param = link
             missing = [f"{comp} has no {causality} {name!r}" for comp, name, causality in
                        ((src, out, "output"), (dst, param, "parameter"))
-                       if not (comp in by_name and by_name[comp].variable(name) is not None
-                               and by_name[comp].variable(name).causality == causality)]
+                       if not declares(comp, name, causality)]
             if missing:
                 self.skipped.append({"preset": f"{dst}.{param} = {src}.{out}", "value": None,
                                      "reason": "; ".join(missing)})

@@ -31,8 +31,7 @@ the instance, so every callback that computes anything catches its errors and lo
 import ctypes
 import math
 
-from pythonfmu import (DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Boolean,
-                       Integer, Real)
+from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
 
 

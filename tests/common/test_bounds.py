@@ -15,8 +15,8 @@ import pytest
 
 from controller_fmu.variables import VARIABLES as CONTROLLER
 from crane_plant_fmu.variables import VARIABLES as PLANT
-from planner_fmu.variables import VARIABLES as PLANNER
 from orchestration.fmu import ERROR, OK, FmuInstance
+from planner_fmu.variables import VARIABLES as PLANNER
 
 ROLES = ("plant", "controller", "planner")
 TABLES = {"plant": PLANT, "controller": CONTROLLER, "planner": PLANNER}

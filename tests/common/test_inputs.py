@@ -16,8 +16,8 @@ import pytest
 
 from controller_fmu.variables import VARIABLES as CONTROLLER
 from crane_plant_fmu.variables import VARIABLES as PLANT
-from planner_fmu.variables import VARIABLES as PLANNER
 from orchestration.fmu import ERROR, OK, WARNING, FmuInstance
+from planner_fmu.variables import VARIABLES as PLANNER
 
 ROLES = ("plant", "controller", "planner")
 INPUTS = {role: [v for v in table if v.causality == "input"]

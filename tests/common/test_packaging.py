@@ -75,7 +75,7 @@ def test_requirements_list_what_the_code_imports(build, role):
         sources = {n: z.read(n).decode() for n in z.namelist() if n.startswith("resources/") and n.endswith(".py")}
     shipped = {n.split("/")[1].removesuffix(".py") for n in sources}
     imported = set()
-    for name, text in sources.items():
+    for text in sources.values():
         for node in ast.walk(ast.parse(text)):
             if isinstance(node, ast.Import):
                 imported |= {a.name.split(".")[0] for a in node.names}

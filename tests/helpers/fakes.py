@@ -4,8 +4,8 @@ Each is built from a generated package with a name unique to it (pythonfmu FMUs 
 ``sys.modules`` per process), reusing the real plant's variable table with rows dropped or
 their unit changed.  Their doStep does nothing: they exist for start-up validation.
 """
-from pathlib import Path
 import textwrap
+from pathlib import Path
 
 from orchestration.build import FmuRecipe, build_fmu
 

@@ -67,8 +67,8 @@ def read_ssd(ssp):
 
 def build_container(ssp, outputs):
     """Build ``<ssp stem>.fmu`` next to ``ssp`` from it; expose ``outputs`` ({component: [names]})."""
-    from fmu_manipulation_toolbox.container import FMUContainerError
     from fmu_manipulation_toolbox.assembly import AssemblyError
+    from fmu_manipulation_toolbox.container import FMUContainerError
 
     ssp = Path(ssp)
     sources, bindings, _ = read_ssd(ssp)

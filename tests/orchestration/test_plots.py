@@ -12,7 +12,7 @@ import pytest
 
 from cranefmi import contract
 from orchestration import plots
-from tests.orchestration.test_metrics import ESTIMATES, N, PLANNED, TRUE_STATE, H, record, results
+from tests.orchestration.test_metrics import ESTIMATES, PLANNED, TRUE_STATE, H, N, record, results
 from tests.orchestration.test_metrics import ZONES as ZONES_COLUMNS
 
 ALL = ["fig08_trajectories.png", "fig09_voltages.png", "fig10_observer_errors.png", "fig11_swing.png",

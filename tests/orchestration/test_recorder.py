@@ -18,7 +18,7 @@ from orchestration.metrics import MetricStream, compute
 from orchestration.recorder import Recorder, _Decimated, output_every, parse_record, recorded_columns
 from orchestration.scenarios import paper_case
 from orchestration.system import ConfigError
-from tests.orchestration.test_metrics import ESTIMATES, G, N, TRUE_STATE, ZONES, c, record, reference, results
+from tests.orchestration.test_metrics import ESTIMATES, TRUE_STATE, ZONES, G, N, c, record, reference, results
 
 ROOT = Path(__file__).resolve().parents[2]
 H = 0.01
@@ -229,7 +229,8 @@ def test_the_motion_fallback_streams_too():
     for r in (results(record(v_l=v_l), drop=ZONES), results(record(v_x=v_x), drop=ZONES)):
         for w in (1, 2, 4):
             stream = MetricStream(r.columns, H, G)
-            feed(lambda first, _cols, data: stream.feed(first, data, r.time[first:first + data.shape[0]]), r, [w])
+            feed(lambda first, _cols, data, stream=stream, r=r:
+                 stream.feed(first, data, r.time[first:first + data.shape[0]]), r, [w])
             assert repr(stream.metrics(r)) == repr(compute(r, g=G))
 
 
@@ -250,7 +251,8 @@ def test_a_transition_number_that_comes_back():
     assert m["transitions"][0]["peak_swing_deg"] == pytest.approx(np.degrees(0.3))   # rows 0..30
     for w in (1, 3, 7):
         stream = MetricStream(r.columns, H, G)
-        feed(lambda first, _cols, data: stream.feed(first, data, r.time[first:first + data.shape[0]]), r, [w])
+        feed(lambda first, _cols, data, stream=stream, r=r:
+             stream.feed(first, data, r.time[first:first + data.shape[0]]), r, [w])
         assert repr(stream.metrics(r)) == repr(m)
 
 

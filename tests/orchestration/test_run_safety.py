@@ -237,7 +237,7 @@ def test_two_concurrent_runs_into_one_folder(fmus, tmp_path, offset):
     finished = [o for o in outcomes if o[1] == 0]
     refused = [o for o in outcomes if o[1] != 0]
     assert finished, outcomes
-    for stop, code, _, stderr in refused:
+    for _, code, _, stderr in refused:
         assert code == 2 and error_line(stderr).startswith(f"{out} is in use by another crane run (pid ")
     # the folder holds the complete results of the run that finished last, never a mixture
     steps = read_csv(out / output.RESULTS).steps

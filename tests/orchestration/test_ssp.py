@@ -10,7 +10,7 @@ from orchestration.master import Master
 from orchestration.scenarios import paper_case
 from orchestration.ssp import NS, SspSystem, export_ssp
 from orchestration.system import ConfigError
-from tests.orchestration.fakes import build_fake_plant
+from tests.helpers.fakes import build_fake_plant
 
 
 @pytest.fixture(scope="module")
@@ -96,6 +96,15 @@ def test_a_connection_to_a_missing_connector_is_named(ssp, tmp_path):
     with SspSystem(_edited(ssp, tmp_path, rename)) as system:
         with pytest.raises(ConfigError, match="has no output 'theta_x_measured'"):
             Master(system.config)
+
+
+def test_a_connection_to_a_system_connector_is_refused_by_name(ssp, tmp_path):
+    # SSP allows a connection to the system's own connectors (no startElement); ours have none
+    def to_the_system(root):
+        next(iter(root.findall("ssd:System/ssd:Connections/ssd:Connection", NS))).attrib.pop("startElement")
+
+    with pytest.raises(ConfigError, match="edited.ssp: Connection without the attribute 'startElement'"):
+        SspSystem(_edited(ssp, tmp_path, to_the_system))
 
 
 @pytest.mark.parametrize("entry", ["../outside.txt", "/tmp/absolute.txt", "resources/../../up.txt"])

@@ -7,7 +7,6 @@ import pytest
 from controller_fmu.model import ControllerModel, ControllerParameters
 from controller_fmu.variables import INPUTS as CONTROLLER_INPUTS
 from orchestration.master import Master
-from orchestration.metrics import compute
 from orchestration.scenarios import paper_case
 
 CASES = [(t, s) for t in ("slow", "fast") for s in ("I", "II", "III")]
@@ -52,7 +51,7 @@ def test_jacobi_coupling_is_stable_and_positions(runs):
 
 
 def test_the_run_stops_when_the_experiment_ends(runs):
-    for (trajectory, scenario), (results, m) in ((k, v) for k, v in runs.items() if len(k) == 2):
+    for (trajectory, _), (results, m) in ((k, v) for k, v in runs.items() if len(k) == 2):
         t_end = results["planner.t_end"][-1]
         assert results.time[-1] == pytest.approx(t_end, abs=1e-9)
         cycle = {"slow": 2 * (9 + 4), "fast": 2 * (5 + 4)}[trajectory]

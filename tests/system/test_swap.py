@@ -189,7 +189,7 @@ def offline_closed_loop(scenario, trajectory, coupling, steps):
                        initial_state(pl_row["x_ref"], pl_row["y_ref"], pl_row["l_ref"]))
     pt_row = plant.outputs()
     rows = [(pl_row, c_row, pt_row)]
-    for k in range(steps):
+    for _ in range(steps):
         pl_prev, c_prev, pt_prev = rows[-1]
         pl_row = dict(zip(PLANNER_STEP_OUTPUTS, planner.step(1, *(c_prev[n] for n in PLANNER_INPUTS))))
         pl_seen = pl_row if coupling == "gauss-seidel" else pl_prev
@@ -331,7 +331,7 @@ def test_steps_are_exact_for_piecewise_constant_inputs():
         w = np.array([*u, *wind, 1.0])
         model.set_inputs(*u, *wind)
         model.step(H, k * H)
-        z = solve_ivp(lambda t, s: A @ s + B @ w, (0, H), z, method="DOP853", rtol=1e-12, atol=1e-14).y[:, -1]
+        z = solve_ivp(lambda t, s, w=w: A @ s + B @ w, (0, H), z, method="DOP853", rtol=1e-12, atol=1e-14).y[:, -1]
         assert np.abs(model.z - z).max() <= 1e-11, k
     outputs = dict(zip(LINEAR_OUTPUTS, model.outputs()))
     assert outputs["x_meas"] == outputs["x"] and outputs["theta_y_meas"] == outputs["theta_y"]
