@@ -128,7 +128,11 @@ def _print_metrics(m: dict):
 def _cmd_run(args) -> int:
     if args.ssp:
         return _run_ssp(args)
-    name, cfg = _config_from_args(args)
+    return _run_and_report(args, *_config_from_args(args))
+
+
+def _run_and_report(args, name: str, cfg) -> int:
+    """Run ``cfg`` into its folder (``--out``, default results/<name>) and print what it gives."""
     out = Path(args.out) if args.out else DEFAULT_OUT / name
     _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures, engine=args.engine, animate=args.animate)
     _print_metrics(metrics)
@@ -158,12 +162,7 @@ def _run_ssp(args) -> int:
             name += f"-{args.coupling}"
         if args.engine != "fmpy":
             name += f"-{args.engine}"
-        out = Path(args.out) if args.out else DEFAULT_OUT / name
-        _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures, engine=args.engine, animate=args.animate)
-    _print_metrics(metrics)
-    for path in written:
-        print(f"  wrote {path}")
-    return 0
+        return _run_and_report(args, name, cfg)
 
 
 def _cmd_export_ssp(args) -> int:

@@ -305,7 +305,6 @@ def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), us
     if len(set(names)) != len(names):
         raise ConfigError(f"component names must be unique: {names}")
     problems: list[str] = []
-    warnings: list[str] = []
     free = set(free_inputs)
     _check_free(components, free, problems)
     by_name = {c.name: c for c in components}
@@ -335,14 +334,7 @@ def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), us
                 continue
             _pair_checks(sources[0], port, by_name, problems, unchecked)
             connections.append(Connection(sources[0], port))
-    if use_contract:
-        connected = {c.source for c in connections} | {c.target for c in connections}
-        for comp in components:
-            problems += _role_problems(comp, connected)
-    if problems:
-        raise ConfigError(_ordered(problems))
-    warnings = _unit_warnings(unchecked, by_name) + _unfed_warnings(unfed, by_name)
-    return Wiring(connections, warnings, [f"{p.component}.{p.key}" for p in unfed + quiet_unfed])
+    return _wiring(components, connections, problems, unchecked, unfed, quiet_unfed, use_contract)
 
 
 def infer_renames(components: list[ComponentInfo], connections: Iterable[ExplicitConnection]
@@ -415,14 +407,21 @@ def connect_explicit(components: list[ComponentInfo], connections: Iterable[Expl
             label = f"{comp.name}.{port.key}"
             if label not in fed and label not in scheduled:
                 (quiet_unfed if comp.role and port.key in scenario else unfed).append(port)
+    return _wiring(components, out, problems, unchecked, unfed, quiet_unfed, use_contract)
+
+
+def _wiring(components: list[ComponentInfo], connections: list[Connection], problems: list[str],
+            unchecked: list[Connection], unfed: list[Port], quiet_unfed: list[Port], use_contract: bool) -> Wiring:
+    """The end of both ways to connect: the contract's checks, every problem at once, the warnings."""
     if use_contract:
-        connected = {c.source for c in out} | {c.target for c in out}
+        connected = {c.source for c in connections} | {c.target for c in connections}
         for comp in components:
             problems += _role_problems(comp, connected)
     if problems:
         raise ConfigError(_ordered(problems))
+    by_name = {c.name: c for c in components}
     warnings = _unit_warnings(unchecked, by_name) + _unfed_warnings(unfed, by_name)
-    return Wiring(out, warnings, [f"{p.component}.{p.key}" for p in unfed + quiet_unfed])
+    return Wiring(connections, warnings, [f"{p.component}.{p.key}" for p in unfed + quiet_unfed])
 
 
 def _ordered(problems: list[str]) -> list[str]:
