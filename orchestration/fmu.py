@@ -181,6 +181,18 @@ class FmuInstance:
             return err.status
         return OK if result is None or isinstance(result, (list, bytes)) else int(result)
 
+    # -- reuse -----------------------------------------------------------------------------------
+    def reset(self, t: float = 0.0) -> None:
+        """fmi2Reset: back to the state fmi2Instantiate left it in, every variable at its start
+        value, with the binary still loaded and the files still unpacked (what a run on kept
+        instances needs, see :class:`orchestration.master.Session`).
+
+        The log is cleared first, so that every message in it belongs to the next run.
+        :class:`SimulationError` at time ``t`` if the FMU refuses.
+        """
+        self.messages.clear()
+        self.call("fmi2Reset", t)
+
     # -- the end ---------------------------------------------------------------------------------
     def close(self) -> None:
         """Terminate and free the instance (if instantiated), unload it, remove its files."""

@@ -16,26 +16,33 @@ Recording
     Row 0 holds the outputs after initialization at t_0; row k+1 the outputs after the step
     [t_k, t_k+1], time-stamped t_k+1.  A discrete component's row k+1 is what it holds over
     that step (its sample-k output); the plant's is its state at t_k+1.
+
+Kept instances
+    ``Master(config).run(session=s)`` runs on the instances a :class:`Session` keeps from one
+    run to the next (``fmi2Reset`` in between, then the run's own parameters) instead of
+    instantiating the FMUs anew: what a sweep worker does, run after run.
 """
 from __future__ import annotations
 
 import signal
+import threading
 import time as _time
+from pathlib import Path
 from typing import Callable, Optional
 
 import numpy as np
 
 from . import interrupts
 from .config import COUPLINGS, MAX_STEPS, Schedule, SystemConfig, check_stop_time, coerce
-from .fmu import SimulationError, open_instance
+from .fmu import FATAL, FmuInstance, SimulationError, open_instance
 from .interrupts import RunInterrupted
 from .results import Results
 from .stepper import Component, Stepper
-from .system import ConfigError
+from .system import ComponentInfo, ConfigError
 from .validation import System, validate
 
-__all__ = ["Master", "SystemConfig", "Schedule", "Results", "SimulationError", "RunInterrupted", "COUPLINGS",
-           "MAX_STEPS", "check_stop_time", "coerce", "Stepper"]
+__all__ = ["Master", "Session", "SystemConfig", "Schedule", "Results", "SimulationError", "RunInterrupted",
+           "COUPLINGS", "MAX_STEPS", "check_stop_time", "coerce", "Stepper"]
 
 
 class Master:
@@ -85,12 +92,13 @@ class Master:
 
     # -- run ------------------------------------------------------------------------------
     def run(self, progress: Optional[Callable[[float, float], None]] = None, sink=None,
-            window: int = 4096) -> Results:
+            window: int = 4096, session: Optional["Session"] = None) -> Results:
         """Run to the stop time (or until ``stop_when``).
 
         With ``sink``, a callable ``sink(first_row, columns, data)``, the recorded rows are
         handed over in blocks of ``window`` steps as the run goes (memory stays constant) and
-        the returned Results hold no rows.  Every instance is freed whatever happens.  A
+        the returned Results hold no rows.  Every instance is freed whatever happens (with
+        ``session``: given back to it, see :class:`Session`).  A
         component failure raises :class:`SimulationError`, an interrupt (SIGINT, SIGTERM)
         :class:`RunInterrupted`; both carry the partial results (``err.results``, marked
         incomplete) and ``err.during_startup`` (True if it came before the first step).
@@ -106,11 +114,12 @@ class Master:
         self.startup_time = None
         stepper = None
         k = 0
+        failure: Optional[BaseException] = None
         # SIGINT/SIGTERM are recorded, never raised inside an FMU's code; the loop stops
         # between steps (see orchestration.interrupts)
         with interrupts.deferred():
             try:
-                self._initialize(components, t0)
+                self._initialize(components, t0, session)
                 interrupts.check()
                 stepper = Stepper(components, self.connections, cfg.coupling, cfg.schedules, t0, h, self.stop_when)
                 stepper.recorder.allocate(window + 1 if sink is not None else n_max + 1)
@@ -118,6 +127,7 @@ class Master:
                 k = stepper.loop(t0, h, n_max, progress, _deduplicated(sink) if sink is not None else None,
                                  interrupts.pending)
             except (SimulationError, KeyboardInterrupt, interrupts.Interrupted) as err:
+                failure = err
                 k = stepper.steps_done if stepper is not None else 0
                 if not isinstance(err, SimulationError):
                     err = RunInterrupted(t0 + k * h, getattr(err, "signum", signal.SIGINT))
@@ -125,9 +135,15 @@ class Master:
                 err.during_startup = stepper is None
                 err.results = self._results(stepper, t0, h, k, False, _time.perf_counter() - started, str(err))
                 raise err from None
+            except BaseException as err:
+                failure = err
+                raise
             finally:
-                for c in components:
-                    c.instance.close()
+                if session is None:
+                    for c in components:
+                        c.instance.close()
+                else:
+                    session.give_back(components, failure)
         return self._results(stepper, t0, h, k, True, _time.perf_counter() - started, None)
 
     def _results(self, stepper: Optional[Stepper], t0, h, k, complete, wall, error) -> Results:
@@ -140,8 +156,10 @@ class Master:
         else:
             columns, data = [], np.zeros((0, 0))
         keep = _unique_columns(columns)
+        if len(keep) < len(columns):     # else the rows as they are: the metrics read them without a copy
+            data = data[:, keep]
         return Results(time=t0 + h * np.arange(data.shape[0]), columns=[columns[i] for i in keep],
-                       data=data[:, keep], complete=complete, wall_time=wall, steps=k, error=error,
+                       data=data, complete=complete, wall_time=wall, steps=k, error=error,
                        meta={"coupling": self.config.coupling, "step_size": h,
                              "components": {i.name: str(i.path) for i in self.infos},
                              # unpacking, loading and initializing the FMUs, before the first step
@@ -152,11 +170,15 @@ class Master:
         return {"warnings": list(self.warnings), "presets_skipped": [dict(s) for s in self.skipped],
                 "renames": {c: dict(m) for c, m in self.renames.items()}, "stop": self.stop_rule}
 
-    def _initialize(self, components: list[Component], t0: float) -> None:
+    def _initialize(self, components: list[Component], t0: float, session: Optional["Session"] = None) -> None:
         """Open and initialize every component in order, appending each to ``components`` (so
-        that the caller frees whatever was opened, whatever fails)."""
+        that the caller frees whatever was opened, whatever fails).  With ``session`` the
+        instances come from it, reset."""
         for info in self.infos:
-            inst = open_instance(info.path, info.name, info.model_description, t0)
+            if session is None:
+                inst = open_instance(info.path, info.name, info.model_description, t0)
+            else:
+                inst = session.take(info, t0)
             components.append(Component(info, inst))
         by_name = {c.name: c for c in components}
         for c in components:
@@ -172,6 +194,84 @@ class Master:
                 var = c.info.variable(name)
                 inst.write(var, coerce(var, value, f"{c.name}.{name}"), t0)
             inst.call("fmi2ExitInitializationMode", t0)
+
+
+class Session:
+    """FMU instances kept open from one run to the next: ``Master(config).run(session=s)``.
+
+    A run takes each component's instance from the session: one that an earlier run gave back,
+    with the same instance name and the same FMU (path and GUID), after ``fmi2Reset``; else a
+    new one.  The run then initializes it exactly as a new instance (setup, initialization
+    mode, its own parameters), so it makes the same calls with the same values: fmi2Reset puts
+    an FMU back in the state fmi2Instantiate left it in.  An FMU that refuses the reset gets a
+    new instance instead.
+
+    After the run the instances go back to the session instead of being freed, unless the run
+    may have left one unusable: an ``fmi2Fatal`` from it, or an exception that is neither a
+    :class:`SimulationError` nor an interrupt recorded between two steps.  Such an instance is
+    freed.  :meth:`close` (or the end of a ``with`` block) frees them all.
+
+    An instance is lent to one run at a time (thread-safe); ``opened`` and ``reused`` count the
+    instances instantiated and reset.
+    """
+
+    def __init__(self):
+        self._idle: dict[tuple[str, str, str], list[FmuInstance]] = {}
+        self._lock = threading.Lock()
+        self.opened = 0
+        self.reused = 0
+
+    @staticmethod
+    def _key(name: str, path, model_description) -> tuple[str, str, str]:
+        return name, str(Path(path).resolve()), str(model_description.guid)
+
+    def take(self, info: ComponentInfo, t: float) -> FmuInstance:
+        """A reset instance of component ``info`` (a :class:`~orchestration.system.ComponentInfo`),
+        or a new one; SimulationError naming it at time ``t`` if it cannot be instantiated."""
+        key = self._key(info.name, info.path, info.model_description)
+        with self._lock:
+            idle = self._idle.get(key)
+            inst = idle.pop() if idle else None
+        if inst is not None:
+            try:
+                inst.reset(t)
+            except SimulationError:
+                inst.close()
+            else:
+                with self._lock:
+                    self.reused += 1
+                return inst
+        inst = open_instance(info.path, info.name, info.model_description, t)
+        with self._lock:
+            self.opened += 1
+        return inst
+
+    def give_back(self, components: list[Component], failure: Optional[BaseException] = None) -> None:
+        """The instances of a run that ended with ``failure`` (None: it completed)."""
+        for c in components:
+            inst = c.instance
+            usable = (failure is None or isinstance(failure, interrupts.Interrupted)
+                      or (isinstance(failure, SimulationError)
+                          and (failure.component != c.name or failure.status < FATAL)))
+            if not usable:
+                inst.close()
+                continue
+            with self._lock:
+                self._idle.setdefault(self._key(inst.name, inst.path, inst.md), []).append(inst)
+
+    def close(self) -> None:
+        """Free every instance the session keeps."""
+        with self._lock:
+            kept = [inst for idle in self._idle.values() for inst in idle]
+            self._idle.clear()
+        for inst in kept:
+            inst.close()
+
+    def __enter__(self) -> "Session":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 def _deduplicated(sink):

@@ -1,17 +1,25 @@
 """Sweeps on Dask: per-run results independent of the worker count, crashed workers, outputs."""
+import contextlib
 import csv
+import io
 import json
 import math
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from orchestration.build import ROOT
-from orchestration.sweep import (SUMMARISED, TEST_CRASH_ENV, TIMING_COLUMNS, execute, load_sweep_file,
-                                 make_tasks, run_plain)
+from orchestration.sweep import (
+    SUMMARISED,
+    execute,
+    load_sweep_file,
+    make_tasks,
+    run_fresh,
+    run_one,
+    run_plain,
+    run_sweep,
+    worker_session,
+)
+from tests.sweep.crashing import CrashOn, sigint_disposition
 from tests.sweep.helpers import write_sweep
 
 #: faults of every kind; l_low = 0.30 m breaks eq. 43 at initialization (a failed run), and a
@@ -38,7 +46,7 @@ duration = {{ uniform = [0.1, 0.3] }}
 
 
 def without_timing(rows):
-    return [{k: v for k, v in r.items() if k not in TIMING_COLUMNS} for r in rows]
+    return [r.without_timing() for r in rows]
 
 
 def test_same_file_and_seed_same_runs_on_1_and_2_workers_and_in_a_plain_loop(sweep_file):
@@ -46,30 +54,55 @@ def test_same_file_and_seed_same_runs_on_1_and_2_workers_and_in_a_plain_loop(swe
     tasks = make_tasks(spec)
     one = execute(tasks, workers=1)
     two = execute(make_tasks(load_sweep_file(spec.path)), workers=2)
-    plain = run_plain(tasks)
+    plain = run_plain(tasks, worker=run_fresh)               # new instances for every run
     assert (one.workers, two.workers) == (1, 2)
-    assert [r["index"] for r in one.rows] == list(range(6))
+    assert [r.index for r in one.rows] == list(range(6))
     assert without_timing(one.rows) == without_timing(two.rows) == without_timing(plain)
-    statuses = [r["status"] for r in one.rows]
+    statuses = [r.status for r in one.rows]
     assert "complete" in statuses and "crashed" not in statuses
     for row in one.rows:
-        if row["parameters"]["planner.l_low"] == 0.30:
-            assert row["status"] == "failed" and "eq. 43" in row["cause"]
-        if row["status"] == "failed":
-            assert " failed at t = " in row["cause"]                   # component, time and message
+        if row.parameters["planner.l_low"] == 0.30:
+            assert row.status == "failed" and "eq. 43" in row.cause
+        if row.status == "failed":
+            assert " failed at t = " in row.cause                      # component, time and message
+
+
+def test_kept_instances_give_the_rows_of_new_ones(sweep_file):
+    """A worker resets its instances between runs: the rows are those of new instances, bit for
+    bit, whatever ran before (complete runs, a refusal at initialization, a divergence)."""
+    tasks = make_tasks(load_sweep_file(sweep_file(BODY.format(runs=8))))
+    session = worker_session()
+    opened, reused = session.opened, session.reused
+    kept = run_plain(tasks, worker=run_one)
+    fresh = run_plain(tasks, worker=run_fresh)
+    assert {r.status for r in kept} == {"complete", "failed"}
+    assert without_timing(kept) == without_timing(fresh)
+    for a, b in zip(kept, fresh):                                    # the floats themselves, not ==
+        for m in ("peak_swing_deg", "max_end_of_transition_error_mm", "max_abs_u_V", "residual_swing_deg"):
+            x, y = getattr(a, m), getattr(b, m)
+            assert (x is None and y is None) or np.float64(x).tobytes() == np.float64(y).tobytes()
+    assert session.opened - opened <= 3 and session.reused - reused >= 3 * (len(tasks) - 1)
+    # and in reverse order: a run's row does not depend on the run before it
+    assert without_timing(run_plain(tasks[::-1]))[::-1] == without_timing(fresh)
 
 
 @pytest.fixture(scope="module")
-def cli_sweep(fmus, tmp_path_factory):
-    """One ``crane sweep`` process on 2 workers; the workers running run 3 die (the test hook)."""
+def crash_sweep(fmus, tmp_path_factory):
+    """One sweep on 2 workers, the command as the CLI runs it; the workers running run 3 die."""
     folder = tmp_path_factory.mktemp("sweep")
     path = write_sweep(folder, fmus, BODY.format(runs=10))
     out = folder / "out"
-    env = dict(os.environ, **{TEST_CRASH_ENV: "3"})
-    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "sweep", "--config", str(path),
-                           "--workers", "2", "--out", str(out)], cwd=ROOT, env=env, capture_output=True,
-                          text=True, timeout=600)
-    return proc, out
+    stderr, stdout = TtyStream(), io.StringIO()
+    with contextlib.redirect_stdout(stdout):
+        code = run_sweep(path, workers=2, out=out, worker=CrashOn(frozenset({3})), stream=stderr)
+    return code, out, stdout.getvalue(), stderr.getvalue()
+
+
+class TtyStream(io.StringIO):
+    """A stderr that says it is a terminal: the progress bar draws on it."""
+
+    def isatty(self):
+        return True
 
 
 def read_csv(path):
@@ -77,10 +110,10 @@ def read_csv(path):
         return list(csv.DictReader(f))
 
 
-def test_a_crashed_worker_is_reported_and_the_rest_finish(cli_sweep):
-    proc, out = cli_sweep
-    assert proc.returncode == 0, proc.stderr
-    assert "run 3: worker crashed: 2 worker processes died running this run" in proc.stderr
+def test_a_crashed_worker_is_reported_and_the_rest_finish(crash_sweep):
+    code, out, _, stderr = crash_sweep
+    assert code == 0, stderr
+    assert "run 3: worker crashed: 2 worker processes died running this run" in stderr
     rows = read_csv(out / "runs.csv")
     assert [int(r["index"]) for r in rows] == list(range(10))
     assert rows[3]["status"] == "crashed" and rows[3]["peak_swing_deg"] == ""
@@ -92,12 +125,13 @@ def test_a_crashed_worker_is_reported_and_the_rest_finish(cli_sweep):
     assert failures[3]["status"] == "crashed" and "worker crashed" in failures[3]["cause"]
 
 
-def test_outputs_are_written(cli_sweep):
-    proc, out = cli_sweep
+def test_outputs_are_written(crash_sweep):
+    _, out, stdout, stderr = crash_sweep
     names = {p.name for p in out.iterdir()}
     assert {"runs.csv", "failures.csv", "summary.json", "sweep.toml", "hist_metrics.png"} <= names
     assert {f"scatter_{m}.png" for m in SUMMARISED} <= names
     assert not [n for n in names if n.endswith(".tmp")]
+    assert not {"runs.partial.csv", "error.txt"} & names
     for png in out.glob("*.png"):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     rows = read_csv(out / "runs.csv")
@@ -115,12 +149,13 @@ def test_outputs_are_written(cli_sweep):
             assert " failed at t = " in r["cause"]
         if r["planner.l_low"] == "0.3" and r["status"] != "crashed":
             assert r["status"] == "failed" and "eq. 43" in r["cause"]
-    assert "runs/s" in proc.stdout and str(out / "runs.csv") in proc.stdout
-    assert "sweep mc [" in proc.stderr                                 # the progress line
+    assert "runs/s" in stdout and str(out / "runs.csv") in stdout
+    assert "sweep mc: 10 runs on a local cluster of 2 worker processes" in stderr
+    assert "sweep mc [" in stderr and " of 10 runs" in stderr               # the progress bar
 
 
-def test_percentiles_equal_numpy_on_runs_csv(cli_sweep):
-    _, out = cli_sweep
+def test_percentiles_equal_numpy_on_runs_csv(crash_sweep):
+    _, out, _, _ = crash_sweep
     rows = [r for r in read_csv(out / "runs.csv") if r["status"] == "complete"]
     summary = json.loads((out / "summary.json").read_text())
     for metric in SUMMARISED:
@@ -146,5 +181,15 @@ def test_an_existing_cluster_by_its_address_gives_the_same_runs(sweep_file):
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None) as cluster:
         run = execute(tasks, scheduler=cluster.scheduler_address)
+        # a cluster that is not ours keeps its own signal handling
+        theirs = execute(tasks[:1], scheduler=cluster.scheduler_address, worker=sigint_disposition)
     assert run.scheduler == cluster.scheduler_address and run.workers == 1
-    assert without_timing(run.rows) == without_timing(run_plain(tasks))
+    assert without_timing(run.rows) == without_timing(run_plain(tasks, worker=run_fresh))
+    assert theirs.rows[0].cause != "ignored"
+
+
+def test_local_workers_ignore_ctrl_c(sweep_file):
+    """Ctrl-C on a terminal reaches the workers too; the driver alone stops the sweep."""
+    tasks = make_tasks(load_sweep_file(sweep_file(BODY.format(runs=2))))
+    run = execute(tasks, workers=1, worker=sigint_disposition)
+    assert [r.cause for r in run.rows] == ["ignored", "ignored"]

@@ -3,8 +3,7 @@ import numpy as np
 import pytest
 
 from orchestration import cli
-from orchestration.sweep import (GUST_TARGETS, draw_samples, load_sweep_file, make_tasks, noise_seed_of,
-                                 run_config)
+from orchestration.sweep import GUST_TARGETS, draw_samples, load_sweep_file, make_tasks, noise_seed_of, run_config
 from orchestration.system import ConfigError
 
 BODY = """
@@ -59,7 +58,8 @@ def test_a_sample_becomes_parameters_and_a_gust_schedule(sweep_file):
     assert np.allclose(by_target["plant.f_wind_y"].sample(t), [0, 0, a, a, 0])
     assert np.allclose(by_target["plant.f_wind_x"].sample(t), 0, atol=1e-12 * a)
     tasks = make_tasks(spec)                                           # the master accepts the system
-    assert [t["index"] for t in tasks] == list(range(5)) and "test_crash" not in tasks[0]
+    assert [t.index for t in tasks] == list(range(5))
+    assert tasks[0].parameters == sample and tasks[0].settling == {"position_mm": 1.0, "swing_deg": None}
 
 
 def test_nested_tables_and_fixed_noise_seed(sweep_file):
@@ -172,15 +172,30 @@ def test_noise_seed_of_is_31_bits_and_depends_on_seed_and_index():
 
 
 def test_bounds_judge_complete_runs_only():
-    from orchestration.sweep import judge
+    from orchestration.sweep import Row, judge
 
     bounds = {"end_error_mm": 1.0, "u_V": 24.0}
-    ok = judge({"status": "complete", "max_end_of_transition_error_mm": 0.07, "max_abs_u_V": 19.8}, bounds)
-    assert ok["within_bounds"] is True and ok["missed"] == ""
-    bad = judge({"status": "complete", "max_end_of_transition_error_mm": 1.4, "max_abs_u_V": 24.0}, bounds)
-    assert bad["within_bounds"] is False
-    assert bad["missed"] == "end-of-transition error 1.400 mm > 1 mm; max |u| 24.00 V reached the 24 V limit"
-    none = judge({"status": "complete", "max_end_of_transition_error_mm": None, "max_abs_u_V": 3.0}, bounds)
-    assert none["within_bounds"] is False and none["missed"] == "no transition ended"
-    failed = judge({"status": "failed"}, bounds)
-    assert failed["within_bounds"] is None
+    ok = Row(0, "complete", max_end_of_transition_error_mm=0.07, max_abs_u_V=19.8)
+    assert judge(ok, bounds) == (True, "")
+    bad = Row(1, "complete", max_end_of_transition_error_mm=1.4, max_abs_u_V=24.0)
+    assert judge(bad, bounds) == (False, "end-of-transition error 1.400 mm > 1 mm; max |u| 24.00 V reached the "
+                                         "24 V limit")
+    none = Row(2, "complete", max_end_of_transition_error_mm=None, max_abs_u_V=3.0)
+    assert judge(none, bounds) == (False, "no transition ended")
+    assert judge(Row(3, "failed", cause="x"), bounds) == (None, "")
+
+
+def test_tasks_and_rows_are_typed_and_read_like_the_old_dictionaries(sweep_file):
+    from orchestration.sweep import METRICS, Row, Task, crashed_row
+
+    spec = load_sweep_file(sweep_file("runs = 1\n"))
+    task = make_tasks(spec)[0]
+    assert isinstance(task, Task)
+    as_dict = {"index": 0, "config": task.config, "parameters": dict(task.parameters), "settling": dict(spec.settling)}
+    assert Task.of(as_dict) == task and Task.of(task) is task
+    row = crashed_row(as_dict, "worker crashed")
+    assert row == Row(0, "crashed", "worker crashed", dict(task.parameters))
+    assert row["status"] == "crashed" and row.get("peak_swing_deg") is None and row.get("nope", 1) == 1
+    assert list(row.metrics()) == list(METRICS)
+    with pytest.raises(KeyError):
+        row["nope"]
