@@ -91,9 +91,9 @@ import numpy as np
 from . import interrupts
 from .build import FMU_DIR, RECIPES
 from .interrupts import RunInterrupted
-from .output import RunFolder
 from .master import Master, Results, SimulationError, SystemConfig
 from .metrics import compute, find_transitions
+from .output import RunFolder
 from .scenarios import TRAJECTORIES, paper_case
 from .system import ConfigError
 

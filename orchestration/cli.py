@@ -133,9 +133,15 @@ def _cmd_run(args) -> int:
 
 def _run_and_report(args, name: str, cfg) -> int:
     """Run ``cfg`` into its folder (``--out``, default results/<name>) and print what it gives."""
+    pacer = _pacer(args, cfg)       # a bad factor is refused here, before the folder is touched
     out = Path(args.out) if args.out else DEFAULT_OUT / name
-    _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures, engine=args.engine, animate=args.animate)
+    _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures, engine=args.engine,
+                                   animate=args.animate, realtime=pacer)
     _print_metrics(metrics)
+    if pacer is not None:
+        from .realtime import summary_line
+
+        print(summary_line(metrics["realtime"]))
     for path in written:
         print(f"  wrote {path}")
     return 0
@@ -247,6 +253,16 @@ def _recording(args, cfg):
     return cfg
 
 
+def _pacer(args, cfg):
+    """The Pacer of ``--realtime [FACTOR]`` / ``--realtime-strict`` (alone: factor 1), or None."""
+    if getattr(args, "realtime", None) is None and not getattr(args, "realtime_strict", False):
+        return None
+    from .realtime import Pacer, check_factor
+
+    factor = check_factor(args.realtime if args.realtime is not None else 1.0)
+    return Pacer(factor, cfg.step_size, strict=args.realtime_strict, t0=cfg.start_time)
+
+
 def _components_of(folder: Path):
     """{role: FMU} that ran in a run folder, from its metrics.json (None if it has none)."""
     try:
@@ -331,6 +347,12 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--engine", choices=ENGINES, default="fmpy",
                    help="master: fmpy (ours, default) or libcosim (Jacobi)")
     r.add_argument("--animate", action="store_true", help="also write animation.gif (see crane animate)")
+    r.add_argument("--realtime", nargs="?", const="1", metavar="FACTOR",
+                   help="pace the steps to the wall clock, FACTOR times real time (default 1; from 0.001 to "
+                        "1000); metrics.json reports the late steps, the lateness and the load")
+    r.add_argument("--realtime-strict", action="store_true",
+                   help="end the run with an error (exit 1, partial results kept) at the first step that ends "
+                        "after its slot (implies --realtime 1 unless --realtime is given)")
     run_options(r)
     r.set_defaults(func=_cmd_run)
     c = sub.add_parser("compare", help="run the paper's six cases and tabulate them beside the paper")

@@ -20,6 +20,7 @@ from .system import ConfigError
 if TYPE_CHECKING:                      # imported when a master is made: libcosim's is optional
     from .libcosim_engine import LibcosimMaster
     from .master import Master
+    from .realtime import Pacer
     from .results import Results
 
 ENGINES = ("fmpy", "libcosim")
@@ -59,7 +60,8 @@ def report_system(master: Master | LibcosimMaster, stream: Optional[TextIO] = No
 
 
 def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, quiet: bool = False,
-             engine: str = "fmpy", animate: bool = False) -> tuple[Results, dict[str, Any], list[Path]]:
+             engine: str = "fmpy", animate: bool = False, realtime: Optional["Pacer"] = None
+             ) -> tuple[Results, dict[str, Any], list[Path]]:
     """Run one configuration into ``out_dir``; returns (results, metrics, written paths).
 
     The order makes sure that nothing is lost or mixed (see :mod:`orchestration.output`):
@@ -83,6 +85,8 @@ def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, 
     from .metrics import compute
     from .recorder import Recorder, recorded_columns
 
+    if realtime is not None and engine != "fmpy":
+        raise ConfigError(f"--realtime paces the fmpy engine only, not {engine}")
     master = make_master(cfg, engine)
     recorder = None
     if isinstance(master, Master):        # it streams; libcosim's engine hands its rows over at the end
@@ -92,9 +96,21 @@ def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, 
     with interrupts.deferred(), output.RunFolder(out_dir) as folder:
         if not quiet:
             report_system(master)
-        progress = Progress(name) if not quiet else None
+        progress: Any = Progress(name) if not quiet else None
+        paced: dict[str, Any] = {}
+        if realtime is not None:
+            from .realtime import WINDOW, StatusLine
+
+            # the pacer draws a status line instead of the bar; small windows keep each hand-over
+            # of rows to the recorder well inside one step's slot
+            progress = StatusLine(name) if not quiet else None
+            realtime.display = progress
+            paced = {"pacer": realtime, "window": WINDOW}
         try:
-            results = master.run(progress, sink=recorder) if isinstance(master, Master) else master.run(progress)
+            if isinstance(master, Master):
+                results = master.run(progress if realtime is None else None, sink=recorder, **paced)
+            else:
+                results = master.run(progress)
         except (SimulationError, RunInterrupted) as err:
             if progress:
                 progress.close()
@@ -137,6 +153,8 @@ def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, 
                        "warnings": system["warnings"], "presets_skipped": system["presets_skipped"],
                        "renames": system["renames"], "stop_rule": system["stop"],
                        **(recorder.metrics(results) if recorder else compute(results))}
+            if realtime is not None:
+                metrics["realtime"] = realtime.report()
             shown = recorder.figure_results(results) if recorder else results
             staged_files = {}
             if figures:

@@ -92,7 +92,7 @@ class Master:
 
     # -- run ------------------------------------------------------------------------------
     def run(self, progress: Optional[Callable[[float, float], None]] = None, sink=None,
-            window: int = 4096, session: Optional["Session"] = None) -> Results:
+            window: int = 4096, session: Optional["Session"] = None, pacer=None) -> Results:
         """Run to the stop time (or until ``stop_when``).
 
         With ``sink``, a callable ``sink(first_row, columns, data)``, the recorded rows are
@@ -102,6 +102,8 @@ class Master:
         component failure raises :class:`SimulationError`, an interrupt (SIGINT, SIGTERM)
         :class:`RunInterrupted`; both carry the partial results (``err.results``, marked
         incomplete) and ``err.during_startup`` (True if it came before the first step).
+        ``pacer`` (an :class:`orchestration.realtime.Pacer`) paces the steps to the wall clock;
+        its report goes into ``results.meta["realtime"]``.
         """
         cfg = self.config
         h, t0 = cfg.step_size, cfg.start_time
@@ -124,8 +126,13 @@ class Master:
                 stepper = Stepper(components, self.connections, cfg.coupling, cfg.schedules, t0, h, self.stop_when)
                 stepper.recorder.allocate(window + 1 if sink is not None else n_max + 1)
                 self.startup_time = _time.perf_counter() - started
+                if pacer is not None and pacer.swing is None:
+                    from .realtime import swing_reader
+
+                    pacer.swing = swing_reader(stepper)
                 k = stepper.loop(t0, h, n_max, progress, _deduplicated(sink) if sink is not None else None,
-                                 interrupts.pending)
+                                 interrupts.pending, pace=pacer.wait if pacer is not None else None,
+                                 paced=pacer.done if pacer is not None else None)
             except (SimulationError, KeyboardInterrupt, interrupts.Interrupted) as err:
                 failure = err
                 k = stepper.steps_done if stepper is not None else 0
@@ -134,6 +141,8 @@ class Master:
                 # a refusal before the first step is the configuration's (a parameter out of range)
                 err.during_startup = stepper is None
                 err.results = self._results(stepper, t0, h, k, False, _time.perf_counter() - started, str(err))
+                if pacer is not None:
+                    err.results.meta["realtime"] = pacer.report()
                 raise err from None
             except BaseException as err:
                 failure = err
@@ -144,7 +153,10 @@ class Master:
                         c.instance.close()
                 else:
                     session.give_back(components, failure)
-        return self._results(stepper, t0, h, k, True, _time.perf_counter() - started, None)
+        results = self._results(stepper, t0, h, k, True, _time.perf_counter() - started, None)
+        if pacer is not None:
+            results.meta["realtime"] = pacer.report()
+        return results
 
     def _results(self, stepper: Optional[Stepper], t0, h, k, complete, wall, error) -> Results:
         rec = stepper.recorder if stepper is not None else None

@@ -209,14 +209,17 @@ class Stepper:
         self.steps_done = 0
 
     def loop(self, t0: float, h: float, n_max: int, progress: Optional[Callable[[float, float], None]] = None,
-             sink: Optional[Callable] = None, interrupted: Optional[Callable[[], Optional[int]]] = None) -> int:
+             sink: Optional[Callable] = None, interrupted: Optional[Callable[[], Optional[int]]] = None,
+             pace: Optional[Callable[[int], None]] = None, paced: Optional[Callable[[int], None]] = None) -> int:
         """Step until ``n_max`` or the stop condition; returns the number of steps taken.
 
         Without a sink the recorder holds the whole run.  With one, it is a window of
         ``len - 1`` steps: each time it is full its rows go to ``sink(first_row, columns,
         data)`` and its last row becomes row 0 of the next window, so memory stays constant.
         ``interrupted()`` is asked after every step; a signal it reports stops the loop there
-        (:class:`orchestration.interrupts.Interrupted`).
+        (:class:`orchestration.interrupts.Interrupted`).  ``pace(k)`` is called before step k and
+        ``paced(k)`` once its outputs are recorded (a real-time run's
+        :class:`orchestration.realtime.Pacer`).
         """
         rec, plan = self.recorder, self.inputs
         insts = self.instances
@@ -282,6 +285,8 @@ class Stepper:
         k = p = 0                   # step number, and the row holding its state
         try:
             while k < n_max:
+                if pace is not None:        # real-time runs: wait for step k's slot on the wall clock
+                    pace(k)
                 t = t0 + k * h
                 if jacobi:
                     for i in order:
@@ -302,6 +307,8 @@ class Stepper:
                 k += 1
                 p += 1
                 self.steps_done = k
+                if paced is not None:       # step k - 1's outputs are ready: its slot is measured
+                    paced(k - 1)
                 if progress is not None and k % report_every == 0:
                     progress(t0 + k * h, t0 + n_max * h)
                 if stop is not None and discrete[p, stop]:
