@@ -1,7 +1,7 @@
 """CranePlant: the FMI 2.0 co-simulation slave around :class:`crane_plant_fmu.model.PlantModel`."""
-from cranefmi.slave import ModelError, TableSlave
+from cranefmi.slave import TableSlave
 
-from .model import PlantError, PlantModel, PlantParameters
+from .model import PlantModel, PlantParameters
 from .variables import INPUTS, OUTPUTS, VARIABLES
 
 
@@ -17,7 +17,8 @@ class CranePlant(TableSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.model = None
+        #: the core, from exitInitializationMode on
+        self.model: PlantModel | None = None
         self._in = self.block(INPUTS)
         self._out = self.block(OUTPUTS)
         # hosts such as libcosim read and pass on outputs in initialization mode: hold the default rig's
@@ -25,23 +26,15 @@ class CranePlant(TableSlave):
         # overwrites it
         self.values[self._out] = PlantModel(PlantParameters.from_mapping(self.parameters())).outputs()
 
-    def initialize(self, params):
-        try:
-            self.model = PlantModel(PlantParameters.from_mapping(params))
-        except PlantError as err:
-            raise ModelError(str(err)) from None
-        self.model.set_time(getattr(self, "_start_time", 0.0))
-        self._write_outputs()
+    def initialize(self, params: dict) -> None:
+        # a PlantError is a ModelError: TableSlave logs its message as the refusal
+        self.model = model = PlantModel(PlantParameters.from_mapping(params))
+        model.set_time(getattr(self, "_start_time", 0.0))
+        self.store_outputs(self._out, model.outputs())
 
-    def _write_outputs(self):
-        self.store_outputs(self._out, self.model.outputs())
-
-    def step(self, t, h):
-        values = self.values
+    def step(self, t: float, h: float) -> None:
         model = self.model
-        model.set_inputs(*values[self._in])
-        try:
-            model.step(h, t)
-        except PlantError as err:
-            raise ModelError(str(err)) from None
-        self._write_outputs()
+        assert model is not None            # TableSlave.do_step steps only an initialized instance
+        model.set_inputs(*self.values[self._in])
+        model.step(h, t)
+        self.store_outputs(self._out, model.outputs())

@@ -71,6 +71,11 @@ VARIABLES: tuple[Variable, ...] = (
               "and after the window they keep the offset of the motion missed)", type="Integer", min=0, max=2),
     parameter("sensor_fault_start", 0.0, "s", "start of the encoder fault window"),
     parameter("sensor_fault_end", 0.0, "s", "end of the encoder fault window (empty when <= its start)"),
+    # -- rigging (beyond the paper) ---------------------------------------------------------
+    parameter("l_hook", 0.0, "m", "distance from the rope's end to the load's centre of mass (hook and "
+              "rigging, along the rope): the pendulum length is l + l_hook, while the hoist and its "
+              "encoder (l, l_meas) see the rope length l; load_x/y/z and energy are those of the "
+              "centre of mass (0: the paper's point load at the rope's end)", min=0.0),
 )
 
 #: names of the outputs in the order ``PlantModel.outputs()`` returns them

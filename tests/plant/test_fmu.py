@@ -9,7 +9,7 @@ from fmpy.validation import validate_fmu
 
 from crane_plant_fmu.model import PlantModel, PlantParameters
 from crane_plant_fmu.variables import VARIABLES
-from orchestration.fmu import ERROR, OK, FmuInstance
+from orchestration.fmu import ERROR, OK
 
 H = 0.01
 CONTRACT_INPUTS = {"u_x", "u_y", "u_l", "f_wind_x", "f_wind_y"}
@@ -162,3 +162,27 @@ def test_ships_its_own_package_and_the_status_shim(build):
         names = set(z.namelist())
     assert "resources/crane_plant_fmu/model.py" in names and "resources/cranefmi/slave.py" in names
     assert "binaries/linux64/CranePlant.so" in names and "binaries/linux64/CranePlant_pythonfmu.so" in names
+
+
+def test_l_hook_through_the_fmu(build, plant):
+    """Issue 11: l_hook is a parameter in metres with the inclusive minimum 0; the load hangs that much
+    below the rope's end, which the hoist's encoder still counts."""
+    by_name = {v.name: v for v in read_model_description(str(build("plant"))).modelVariables}
+    hook = by_name["l_hook"]
+    assert (hook.causality, hook.variability, hook.unit, float(hook.min), float(hook.start)) == \
+        ("parameter", "fixed", "m", 0.0, 0.0)
+    assert hook.max is None and "centre of mass" in hook.description
+    inst = plant()
+    inst.initialize(l_hook=0.25, theta_x0=0.1)
+    l, l_meas, load_z = inst.get_many(["l", "l_meas", "load_z"])
+    assert l == 0.2 and abs(l_meas - 0.2) < 1e-4
+    assert load_z == pytest.approx(-(0.2 + 0.25) * math.cos(0.1), rel=1e-15)
+    core = PlantModel(PlantParameters.paper(l_hook=0.25, theta_x0=0.1))
+    names = [v.name for v in VARIABLES if v.causality == "output"]
+    for k in range(100):
+        inst.set(u_x=3.0, u_l=-1.5)
+        assert inst.status_of("doStep", k * H, H) == OK
+        core.set_inputs(3.0, 0.0, -1.5)
+        core.step(H)
+    assert inst.get_many(names) == list(core.outputs())
+    assert inst.status_of("setReal", [inst.vr("l_hook")], [0.3]) == ERROR     # fixed once initialized

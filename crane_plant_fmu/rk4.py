@@ -1,0 +1,202 @@
+r"""Generator of the plant's Runge-Kutta step, written out once per mode (``rk4_modes.py``).
+
+One doStep of the plant is one classical RK4 step: four evaluations of the accelerations that
+:meth:`crane_plant_fmu.model.PlantModel._accelerations` states.  In CPython each floating-point
+operation is an interpreted instruction with a new float object, so the step costs what its
+operations cost, and the only way to make it cheaper without changing a single result is to
+execute fewer of them.  The step is therefore straight-line code, one function per *mode*:
+
+* wind or none on the load, and each of the three drives sliding or stuck (16 modes);
+* the mode's constants (``PlantModel._mode``) read into local variables once per step, the
+  four stages unrolled, the sines and cosines evaluated once per stage (at the start of the
+  step, those the outputs of the previous step computed);
+* every operation of ``_accelerations`` in the same order, except the terms that are exact
+  zeros in the mode, which are left out:
+
+  - no wind (both forces +0.0): :math:`m T + w_1 \cdot 0 + S_y \cdot 0 = m T` exactly
+    (:math:`m T > 0`), and the wind terms of (4)-(5), :math:`(C_x \cdot 0)/m` and
+    :math:`(C_y \cdot 0 - S_x S_y \cdot 0)/m`, are +0.0 (:math:`C_x, C_y > 0`);
+  - a stuck drive i (:math:`r_i/J_{ei} = 0`, velocity +0.0): :math:`e_i, q_i` and its
+    acceleration are signed zeros, so each sum they enter (the tension's numerator and
+    denominator, the swing equations) keeps its other terms' value, and the Coriolis terms
+    of the hoist's velocity, :math:`2 C_y \dot l \dot\theta_x` and
+    :math:`2 \dot l \dot\theta_y`, are zeros too; its velocity stays +0.0 and its coordinate
+    unchanged, as the full formula gives them.
+
+  A signed zero can only end in the sign of a result that is itself zero, never in a value,
+  and the state (every velocity of a stuck drive +0.0) comes out bit for bit the same:
+  ``tests/plant/test_rk4.py`` checks every mode against RK4 over ``_accelerations``.
+
+The functions are generated from the template below into ``rk4_modes.py``, a plain module
+(nothing is compiled at run time); ``python -m crane_plant_fmu.rk4`` rewrites it after a change
+here, and a test fails while it is out of date.  The model picks the function of its mode in
+``_set_mode`` (``rk4_modes.STEPS``); with ``release``, a function returns None when a stuck
+drive breaks away at the start of the step (the mode has changed: the caller repeats the step
+in the new one).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+_AXES = ("x", "y", "l")
+
+
+def _stage(k: int, wind: bool, sliding: tuple, release: bool) -> list[str]:
+    """Lines of stage ``k`` (1-4): its state, its accelerations ``ax{k} ... aty{k}``."""
+    sx, sy, sl = sliding
+    if k == 1:
+        L, tx, ty, vx, vy, vl, wx, wy = "L", "tx", "ty", "vx", "vy", "vl", "wx", "wy"
+        out = ["trig_of, Sx, Cx, Sy, Cy = model._trig",
+               "if trig_of is not s:",
+               "    Sx = sin(tx)", "    Cx = cos(tx)", "    Sy = sin(ty)", "    Cy = cos(ty)"]
+    else:
+        p, c = k - 1, ("h2" if k < 4 else "h")
+        pv = (lambda n: n) if p == 1 else (lambda n: f"{n}{p}")
+        L = f"L{k}" if sl else "L"
+        tx, ty, vx, vy, vl, wx, wy = (f"{n}{k}" for n in ("tx", "ty", "vx", "vy", "vl", "wx", "wy"))
+        out = []
+        if sx:
+            out.append(f"{vx} = vx + {c} * ax{p}")
+        if sy:
+            out.append(f"{vy} = vy + {c} * ay{p}")
+        if sl:
+            out.append(f"{vl} = vl + {c} * al{p}")
+        out += [f"{wx} = wx + {c} * atx{p}", f"{wy} = wy + {c} * aty{p}"]
+        if sl:
+            out.append(f"{L} = L + {c} * {pv('vl')}")
+        out += [f"{tx} = tx + {c} * {pv('wx')}", f"{ty} = ty + {c} * {pv('wy')}",
+                f"Sx = sin({tx})", f"Cx = cos({tx})", f"Sy = sin({ty})", f"Cy = cos({ty})"]
+    out.append("w1 = Sx * Cy")
+    if sx:
+        out += [f"ex = ix * (fx - Bx * {vx})", "q1 = ix * w1"]
+    if sy:
+        out += [f"ey = iy * (fy - By * {vy})", "q2 = iy * Sy"]
+    if sl:
+        out.append(f"el = il * (fl - Bl * {vl})")
+    out.append("gCx = g * Cx")
+    out.append(f"mT = m * ({L} * (Cy * Cy * {wx} * {wx} + {wy} * {wy}) + gCx * Cy)")
+    numerator = "(mT + w1 * fwx + Sy * fwy)" if wind else "mT"
+    e_terms = [t for t, on in (("w1 * ex", sx), ("Sy * ey", sy), ("el", sl)) if on]
+    q_terms = [t for t, on in (("w1 * q1", sx), ("Sy * q2", sy), ("il", sl)) if on]
+    if e_terms:
+        # m * (a + b): m * a alone when a is a name (not m * w1 * ex, which is (m * w1) * ex)
+        e_sum, q_sum = (t[0] if len(t) == 1 and t[0].isidentifier() else f"({' + '.join(t)})" for t in (e_terms, q_terms))
+        out.append(f"lam = ({numerator} - m * {e_sum}) / (1.0 + m * {q_sum})")
+    else:               # every drive stuck: (n - m.(+-0)) / (1 + m.(+-0)) == n
+        out.append(f"lam = {numerator}")
+    if release and not all(sliding):
+        out += _breakaway(sliding)
+    if sx:
+        out.append(f"ax{k} = ex + lam * q1")
+    if sy:
+        out.append(f"ay{k} = ey + lam * q2")
+    if sl:
+        out.append(f"al{k} = el + lam * il")
+    if wind or sx:
+        out.append("SxSy = Sx * Sy")
+    out.append(f"LCy = {L} * Cy")
+    # swing equations (4), (5):  L.Cy.tx'' + Cx.x'' = rho_x ;  L.ty'' + Cy.y'' - Sx.Sy.x'' = rho_y
+    if sl:
+        coriolis_x = f"2.0 * Cy * {vl} * {wx} - 2.0 * {L} * Sy * {wx} * {wy} + g * Sx"
+        coriolis_y = f"2.0 * {vl} * {wy} + LCy * Sy * {wx} * {wx} + gCx * Sy"
+    else:               # (+-0 - a) + b == b - a and +-0 + a == a: the l' terms are zeros
+        coriolis_x = f"g * Sx - 2.0 * {L} * Sy * {wx} * {wy}"
+        coriolis_y = f"LCy * Sy * {wx} * {wx} + gCx * Sy"
+    wind_x = "Cx * fwx / m" if wind else "0.0"
+    wind_y = "(Cy * fwy - SxSy * fwx) / m" if wind else "0.0"
+    out.append(f"atx{k} = ({wind_x} - ({coriolis_x})" + (f" - Cx * ax{k}" if sx else "") + ") / LCy")
+    out.append(f"aty{k} = ({wind_y} - ({coriolis_y})" + (f" - Cy * ay{k}" if sy else "")
+               + (f" + SxSy * ax{k}" if sx else "") + f") / {L}")
+    return out
+
+
+def _breakaway(sliding: tuple) -> list[str]:
+    """Lines releasing the stuck drive furthest past its breakaway level (x, y, l on a tie).
+
+    The friction torque stuck drive i needs to stay still (velocity 0, no sliding friction in
+    its drive term) is r_i (K_ei u_i / r_i + lambda w_i) with w = (Sx Cy, Sy, 1): the motor
+    plus the rope's pull.  A release changes the mode (and what the others have to hold).
+    """
+    out = ["if release:",
+           "    rx, ry, rl, a1x, a1y, a1l, a2x, a2y, a2l = model._breakaway",
+           "    best, excess, sign = -1, 0.0, 0"]
+    for i, (axis, w) in enumerate(zip(_AXES, ("lam * w1", "lam * Sy", "lam"))):
+        if sliding[i]:
+            continue
+        out += [f"    hold = r{axis} * (f{axis} + {w})",
+                f"    if hold - a1{axis} > excess:",
+                f"        best, excess, sign = {i}, hold - a1{axis}, 1",
+                f"    elif -a2{axis} - hold > excess:",
+                f"        best, excess, sign = {i}, -a2{axis} - hold, -1"]
+    out += ["    if best >= 0:",
+            "        model.direction[best] = sign",
+            "        model._set_mode()",
+            "        return None"]
+    return out
+
+
+def source(wind: bool, sliding: tuple) -> str:
+    """Python source of the RK4 step of one mode: ``wind``, ``sliding`` = (x, y, l) drives."""
+    sx, sy, sl = sliding
+    body = ["m, g, fwx, fwy, fx, fy, fl, Bx, By, Bl, ix, iy, il, _ = model._mode",
+            "x, y, l, tx, ty, vx, vy, vl, wx, wy = s",
+            "L = l + model.l_hook",
+            "h2 = 0.5 * h"]
+    for k in range(1, 5):
+        body.append(f"# -- stage {k}")
+        body += _stage(k, wind, sliding, release=(k == 1))
+    body.append("h6 = h / 6.0")
+
+    def rk(base, d):
+        return f"{base} + h6 * ({d[0]} + 2.0 * ({d[1]} + {d[2]}) + {d[3]})"
+
+    def names(n):
+        return [n] + [f"{n}{k}" for k in (2, 3, 4)]
+
+    def accs(n):
+        return [f"{n}{k}" for k in (1, 2, 3, 4)]
+
+    new = [rk("x", names("vx")) if sx else "x", rk("y", names("vy")) if sy else "y",
+           rk("l", names("vl")) if sl else "l", rk("tx", names("wx")), rk("ty", names("wy")),
+           rk("vx", accs("ax")) if sx else "vx", rk("vy", accs("ay")) if sy else "vy",
+           rk("vl", accs("al")) if sl else "vl", rk("wx", accs("atx")), rk("wy", accs("aty"))]
+    body.append("return (" + ",\n        ".join(new) + ")")
+    name = _name(wind, sliding)
+    return (f"def {name}(model: PlantModel, s: tuple, h: float, release: bool = False) -> tuple | None:\n"
+            + "".join(f"    {line}\n" for line in body))
+
+
+def _name(wind: bool, sliding: tuple) -> str:
+    moving = "".join(a for a, on in zip(_AXES, sliding) if on) or "none"
+    return f"rk4_{'wind' if wind else 'calm'}_sliding_{moving}"
+
+
+#: the modes, in the order of rk4_modes.py: (wind, x sliding, y sliding, l sliding)
+MODES = tuple((w, x, y, l) for w in (False, True) for x in (True, False) for y in (True, False) for l in (True, False))
+TARGET = Path(__file__).with_name("rk4_modes.py")
+
+
+def module_source() -> str:
+    """The text of ``rk4_modes.py``: the 16 step functions and ``STEPS``, their table."""
+    head = ('"""The plant\'s Runge-Kutta step for each stick/slip and wind mode.  GENERATED by\n'
+            "``python -m crane_plant_fmu.rk4`` from the template in ``crane_plant_fmu/rk4.py``, which says\n"
+            'what they are: do not edit, regenerate.\n"""\n'
+            "from __future__ import annotations\n\n"
+            "from math import cos, sin\n"
+            "from typing import TYPE_CHECKING\n\n"
+            "if TYPE_CHECKING:\n"
+            "    from .model import PlantModel\n")
+    functions = [source(mode[0], mode[1:]) for mode in MODES]
+    table = ("\n#: (wind, x sliding, y sliding, l sliding) -> the step function of that mode\n"
+             "STEPS = {\n" + "".join(f"    {mode!r}: {_name(mode[0], mode[1:])},\n" for mode in MODES) + "}\n")
+    return head + "".join(f"\n\n{f}" for f in functions) + "\n" + table
+
+
+def main() -> None:
+    """Rewrite ``rk4_modes.py`` from the template."""
+    TARGET.write_text(module_source())
+    print(f"wrote {TARGET} ({len(MODES)} modes)")
+
+
+if __name__ == "__main__":
+    main()
