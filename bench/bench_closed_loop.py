@@ -24,7 +24,7 @@ from fmpy import read_model_description  # noqa: E402
 
 from orchestration.build import FmuBuilder  # noqa: E402  (the installed pythonfmu, see build.py)
 from orchestration.master import Master  # noqa: E402
-from orchestration.scenarios import ROLES, default_fmus, paper_case  # noqa: E402
+from orchestration.scenarios import default_fmus, paper_case  # noqa: E402
 
 _TRIVIAL = '''
 import ctypes

@@ -25,9 +25,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from orchestration.fmu import FmuInstance  # noqa: E402
 from planner_fmu.model import Planner, PlannerParameters  # noqa: E402
 from planner_fmu.variables import INPUTS, ZONE_ACCELERATING, ZONE_CONSTANT  # noqa: E402
-from orchestration.fmu import FmuInstance  # noqa: E402
 
 H = 0.01
 CONTRACT_OUTPUTS = ("x_ref", "v_x_ref", "y_ref", "v_y_ref", "l_ref", "v_l_ref", "a_x_cmd", "a_y_cmd", "a_l_cmd")

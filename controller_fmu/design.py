@@ -41,6 +41,7 @@ from dataclasses import dataclass
 
 from cranefmi.errors import ModelError
 from cranefmi.variables import TableParameters
+
 from .variables import VARIABLES
 
 #: the drive axes and the swing axes, in the order of the variable table
@@ -69,15 +70,47 @@ class ControllerParameters(TableParameters):
     """
 
     T_s: float
-    J_ex: float; B_ex: float; r_gx: float; R_px: float; K_ex: float; alpha1_x: float; alpha2_x: float
-    J_ey: float; B_ey: float; r_gy: float; R_py: float; K_ey: float; alpha1_y: float; alpha2_y: float
-    J_el: float; B_el: float; r_gl: float; R_pl: float; K_el: float; alpha1_l: float; alpha2_l: float
-    k1_x: float; k2_x: float; l1_x: float; l2_x: float
-    k1_y: float; k2_y: float; l1_y: float; l2_y: float
-    k1_l: float; k2_l: float; l1_l: float; l2_l: float
-    l1_theta_x: float; l2_theta_x: float
-    l1_theta_y: float; l2_theta_y: float
-    m: float; g: float; u_max: float; feedforward: bool
+    J_ex: float
+    B_ex: float
+    r_gx: float
+    R_px: float
+    K_ex: float
+    alpha1_x: float
+    alpha2_x: float
+    J_ey: float
+    B_ey: float
+    r_gy: float
+    R_py: float
+    K_ey: float
+    alpha1_y: float
+    alpha2_y: float
+    J_el: float
+    B_el: float
+    r_gl: float
+    R_pl: float
+    K_el: float
+    alpha1_l: float
+    alpha2_l: float
+    k1_x: float
+    k2_x: float
+    l1_x: float
+    l2_x: float
+    k1_y: float
+    k2_y: float
+    l1_y: float
+    l2_y: float
+    k1_l: float
+    k2_l: float
+    l1_l: float
+    l2_l: float
+    l1_theta_x: float
+    l2_theta_x: float
+    l1_theta_y: float
+    l2_theta_y: float
+    m: float
+    g: float
+    u_max: float
+    feedforward: bool
 
     TABLE = VARIABLES
     KIND = "controller"

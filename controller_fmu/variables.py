@@ -12,7 +12,8 @@ outputs of the contract take their names, units and types from ``cranefmi.contra
 """
 import math
 
-from cranefmi.rig import AXES as _AXES, drive_parameters
+from cranefmi.rig import AXES as _AXES
+from cranefmi.rig import drive_parameters
 from cranefmi.variables import Variable, contract_input, contract_output, output, parameter
 
 #: the role of this FMU in the contract (``cranefmi.contract``)

@@ -71,6 +71,7 @@ from __future__ import annotations
 import math
 
 from cranefmi.sampling import MAX_SAMPLES_PER_STEP, check_sample_time, samples_in
+
 from .profile import Plan, PlannerError, PlannerParameters, make_plan
 from .replan import replan_deceleration
 from .variables import BRANCH_NOT_YET, ZONE_ACCELERATING, ZONE_CONSTANT, ZONE_DECELERATING, ZONE_REST

@@ -37,8 +37,8 @@ from dataclasses import dataclass
 
 from cranefmi.errors import ModelError
 from cranefmi.variables import TableParameters
-from .variables import (EQ43_FACTOR, FROM_TRAJECTORY, MULTIPLE_RTOL, TABLE_2, TRAJECTORIES,
-                        VARIABLES)
+
+from .variables import EQ43_FACTOR, FROM_TRAJECTORY, MULTIPLE_RTOL, TABLE_2, TRAJECTORIES, VARIABLES
 
 
 class PlannerError(ModelError):
@@ -56,11 +56,23 @@ class PlannerParameters(TableParameters):
     """
 
     trajectory: int
-    t_b: float; t_f: float; l_low: float; l_high: float
-    x0: float; y0: float; xf: float; yf: float
-    repetitions: int; dwell: float
-    swing_control: bool; k_theta_x: float; k_theta_y: float; enforce_eq43: bool
-    v_max: float; a_max: float; T_s: float
+    t_b: float
+    t_f: float
+    l_low: float
+    l_high: float
+    x0: float
+    y0: float
+    xf: float
+    yf: float
+    repetitions: int
+    dwell: float
+    swing_control: bool
+    k_theta_x: float
+    k_theta_y: float
+    enforce_eq43: bool
+    v_max: float
+    a_max: float
+    T_s: float
 
     TABLE = VARIABLES
     KIND = "planner"
@@ -125,17 +137,33 @@ class Plan:
     """
 
     T_s: float
-    n_b: int; n_f: int; n_c: int; n_w: int
+    n_b: int
+    n_f: int
+    n_c: int
+    n_w: int
     repetitions: int
-    x0: float; y0: float; xf: float; yf: float
-    l_low: float; l_high: float; dl: float
-    a_x: float; a_y: float
-    v_rx: float; v_ry: float; a_rx: float; a_ry: float
-    a_lr: float; v_lr: float
-    v_fx: float; v_fy: float
+    x0: float
+    y0: float
+    xf: float
+    yf: float
+    l_low: float
+    l_high: float
+    dl: float
+    a_x: float
+    a_y: float
+    v_rx: float
+    v_ry: float
+    a_rx: float
+    a_ry: float
+    a_lr: float
+    v_lr: float
+    v_fx: float
+    v_fy: float
     swing_control: bool
-    k_x: float; k_y: float
-    v_max: float; a_max: float
+    k_x: float
+    k_y: float
+    v_max: float
+    a_max: float
     warnings: tuple = ()
 
     @property

@@ -54,8 +54,8 @@ import math
 from typing import NamedTuple
 
 from cranefmi.errors import ModelError
-from .variables import (BRANCH_ACCELERATION, BRANCH_BOTH, BRANCH_NONE, BRANCH_VELOCITY,
-                        MULTIPLE_RTOL, REPLAN_MAX_CYCLES)
+
+from .variables import BRANCH_ACCELERATION, BRANCH_BOTH, BRANCH_NONE, BRANCH_VELOCITY, MULTIPLE_RTOL, REPLAN_MAX_CYCLES
 
 _ceil = math.ceil
 

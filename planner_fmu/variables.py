@@ -21,7 +21,7 @@ parameters -- setting them too would over-determine the plan -- but ``plan_*`` o
 """
 import math
 
-from cranefmi.sampling import MULTIPLE_RTOL
+from cranefmi.sampling import MULTIPLE_RTOL as MULTIPLE_RTOL  # re-exported: the tolerance of "a whole multiple of T_s"
 from cranefmi.variables import Variable, contract_input, contract_output, output, parameter
 
 #: Table 2 rows that differ between the trajectories: t_b [s], t_f [s], l_low [m], l_high [m].

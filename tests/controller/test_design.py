@@ -4,11 +4,17 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from cranefmi.errors import ModelError
-from controller_fmu.design import (AXES, AxisDesign, ControllerError, ControllerParameters, axis_designs,
-                                   stability_problems)
+from controller_fmu.design import (
+    AXES,
+    AxisDesign,
+    ControllerError,
+    ControllerParameters,
+    axis_designs,
+    stability_problems,
+)
 from controller_fmu.model import ControllerModel
 from controller_fmu.variables import VARIABLES
+from cranefmi.errors import ModelError
 
 from . import spec
 

@@ -83,7 +83,10 @@ def test_sinusoid_error_matches_the_transfer_function():
 
 def test_quantized_sinusoid_error_stays_below_a_tenth_of_a_degree():
     n, amplitude, omega = 600, math.radians(2.0), 7.0
-    quantize = lambda v: QUANTUM * round(v / QUANTUM)
+
+    def quantize(v):
+        return QUANTUM * round(v / QUANTUM)
+
     est = run(lambda k: quantize(amplitude * math.sin(omega * k * T)),
               lambda k: quantize(0.5 * amplitude * math.cos(omega * k * T)), n)
     k1 = np.arange(1, n + 1)

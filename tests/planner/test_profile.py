@@ -161,7 +161,7 @@ def test_dwell_holds_the_reference_still():
 
 
 def test_limits_of_the_plan_are_respected():
-    for name, params in PLANS.items():
+    for params in PLANS.values():
         planner, rows = run_core(swing_control=False, **params)
         plan = planner.plan
         assert max(max(abs(r["v_x_ref"]), abs(r["v_y_ref"])) for r in rows) <= plan.v_max

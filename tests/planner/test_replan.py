@@ -9,8 +9,16 @@ shortest one the flowchart allows, found here by brute force.
 import pytest
 
 from planner_fmu.replan import replan_deceleration
-from planner_fmu.variables import (BRANCH_ACCELERATION, BRANCH_BOTH, BRANCH_NONE, BRANCH_NOT_YET,
-                                   BRANCH_VELOCITY, ZONE_ACCELERATING, ZONE_CONSTANT, ZONE_DECELERATING)
+from planner_fmu.variables import (
+    BRANCH_ACCELERATION,
+    BRANCH_BOTH,
+    BRANCH_NONE,
+    BRANCH_NOT_YET,
+    BRANCH_VELOCITY,
+    ZONE_ACCELERATING,
+    ZONE_CONSTANT,
+    ZONE_DECELERATING,
+)
 
 from .helpers import T_S, run_core, sampled_hoist
 
