@@ -18,6 +18,7 @@ from __future__ import annotations
 import ctypes
 import shutil
 from pathlib import Path
+from typing import Any
 
 from fmpy import calloc, free, read_model_description
 from fmpy.fmi1 import FMICallException
@@ -34,7 +35,7 @@ from .archive import safe_extract
 #: FMI 2.0 status codes
 OK, WARNING, DISCARD, ERROR, FATAL = range(5)
 _LABELS = {DISCARD: "discard", ERROR: "error", FATAL: "fatal"}
-_C_TYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int, "Enumeration": ctypes.c_int}
+_C_TYPES: dict[str, Any] = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int, "Enumeration": ctypes.c_int}
 
 
 class SimulationError(Exception):

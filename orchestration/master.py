@@ -133,16 +133,19 @@ class Master:
                 k = stepper.loop(t0, h, n_max, progress, _deduplicated(sink) if sink is not None else None,
                                  interrupts.pending, pace=pacer.wait if pacer is not None else None,
                                  paced=pacer.done if pacer is not None else None)
-            except (SimulationError, KeyboardInterrupt, interrupts.Interrupted) as err:
-                failure = err
+            except (SimulationError, KeyboardInterrupt, interrupts.Interrupted) as caught:
+                failure = caught
                 k = stepper.steps_done if stepper is not None else 0
-                if not isinstance(err, SimulationError):
-                    err = RunInterrupted(t0 + k * h, getattr(err, "signum", signal.SIGINT))
-                # a refusal before the first step is the configuration's (a parameter out of range)
-                err.during_startup = stepper is None
-                err.results = self._results(stepper, t0, h, k, False, _time.perf_counter() - started, str(err))
+                err: SimulationError | RunInterrupted = (
+                    caught if isinstance(caught, SimulationError)
+                    else RunInterrupted(t0 + k * h, getattr(caught, "signum", signal.SIGINT)))
+                # a refusal before the first step is the configuration's (a parameter out of range);
+                # both kinds carry what was recorded (the CLI keeps it as results.partial.csv)
+                partial = self._results(stepper, t0, h, k, False, _time.perf_counter() - started, str(err))
                 if pacer is not None:
-                    err.results.meta["realtime"] = pacer.report()
+                    partial.meta["realtime"] = pacer.report()
+                err.during_startup = stepper is None  # type: ignore[union-attr]  # attached for the caller
+                err.results = partial  # type: ignore[union-attr]
                 raise err from None
             except BaseException as err:
                 failure = err
@@ -160,7 +163,7 @@ class Master:
 
     def _results(self, stepper: Optional[Stepper], t0, h, k, complete, wall, error) -> Results:
         rec = stepper.recorder if stepper is not None else None
-        if rec is not None and rec.real is not None and rec.base == 0 and k < rec.real.shape[0]:
+        if rec is not None and rec.base == 0 and k < rec.real.shape[0]:
             columns, data = rec.data(k + 1)
         elif rec is not None:
             columns = rec.columns + rec.disc_columns

@@ -88,9 +88,13 @@ class Recorder:
     def __init__(self, instances, connections: list[Connection]):
         refs = self._refs = _References()
         feeds = _feeds(instances, connections)
-        self.out_names, out_vrs, self.block_start = [], [], []
+        self.out_names: list[list[str]] = []
+        out_vrs: list[list[int]] = []
+        self.block_start: list[dict[int, int]] = []
         for inst in instances:
-            names, vrs, starts = [], [], {}
+            names: list[str] = []
+            vrs: list[int] = []
+            starts: dict[int, int] = {}
             for j in range(len(instances)):
                 conns = feeds[j].get(inst.name)
                 if conns:
@@ -124,8 +128,9 @@ class Recorder:
             ports = ([p for p in self.disc_ports[i] if p.type == "Integer"]
                      + [p for p in self.disc_ports[i] if p.type == "Boolean"])
             self.disc_columns += [f"{inst.name}.{p.key}" for p in ports]
-        self.real: Optional[np.ndarray] = None
-        self.discrete: Optional[np.ndarray] = None
+        # no rows until allocate(): empty arrays of the right kind
+        self.real: np.ndarray = np.zeros((0, 1))
+        self.discrete: np.ndarray = np.zeros((0, 1), dtype=np.int32)
         self.base = 0               # step number of row 0
 
     def boolean_index(self, i: int, key: str) -> Optional[int]:
@@ -171,7 +176,7 @@ class InputPlan:
             self.groups.append(groups)
         self.t0, self.h = start_time, step_size
         #: per component: (value references, schedules, start values) of its scheduled inputs, or None
-        self.scheduled = [None] * len(instances)
+        self.scheduled: list[Optional[tuple[int, list[Schedule], list[float]]]] = [None] * len(instances)
         for i, inst in enumerate(instances):
             mine = [s for s in schedules if s.target.partition(".")[0] == inst.name]
             if mine:
@@ -182,7 +187,9 @@ class InputPlan:
     def schedule_table(self, i: int, first: int, count: int) -> np.ndarray:
         """Values of component ``i``'s scheduled inputs for steps ``first`` .. ``first + count - 1``
         (rows), each input held at its start value until its first time."""
-        _, mine, starts = self.scheduled[i]
+        entry = self.scheduled[i]
+        assert entry is not None, f"component {i} has no scheduled input"
+        _, mine, starts = entry
         t = self.t0 + self.h * np.arange(first, first + count)
         return np.ascontiguousarray(np.stack([s.sample(t, start) for s, start in zip(mine, starts)], axis=1))
 
@@ -313,9 +320,11 @@ class Stepper:
                     progress(t0 + k * h, t0 + n_max * h)
                 if stop is not None and discrete[p, stop]:
                     break
-                if interrupted is not None and interrupted() is not None:
-                    raise interrupts.Interrupted(interrupted())
-                if p == window:
+                if interrupted is not None:
+                    signum = interrupted()
+                    if signum is not None:
+                        raise interrupts.Interrupted(signum)
+                if p == window and sink is not None:
                     first = 0 if flushed == 0 else 1
                     sink(rec.base + first, *rec.data(p + 1, first))
                     flushed += p + 1 - first
