@@ -10,7 +10,9 @@ STAMP  := $(VENV)/.installed
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test,libcosim,ecos,sweep]"
+	# setuptools' build backend prints a notice about editable installs on every install: the
+	# install step silences Python warnings so that the result is not buried under it
+	PYTHONWARNINGS=ignore $(BIN)/python -m pip install --quiet -e ".[test,libcosim,ecos,sweep]"
 	touch $(STAMP)
 
 build: $(STAMP)
