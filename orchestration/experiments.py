@@ -27,7 +27,8 @@ ENGINES = ("fmpy", "libcosim")
 
 
 def make_master(cfg: SystemConfig, engine: str = "fmpy") -> Master | LibcosimMaster:
-    """The master of an engine: ours (fmpy) or libcosim's (Jacobi only)."""
+    """The master of an engine: ours (fmpy) or libcosim's (Jacobi only); both are an
+    :class:`orchestration.engine.Engine`."""
     if engine == "fmpy":
         from .master import Master
 

@@ -107,3 +107,21 @@ def test_component_error_mid_run_names_it_and_keeps_the_earlier_run(tmp_path, fm
         + "results.csv and the other files beside it are those of the previous complete run\n")
     partial = read_csv(out / "results.partial.csv")
     assert not partial.complete and 1.0 < partial.time[-1] < 1.2
+
+def test_plot_draws_partial_results_beside_a_complete_run(tmp_path, fmus):
+    out = tmp_path / "o"
+    path = tmp_path / "gust.toml"
+    path.write_text('[[schedule]]\ninput = "plant.f_wind_x"\ntimes = [0.0, 1.0]\nvalues = [0.0, 60.0]\n')
+    code, _, _ = crane("run", "--config", path, "--out", out, *fmu_args(fmus))
+    assert code == 1 and (out / "results.partial.csv").exists()
+    code, stdout, stderr = crane("plot", out)
+    assert code == 0, stderr
+    drawn = sorted(p.name for p in out.glob("partial-fig*.png"))
+    assert drawn and all(f"wrote {out / name}" in stdout for name in drawn)
+    assert not list(out.glob("fig*.png"))            # never in the place of a complete run's figures
+    from orchestration import plots
+    from orchestration.output import read_csv
+
+    figure = plots.draw("fig11_swing.png", read_csv(out / "results.partial.csv"), title="(o, partial: 108 steps)")
+    assert "partial" in figure.axes[0].get_title() or "partial" in (figure._suptitle.get_text()
+                                                                    if figure._suptitle else "")

@@ -1,4 +1,6 @@
 """The master's recording: streamed windows equal the in-memory run, time grid exact."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -42,3 +44,16 @@ def test_time_grid_is_exact(reference):
     cfg, full = reference
     assert np.array_equal(full.time, cfg.start_time + cfg.step_size * np.arange(full.steps + 1))
     assert full.steps == 600
+
+
+def test_both_masters_implement_the_engine_protocol(fmus):
+    from orchestration.engine import Engine
+    from orchestration.experiments import make_master
+
+    cfg = paper_case(fmus=fmus)
+    ours = make_master(cfg, "fmpy")
+    assert isinstance(ours, Engine) and len(ours.connections) == 21
+    pytest.importorskip("libcosimpy")
+    theirs = make_master(replace(cfg, coupling="jacobi"), "libcosim")
+    assert isinstance(theirs, Engine) and theirs.connections == ours.connections
+    assert theirs.report() == make_master(replace(cfg, coupling="jacobi"), "fmpy").report()
