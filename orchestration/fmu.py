@@ -18,7 +18,7 @@ from __future__ import annotations
 import ctypes
 import shutil
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 from fmpy import calloc, free, read_model_description
 from fmpy.fmi1 import FMICallException
@@ -91,16 +91,16 @@ class FmuInstance:
         self.instantiated = True
 
     @property
-    def component(self):
+    def component(self) -> Any:
         """The fmi2Component handle of the instance."""
         return self.fmu.component
 
     @property
-    def dll(self):
+    def dll(self) -> Any:
         """The loaded shared library (for callers that declare their own ctypes prototypes)."""
         return self.fmu.dll
 
-    def function(self, name: str):
+    def function(self, name: str) -> Any:
         """The ctypes function ``name`` ("fmi2DoStep", ...) of the FMU's binary.
 
         fmpy keeps these in ``FMU2Slave._functions`` and has no public accessor; this is the
@@ -127,18 +127,18 @@ class FmuInstance:
         if status > WARNING:
             raise SimulationError(self.name, t, function, status, self.last_message())
 
-    def call(self, function: str, t: float, *args) -> None:
+    def call(self, function: str, t: float, *args: Any) -> None:
         """Call an FMI function on this instance (component handle first), status-checked."""
         self.check(self.function(function)(self.component, *args), function, t)
 
-    def write(self, var, value, t: float) -> None:
+    def write(self, var: Any, value: float | int | bool, t: float) -> None:
         """Set one variable (an fmpy ScalarVariable) to an already typed value."""
         vr = (ctypes.c_uint * 1)(var.valueReference)
         kind = "Integer" if var.type == "Enumeration" else var.type
         buf = (_C_TYPES[var.type] * 1)(int(value) if kind in ("Integer", "Boolean") else value)
         self.check(self.function(f"fmi2Set{kind}")(self.component, vr, 1, buf), f"fmi2Set{kind}({var.name})", t)
 
-    def read(self, var, t: float):
+    def read(self, var: Any, t: float) -> float | int | bool:
         """The value of one variable (an fmpy ScalarVariable)."""
         vr = (ctypes.c_uint * 1)(var.valueReference)
         kind = "Integer" if var.type == "Enumeration" else var.type
@@ -150,7 +150,7 @@ class FmuInstance:
     def vr(self, name: str) -> int:
         return self.variables[name].valueReference
 
-    def set(self, **values) -> None:
+    def set(self, **values: float | int | bool) -> None:
         """Set variables by name (fmpy's exception if the FMU refuses)."""
         for name, value in values.items():
             kind = self.variables[name].type
@@ -161,25 +161,25 @@ class FmuInstance:
             else:
                 self.fmu.setBoolean([self.vr(name)], [bool(value)])
 
-    def get(self, name: str):
+    def get(self, name: str) -> float | int | bool:
         """The value of a variable by name."""
         kind = self.variables[name].type
         getter = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger, "Enumeration": self.fmu.getInteger,
                   "Boolean": self.fmu.getBoolean}[kind]
         return getter([self.vr(name)])[0]
 
-    def get_many(self, names) -> list[float]:
+    def get_many(self, names: Iterable[str]) -> list[float]:
         """The values of several Real variables by name."""
         return self.fmu.getReal([self.vr(n) for n in names])
 
-    def initialize(self, start_time: float = 0.0, **params) -> None:
+    def initialize(self, start_time: float = 0.0, **params: float | int | bool) -> None:
         """Set up the experiment, set ``params`` in initialization mode, and leave it."""
         self.fmu.setupExperiment(startTime=start_time)
         self.fmu.enterInitializationMode()
         self.set(**params)
         self.fmu.exitInitializationMode()
 
-    def status_of(self, function: str, *args) -> int:
+    def status_of(self, function: str, *args: Any) -> int:
         """Call a method of the fmpy FMU object and return its FMI status (no raise)."""
         try:
             result = getattr(self.fmu, function)(*args)
@@ -214,7 +214,7 @@ class FmuInstance:
             shutil.rmtree(self.unzip_dir, ignore_errors=True)
 
 
-def open_instance(path, name: str, model_description=None, t: float = 0.0) -> FmuInstance:
+def open_instance(path: str | Path, name: str, model_description: Any = None, t: float = 0.0) -> FmuInstance:
     """An instantiated FmuInstance, or SimulationError naming it at time ``t`` (its log says why)."""
     inst = FmuInstance(path, name, model_description, instantiate=False)
     try:

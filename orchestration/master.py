@@ -28,7 +28,7 @@ import signal
 import threading
 import time as _time
 from pathlib import Path
-from typing import Callable, Optional
+from typing import TYPE_CHECKING, Callable, Optional
 
 import numpy as np
 
@@ -40,6 +40,9 @@ from .results import Results
 from .stepper import Component, Stepper
 from .system import ComponentInfo, ConfigError
 from .validation import System, validate
+
+if TYPE_CHECKING:
+    from .realtime import Pacer
 
 __all__ = ["Master", "Session", "SystemConfig", "Schedule", "Results", "SimulationError", "RunInterrupted",
            "COUPLINGS", "MAX_STEPS", "check_stop_time", "coerce", "Stepper"]
@@ -91,8 +94,9 @@ class Master:
                 c.instance.close()
 
     # -- run ------------------------------------------------------------------------------
-    def run(self, progress: Optional[Callable[[float, float], None]] = None, sink=None,
-            window: int = 4096, session: Optional["Session"] = None, pacer=None) -> Results:
+    def run(self, progress: Optional[Callable[[float, float], None]] = None,
+            sink: Optional[Callable[[int, list[str], np.ndarray], None]] = None,
+            window: int = 4096, session: Optional["Session"] = None, pacer: Optional["Pacer"] = None) -> Results:
         """Run to the stop time (or until ``stop_when``).
 
         With ``sink``, a callable ``sink(first_row, columns, data)``, the recorded rows are

@@ -51,11 +51,14 @@ import math
 import sys
 import time
 from itertools import accumulate
-from typing import Callable, Optional
+from typing import TYPE_CHECKING, Callable, Optional
 
 from . import interrupts
 from .fmu import ERROR, SimulationError
 from .system import ConfigError
+
+if TYPE_CHECKING:
+    from .stepper import Stepper
 
 #: the real-time factors accepted: slower than 1/1000 a 0.01 s step would last over 10 s of wall
 #: time; faster than 1000x its budget (10 us) is far below what one step of the FMUs costs
@@ -79,7 +82,7 @@ WINDOW = 64
 _NS = 1_000_000_000
 
 
-def check_factor(value, option: str = "--realtime") -> float:
+def check_factor(value: str | float, option: str = "--realtime") -> float:
     """``value`` as a real-time factor, or a one-line ConfigError naming ``option`` and the range."""
     problem = (f"{option} FACTOR must be a finite number from {MIN_FACTOR:g} to {MAX_FACTOR:g} "
                f"(1 = real time, 2 = twice as fast), not {value!r}")
@@ -320,7 +323,7 @@ def summary_line(report: dict) -> str:
             f"mean load {report['mean_load']:.3f} of the {report['budget_ms']:g} ms budget")
 
 
-def swing_reader(stepper, component: str = "plant") -> Optional[Callable[[], float]]:
+def swing_reader(stepper: "Stepper", component: str = "plant") -> Optional[Callable[[], float]]:
     """A function returning the current swing, ``max(|theta_x|, |theta_y|)`` [deg] of
     ``component``, read from the stepper's latest recorded row; None if it has no such outputs.
 

@@ -19,18 +19,9 @@ PACKAGES = ["cranefmi", "crane_plant_fmu", "controller_fmu", "planner_fmu", "sha
 #: packages, modules and folders (paths relative to the checkout) being edited elsewhere: each is
 #: checked on its own and expected to fail for now.  Shorten the list as they are finished.
 BEING_EDITED = [
-    "crane_plant_fmu",
     "controller_fmu",
     "planner_fmu",
-    "shaper_planner_fmu",
-    "lqr_controller_fmu",
     "cranefmi/slave.py",
-    "orchestration/stepper.py",
-    "orchestration/master.py",
-    "orchestration/fmu.py",
-    "orchestration/sweep",
-    "orchestration/benchmark.py",
-    "orchestration/realtime.py",
 ]
 
 
