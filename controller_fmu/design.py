@@ -38,11 +38,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from cranefmi.errors import ModelError
 from cranefmi.variables import TableParameters
 
 from .variables import VARIABLES
+
+if TYPE_CHECKING:
+    import numpy
 
 #: the drive axes and the swing axes, in the order of the variable table
 AXES: tuple[str, ...] = ("x", "y", "l")
@@ -230,7 +234,7 @@ def closed_loop_matrices(design: AxisDesign) -> dict:
     return {"A-B*K": A - B @ K, "A-L*C": A - L @ C, "A-B*K-L*C": A - B @ K - L @ C}
 
 
-def swing_observer_matrix(T_s: float, l1_theta: float, l2_theta: float):
+def swing_observer_matrix(T_s: float, l1_theta: float, l2_theta: float) -> "numpy.ndarray":
     r"""Error matrix of the swing observer (29), :math:`A_O - L_O C_O = [[1 - l_{1\theta}, T_s], [-l_{2\theta}, 1]]`.
 
     Returns

@@ -111,10 +111,11 @@ class LoadDisturbance:
     @classmethod
     def from_parameters(cls, p: ControllerParameters) -> LoadDisturbance:
         """The controller's assumed load, drive ratios and friction."""
-        return cls(float(p.m), float(p.g),
-                   tuple(p.axis("r_g", a) * p.axis("R_p", a) for a in AXES),
-                   tuple(p.axis("alpha1", a) for a in AXES),
-                   tuple(p.axis("alpha2", a) for a in AXES))
+        r = [p.axis("r_g", a) * p.axis("R_p", a) for a in AXES]
+        alpha1 = [p.axis("alpha1", a) for a in AXES]
+        alpha2 = [p.axis("alpha2", a) for a in AXES]
+        return cls(float(p.m), float(p.g), (r[0], r[1], r[2]), (alpha1[0], alpha1[1], alpha1[2]),
+                   (alpha2[0], alpha2[1], alpha2[2]))
 
     def compute(self, theta_x: float, theta_y: float, omega_x: float, omega_y: float, l: float,
                 acc_x: float, acc_y: float, acc_l: float,

@@ -20,8 +20,17 @@ import math
 from typing import Sequence
 
 from cranefmi.sampling import samples_in
-from .design import (AXES, SWING_AXES, AxisDesign, ControllerError, ControllerParameters, axis_designs,
-                     stability_problems, stable_axis_designs)
+
+from .design import (
+    AXES,
+    SWING_AXES,
+    AxisDesign,
+    ControllerError,
+    ControllerParameters,
+    axis_designs,
+    stability_problems,
+    stable_axis_designs,
+)
 from .disturbance import LoadDisturbance, coulomb, load_forces
 from .law import AxisController, SwingObserver
 from .variables import INPUTS

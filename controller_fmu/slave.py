@@ -1,4 +1,6 @@
 """CraneController: the FMI 2.0 co-simulation slave around :class:`controller_fmu.model.ControllerModel`."""
+from typing import Optional
+
 from cranefmi.slave import TableSlave
 
 from .model import ControllerModel, ControllerParameters
@@ -23,11 +25,11 @@ class CraneController(TableSlave):
     def __init__(self, **kwargs):
         # cheap and side-effect free: the builder instantiates the class once to write the XML
         super().__init__(**kwargs)
-        self.model = None
+        self.model: Optional[ControllerModel] = None
         self._in = self.block(INPUTS)
         self._out = self.block(OUTPUTS)
 
-    def initialize(self, params):
+    def initialize(self, params: dict) -> None:
         # a ControllerError is a ModelError: TableSlave logs its message as the refusal
         self.model = ControllerModel(ControllerParameters.from_mapping(params))
         # inputs set in initialization mode are available here: show the estimates the
@@ -36,9 +38,11 @@ class CraneController(TableSlave):
         self.model.prime(self.initialization_inputs(self._in))
         self._write_outputs()
 
-    def _write_outputs(self):
+    def _write_outputs(self) -> None:
+        assert self.model is not None, "initialized first"
         self.store_outputs(self._out, self.model.outputs())
 
-    def step(self, t, h):
+    def step(self, t: float, h: float) -> None:
+        assert self.model is not None, "initialized first"
         self.model.step(h, self.values[self._in])
         self._write_outputs()

@@ -34,7 +34,7 @@ import sys
 import uuid
 from functools import partial
 from operator import getitem
-from typing import Any, ClassVar, Sequence
+from typing import Any, ClassVar, Optional, Sequence
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
@@ -135,7 +135,9 @@ class TableSlave(Fmi2Slave):
         self._initialized = False
         self._failed = None
         self._start_time = 0.0
-        self._real_vrs, self._int_vrs, self._bool_vrs = set(), set(), set()
+        self._real_vrs: set[int] = set()
+        self._int_vrs: set[int] = set()
+        self._bool_vrs: set[int] = set()
         self._input_bounds: dict[int, tuple[float, float]] = {}
         #: inputs whose value is invalid (value reference -> the reason): a doStep refuses them
         self._bad_inputs: dict[int, str] = {}
@@ -147,7 +149,7 @@ class TableSlave(Fmi2Slave):
                     self._input_bounds[index] = _closed_bounds(spec)
             self.register_variable(self._make_variable(index, spec))
 
-    def block(self, names) -> slice:
+    def block(self, names: Sequence[str]) -> slice:
         """The slice of ``self.values`` holding ``names`` (consecutive rows of the table, in order).
 
         Reading and writing a whole block of inputs or outputs as one slice is the cheapest
@@ -202,7 +204,7 @@ class TableSlave(Fmi2Slave):
             raise ModelError(f"getReal of value references that are not Real: {self._names(vrs)}")
         return list(map(self.values.__getitem__, vrs))
 
-    def set_real(self, vrs: Sequence[int], values: Sequence[float]):
+    def set_real(self, vrs: Sequence[int], values: Sequence[float]) -> Any:
         # fast path of every step: Real inputs inside their (closed, finite) bounds; NaN fails
         # every comparison.  Anything else takes the validating path: a parameter is checked,
         # an input out of range is stored and noted for the next doStep.
@@ -230,24 +232,24 @@ class TableSlave(Fmi2Slave):
         self._set_all(vrs, values)
 
     @_guarded(default=lambda args: [0] * len(args[0]))
-    def get_integer(self, vrs):
+    def get_integer(self, vrs: Sequence[int]) -> list[int]:
         if not self._int_vrs.issuperset(vrs):
             raise ModelError(f"getInteger of value references that are not Integer: {self._names(vrs)}")
         return list(map(self.values.__getitem__, vrs))
 
     @_guarded(default=lambda args: [False] * len(args[0]))
-    def get_boolean(self, vrs):
+    def get_boolean(self, vrs: Sequence[int]) -> list[bool]:
         if not self._bool_vrs.issuperset(vrs):
             raise ModelError(f"getBoolean of value references that are not Boolean: {self._names(vrs)}")
         return list(map(self.values.__getitem__, vrs))
 
     @_guarded()
-    def set_integer(self, vrs, values):
+    def set_integer(self, vrs: Sequence[int], values: Sequence[int]) -> Any:
         self._check_type(vrs, Integer)
         self._set_all(vrs, values)
 
     @_guarded()
-    def set_boolean(self, vrs, values):
+    def set_boolean(self, vrs: Sequence[int], values: Sequence[bool]) -> Any:
         self._check_type(vrs, Boolean)
         self._set_all(vrs, values)
 
@@ -275,7 +277,7 @@ class TableSlave(Fmi2Slave):
     def _names(self, vrs) -> list:
         return [self.VARIABLES[vr].name if 0 <= vr < len(self.VARIABLES) else vr for vr in vrs]
 
-    def store_outputs(self, where: slice, values) -> None:
+    def store_outputs(self, where: slice, values: Sequence[float]) -> None:
         """Write ``values`` into the outputs ``self.values[where]``, unless one is NaN or inf.
 
         A model pushed past the range of floats (absurd but valid parameters or inputs) must
@@ -324,7 +326,8 @@ class TableSlave(Fmi2Slave):
         return values
 
     @_guarded()
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+    def setup_experiment(self, start_time: float, stop_time: Optional[float] = None,
+                         tolerance: Optional[float] = None) -> Any:
         """Keep the experiment's start time in ``self._start_time``; refuse a non-finite one."""
         start = float(start_time or 0.0)
         if not math.isfinite(start):
@@ -332,7 +335,7 @@ class TableSlave(Fmi2Slave):
         self._start_time = start
 
     @_guarded()
-    def exit_initialization_mode(self):
+    def exit_initialization_mode(self) -> Any:
         self._failed = None
         try:
             self.initialize(self.parameters())
@@ -384,8 +387,8 @@ class TableSlave(Fmi2Slave):
         raise NotImplementedError
 
     # -- model description ------------------------------------------------------
-    def to_xml(self, model_options: dict[str, str] = dict()) -> Element:
-        root = super().to_xml(model_options)
+    def to_xml(self, model_options: Optional[dict[str, str]] = None) -> Element:
+        root = super().to_xml(model_options if model_options is not None else {})
         # reproducible builds: no time stamp, a GUID derived from the model
         root.attrib.pop("generationDateAndTime", None)
         root.set("generationTool", f"crane-cosim {__version__} (pythonfmu)")

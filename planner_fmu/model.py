@@ -73,7 +73,7 @@ import math
 from cranefmi.sampling import MAX_SAMPLES_PER_STEP, check_sample_time, samples_in
 
 from .profile import Plan, PlannerError, PlannerParameters, make_plan
-from .replan import replan_deceleration
+from .replan import Replan, replan_deceleration
 from .variables import BRANCH_NOT_YET, ZONE_ACCELERATING, ZONE_CONSTANT, ZONE_DECELERATING, ZONE_REST
 
 # MAX_SAMPLES_PER_STEP (from cranefmi.sampling) is re-exported for existing imports
@@ -150,7 +150,7 @@ class Planner:
         self.replan_count = 0
         self.t_b_replan = plan.t_b
         self.rest_residual = 0.0
-        self.replans = []          # (k, Replan) of every re-planning, for logging and tests
+        self.replans: list[tuple[int, Replan]] = []   # (k, Replan) of every re-planning, for logging and tests
         self._uc = (0.0, 0.0, 0.0)
         self._start_transition()
 
@@ -269,7 +269,7 @@ class Planner:
         return (self.x, self.vx, self.y, self.vy, self.l, self.vl, ucx, ucy, al, ax, ay, cor_x, cor_y,
                 self.t_b_replan, zone, self.transition, self.branch, self.replan_count)
 
-    def advance(self):
+    def advance(self) -> None:
         """Advance the reference model (24)-(25) and the zone counter from sample k to k + 1."""
         T_s = self.T_s
         ucx, ucy, ucl = self._uc
@@ -312,7 +312,8 @@ class Planner:
             self.advance()
         return out + (self.t_end, self.done)
 
-    def initial_outputs(self, theta_x=0.0, omega_x=0.0, theta_y=0.0, omega_y=0.0) -> tuple:
+    def initial_outputs(self, theta_x: float = 0.0, omega_x: float = 0.0, theta_y: float = 0.0,
+                        omega_y: float = 0.0) -> tuple:
         """``variables.STEP_OUTPUTS`` of sample 0 before any step (what a master reads after init)."""
         return self.sample(theta_x, omega_x, theta_y, omega_y) + (self.t_end, self.done)
 

@@ -43,7 +43,7 @@ class CranePlanner(TableSlave):
         self._step_slice = slice(vr[STEP_OUTPUTS[0]], vr[STEP_OUTPUTS[-1]] + 1)
         self._plan_slice = slice(vr[PLAN_OUTPUTS[0]], vr[PLAN_OUTPUTS[-1]] + 1)
 
-    def initialize(self, params):
+    def initialize(self, params: dict) -> None:
         # PlannerError and ReplanError are ModelErrors: TableSlave logs their message as the refusal
         core = Planner(PlannerParameters.from_mapping(params), t0=self._start_time)
         for message in core.warnings:
@@ -54,8 +54,9 @@ class CranePlanner(TableSlave):
         self.store_outputs(self._step_slice, core.initial_outputs(*self.initialization_inputs(self._in_block)))
         self.core = core
 
-    def step(self, t, h):
+    def step(self, t: float, h: float) -> None:
         core = self.core
+        assert core is not None, "initialized first"
         values = self.values
         i = self._in
         n = core.samples_in(h)

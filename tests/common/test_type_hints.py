@@ -18,11 +18,7 @@ PACKAGES = ["cranefmi", "crane_plant_fmu", "controller_fmu", "planner_fmu", "sha
 
 #: packages, modules and folders (paths relative to the checkout) being edited elsewhere: each is
 #: checked on its own and expected to fail for now.  Shorten the list as they are finished.
-BEING_EDITED = [
-    "controller_fmu",
-    "planner_fmu",
-    "cranefmi/slave.py",
-]
+BEING_EDITED: list[str] = []
 
 
 def _modules(package: str) -> list[Path]:

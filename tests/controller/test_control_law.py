@@ -210,7 +210,7 @@ def test_saturation_gives_exactly_u_max_and_the_observer_stays_consistent(sign):
     s = np.array([0.5, 0.0])
     inp = dict.fromkeys(INPUTS, 0.0)
     inp.update(y_meas=0.5, y_ref=0.5, l_meas=0.4, l_ref=0.4, x_ref=0.5 + sign * 100.0)
-    for k in range(150):
+    for _ in range(150):
         inp["x_meas"] = s[0]
         sample(model, inp)
         out = outputs(model)
