@@ -190,9 +190,10 @@ def _cmd_export_osp(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from .sweep import run_sweep_command
+    """``crane sweep``: the command's options go to :func:`orchestration.sweep.run_sweep`."""
+    from .sweep import run_sweep
 
-    return run_sweep_command(args)
+    return run_sweep(args.config, workers=args.workers, scheduler=args.scheduler, out=args.out)
 
 
 def _cmd_benchmark(args) -> int:
@@ -369,7 +370,7 @@ def make_parser() -> argparse.ArgumentParser:
     o.add_argument("--out", default="OspSystemStructure.xml", help="file to write")
     o.set_defaults(func=_cmd_export_osp)
     sw = sub.add_parser("sweep", help="Monte Carlo study on Dask: one closed-loop run per sample")
-    sw.add_argument("--config", required=True, help="TOML sweep file")
+    sw.add_argument("--config", required=True, help="TOML sweep file (format: docs/sweeps.md)")
     sw.add_argument("--workers", type=int, default=None, help="local worker processes (default: cores)")
     sw.add_argument("--scheduler", help="address of an existing Dask scheduler (instead of a local cluster)")
     sw.add_argument("--out", help="output folder (default results/sweep-<name>)")

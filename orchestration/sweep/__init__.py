@@ -15,7 +15,7 @@ folder rules and the cluster's settings are in ``docs/sweeps.md``.  One job per 
 from ..config import Schedule, SystemConfig
 from ..system import ConfigError
 from .cluster import DASK_SETTINGS, SweepRun, check_cluster_args, execute
-from .command import SweepInterrupted, add_arguments, default_out, run_sweep, run_sweep_command
+from .command import SweepInterrupted, default_out, run_sweep
 from .reports import (
     ERROR_TXT,
     FAILURES_CSV,
@@ -66,7 +66,7 @@ __all__ = [
     "prepare", "SweepFolder", "SUMMARISED", "LABELS", "RUNS_CSV", "FAILURES_CSV", "SUMMARY_JSON", "SWEEP_TOML",
     "PARTIAL_CSV", "ERROR_TXT",
     # the command
-    "run_sweep", "run_sweep_command", "add_arguments", "default_out", "SweepInterrupted",
+    "run_sweep", "default_out", "SweepInterrupted",
     # what the module used to import under these names
     "ConfigError", "Schedule", "SystemConfig",
 ]

@@ -18,7 +18,6 @@ the end.  No temporary file is ever left.
 """
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 from pathlib import Path
@@ -117,16 +116,3 @@ def run_sweep(config: Union[str, Path], workers: Optional[int] = None, scheduler
     for path in written:
         print(f"  wrote {path}")
     return 0
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of ``crane sweep``."""
-    parser.add_argument("--config", required=True, help="TOML sweep file (format: docs/sweeps.md)")
-    parser.add_argument("--workers", type=int, default=None, help="local worker processes (default: cores)")
-    parser.add_argument("--scheduler", help="address of an existing Dask scheduler (instead of a local cluster)")
-    parser.add_argument("--out", help="output folder (default results/sweep-<name>)")
-
-
-def run_sweep_command(args: argparse.Namespace) -> int:
-    """``crane sweep`` from parsed arguments (those of :func:`add_arguments`)."""
-    return run_sweep(args.config, workers=args.workers, scheduler=args.scheduler, out=args.out)
