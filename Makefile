@@ -7,11 +7,11 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: run test lint build bench clean system-packages golden
 
+# setuptools' build backend prints a notice about editable installs on every install: the
+# install step silences Python warnings so that the result is not buried under it
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	# setuptools' build backend prints a notice about editable installs on every install: the
-	# install step silences Python warnings so that the result is not buried under it
 	PYTHONWARNINGS=ignore $(BIN)/python -m pip install --quiet -e ".[test,libcosim,ecos,sweep]"
 	touch $(STAMP)
 
