@@ -26,6 +26,7 @@ class CraneController(TableSlave):
         # cheap and side-effect free: the builder instantiates the class once to write the XML
         super().__init__(**kwargs)
         self.model: Optional[ControllerModel] = None
+        self._step = None       # the model's step, once there is a model
         self._in = self.block(INPUTS)
         self._out = self.block(OUTPUTS)
 
@@ -36,13 +37,15 @@ class CraneController(TableSlave):
         # observers start from (u stays 0 until the first sample, which starts them again
         # from the inputs it reads; an input not valid yet is shown as its start value)
         self.model.prime(self.initialization_inputs(self._in))
-        self._write_outputs()
-
-    def _write_outputs(self) -> None:
-        assert self.model is not None, "initialized first"
         self.store_outputs(self._out, self.model.outputs())
+        self._step = self.model.step
+        # the model's step is this slave's step (see step): doStep may call it directly
+        self.use_kernel(self._step, self._in, self._out)
 
     def step(self, t: float, h: float) -> None:
-        assert self.model is not None, "initialized first"
-        self.model.step(h, self.values[self._in])
-        self._write_outputs()
+        # (called once initialize has made the model, and only with valid inputs: TableSlave
+        # checks them at fmi2SetReal and refuses a doStep while one is not) the core refuses a
+        # sample that leaves any output non-finite, its own check every sample: what it returns
+        # is stored as it is
+        step = self._step       # (a function held by the instance: called as such, not as a method)
+        self.values[self._out] = step(h, self.values[self._in], True)  # type: ignore[misc]

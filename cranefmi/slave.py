@@ -25,6 +25,21 @@ When a value is checked:
   An FMU that computes outputs from its inputs at fmi2ExitInitializationMode (a preview: the
   first doStep reads the inputs again) uses the start value in place of an invalid input and
   logs a warning naming it (:meth:`TableSlave.initialization_inputs`).
+* **Outputs** when they are stored (:meth:`TableSlave.store_outputs`): a non-finite value is
+  never handed on.
+
+The calls a master makes every step (fmi2SetReal, fmi2DoStep, fmi2Get*) each have a fast path
+that costs a few operations per call, with every check above kept:
+
+* fmi2SetReal/fmi2Get* remember each list of value references they have validated (the
+  master passes the same lists every step): a known list is stored or read as a slice of
+  ``self.values``.  fmi2SetReal of a known list of inputs checks its values at once: one
+  ``sum`` proves them all finite, and only the few inputs with a bound are compared with it;
+* fmi2DoStep tests one flag (initialized, not in error, no invalid input) and the
+  communication point and step size with two comparisons each.
+
+Whatever fails a fast test takes the slow path, which works out exactly what is wrong (a sum
+can overflow with finite terms: then nothing is) and refuses or goes on.
 """
 from __future__ import annotations
 
@@ -33,8 +48,8 @@ import math
 import sys
 import uuid
 from functools import partial
-from operator import getitem
-from typing import Any, ClassVar, Optional, Sequence
+from operator import getitem, itemgetter
+from typing import Any, Callable, ClassVar, Optional, Sequence
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
@@ -84,6 +99,22 @@ def _closed_bounds(spec: Variable) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
+#: the largest finite float: a finite x satisfies -_BIG <= x <= _BIG, NaN and +-inf do not
+_BIG = sys.float_info.max
+_NEG_BIG = -_BIG
+
+
+def _reader(indices: Sequence[int]):
+    """How to read ``indices`` of a list as a new list, as ``(where, pick)``.
+
+    ``values[where]`` when the indices are consecutive and ascending (``pick`` is None), else
+    ``list(pick(values))``.
+    """
+    indices = list(indices)
+    if not indices or indices == list(range(indices[0], indices[0] + len(indices))):
+        first = indices[0] if indices else 0
+        return slice(first, first + len(indices)), None
+    return None, itemgetter(*indices)       # >= 2 indices here: itemgetter gives a tuple
 
 
 def _guarded(default=None):
@@ -103,7 +134,20 @@ def _guarded(default=None):
     return decorate
 
 
-class TableSlave(Fmi2Slave):
+class _SlaveState:
+    """The slots of :class:`TableSlave`'s own state.
+
+    In slots, they leave the instance dict with pythonfmu's and the subclass's few attributes:
+    few enough for CPython to share the dict's keys, which keeps every attribute and method
+    lookup of a step on its fast path (a dict of more than 30 keys is not shared).
+    """
+
+    __slots__ = ("values", "vr", "_initialized", "_failed", "_ready", "_start_time", "_real_vrs", "_int_vrs",
+                 "_bool_vrs", "_input_bounds", "_bad_inputs", "_known_set_real", "_known_get_real",
+                 "_known_get_integer", "_known_get_boolean")
+
+
+class TableSlave(Fmi2Slave, _SlaveState):
     """Base of the project's slaves.
 
     Subclasses set ``VARIABLES`` (a tuple of :class:`cranefmi.variables.Variable`),
@@ -134,20 +178,29 @@ class TableSlave(Fmi2Slave):
         self.vr: dict[str, int] = {}
         self._initialized = False
         self._failed = None
+        #: initialized, not in error and no input invalid: a doStep may run (``_update_ready``)
+        self._ready = False
         self._start_time = 0.0
         self._real_vrs: set[int] = set()
         self._int_vrs: set[int] = set()
         self._bool_vrs: set[int] = set()
-        self._input_bounds: dict[int, tuple[float, float]] = {}
-        #: inputs whose value is invalid (value reference -> the reason): a doStep refuses them
-        self._bad_inputs: dict[int, str] = {}
+        by_type = {"Real": self._real_vrs, "Integer": self._int_vrs, "Boolean": self._bool_vrs}
         for index, spec in enumerate(table):
             self.vr[spec.name] = index
-            {"Real": self._real_vrs, "Integer": self._int_vrs, "Boolean": self._bool_vrs}[spec.type].add(index)
-            if spec.type == "Real":
-                if spec.causality == "input":
-                    self._input_bounds[index] = _closed_bounds(spec)
+            by_type[spec.type].add(index)
             self.register_variable(self._make_variable(index, spec))
+        #: Real input -> its closed, finite bounds (see ``_closed_bounds``)
+        self._input_bounds = {i: _closed_bounds(spec) for i, spec in enumerate(table)
+                              if spec.type == "Real" and spec.causality == "input"}
+        #: inputs whose value is invalid (value reference -> the reason): a doStep refuses them
+        self._bad_inputs: dict[int, str] = {}
+        #: value-reference lists validated by the slow paths, for the fast paths: first value
+        #: reference -> (the list, where, pick) (see ``_reader``); for fmi2SetReal (the list,
+        #: where, the (position, lo, hi) of each input with a bound)
+        self._known_set_real: dict[int, tuple] = {}
+        self._known_get_real: dict[int, tuple] = {}
+        self._known_get_integer: dict[int, tuple] = {}
+        self._known_get_boolean: dict[int, tuple] = {}
 
     def block(self, names: Sequence[str]) -> slice:
         """The slice of ``self.values`` holding ``names`` (consecutive rows of the table, in order).
@@ -193,55 +246,96 @@ class TableSlave(Fmi2Slave):
                 self._bad_inputs.pop(index, None)
             else:
                 self._bad_inputs[index] = problem
+            self._update_ready()
         elif problem is not None:
             raise ModelError(problem)
         self.values[index] = value
 
     # -- bulk access (the master calls these every communication step) ------------
-    @_guarded(default=lambda args: [0.0] * len(args[0]))
+    # Each has a fast path for a list of value references it has validated before (a master
+    # passes the same lists every step): no check per variable, a slice where they are
+    # consecutive.  pythonfmu hands over lists of ints and of floats (ints, bools); the fast
+    # paths cannot raise.
     def get_real(self, vrs: Sequence[int]) -> list[float]:
-        if not self._real_vrs.issuperset(vrs):
-            raise ModelError(f"getReal of value references that are not Real: {self._names(vrs)}")
-        return list(map(self.values.__getitem__, vrs))
+        try:
+            known, where, pick = self._known_get_real[vrs[0]]
+        except (KeyError, IndexError, TypeError):
+            return self._get_new(vrs, "Real")
+        if known != vrs:
+            return self._get_new(vrs, "Real")
+        return self.values[where] if pick is None else list(pick(self.values))
+
+    def get_integer(self, vrs: Sequence[int]) -> list[int]:
+        try:
+            known, where, pick = self._known_get_integer[vrs[0]]
+        except (KeyError, IndexError, TypeError):
+            return self._get_new(vrs, "Integer")
+        if known != vrs:
+            return self._get_new(vrs, "Integer")
+        return self.values[where] if pick is None else list(pick(self.values))
+
+    def get_boolean(self, vrs: Sequence[int]) -> list[bool]:
+        try:
+            known, where, pick = self._known_get_boolean[vrs[0]]
+        except (KeyError, IndexError, TypeError):
+            return self._get_new(vrs, "Boolean")
+        if known != vrs:
+            return self._get_new(vrs, "Boolean")
+        return self.values[where] if pick is None else list(pick(self.values))
+
+    @_guarded(default=lambda args: [{"Real": 0.0, "Integer": 0, "Boolean": False}[args[1]]] * len(args[0]))
+    def _get_new(self, vrs, kind):
+        """fmi2Get* of a list of value references not validated yet: check it, remember it, read it."""
+        vrs = list(vrs)
+        wanted = {"Real": self._real_vrs, "Integer": self._int_vrs, "Boolean": self._bool_vrs}[kind]
+        if not all(vr in wanted for vr in vrs):
+            raise ModelError(f"get{kind} of value references that are not {kind}: {self._names(vrs)}")
+        if vrs:
+            getattr(self, f"_known_get_{kind.lower()}")[vrs[0]] = (vrs, *_reader(vrs))
+        return [self.values[vr] for vr in vrs]
 
     def set_real(self, vrs: Sequence[int], values: Sequence[float]) -> Any:
-        # fast path of every step: Real inputs inside their (closed, finite) bounds; NaN fails
-        # every comparison.  Anything else takes the validating path: a parameter is checked,
+        # the fast path: a list of Real inputs validated before, as many values as references,
+        # every value finite (their sum is) and inside its bounds (closed and finite; NaN fails
+        # every comparison).  Anything else takes the validating path: a parameter is checked,
         # an input out of range is stored and noted for the next doStep.
-        bounds = self._input_bounds
-        store = self.values
         try:
-            for vr, value in zip(vrs, values):
-                lo, hi = bounds[vr]
-                if not lo <= value <= hi:
-                    break
-                store[vr] = value
-            else:
-                if self._bad_inputs:
-                    for vr in vrs:
-                        self._bad_inputs.pop(vr, None)
-                return
+            known, where, bounded = self._known_set_real[vrs[0]]
+            total = sum(values, 0.0)
         except Exception:
-            pass
+            return self._set_real_new(vrs, values)
+        if known != vrs or len(values) != len(known) or total - total != 0.0:
+            return self._set_real_new(vrs, values)
+        for position, lo, hi in bounded:
+            if not lo <= values[position] <= hi:
+                return self._set_real_new(vrs, values)
+        if where is not None:
+            self.values[where] = values
+        else:
+            store = self.values
+            for vr, value in zip(known, values):
+                store[vr] = value
+        if self._bad_inputs:
+            for vr in known:
+                self._bad_inputs.pop(vr, None)
+            self._update_ready()
+
+    def _set_real_new(self, vrs, values):
+        """fmi2SetReal of anything else: every value checked, converted and stored (or refused);
+        a list of Real inputs is remembered for the fast path."""
         self._set_real_checked(vrs, values)
+        bounds = self._input_bounds
+        vrs = list(vrs)
+        if vrs and len(values) == len(vrs) and all(vr in bounds for vr in vrs):
+            bounded = tuple((position, *bounds[vr]) for position, vr in enumerate(vrs)
+                            if bounds[vr] != (-_BIG, _BIG))
+            self._known_set_real[vrs[0]] = (vrs, _reader(vrs)[0], bounded)
 
     @_guarded()
     def _set_real_checked(self, vrs, values):
-        if not self._real_vrs.issuperset(vrs):
+        if not all(vr in self._real_vrs for vr in vrs):
             raise ModelError(f"setReal of value references that are not Real: {self._names(vrs)}")
         self._set_all(vrs, values)
-
-    @_guarded(default=lambda args: [0] * len(args[0]))
-    def get_integer(self, vrs: Sequence[int]) -> list[int]:
-        if not self._int_vrs.issuperset(vrs):
-            raise ModelError(f"getInteger of value references that are not Integer: {self._names(vrs)}")
-        return list(map(self.values.__getitem__, vrs))
-
-    @_guarded(default=lambda args: [False] * len(args[0]))
-    def get_boolean(self, vrs: Sequence[int]) -> list[bool]:
-        if not self._bool_vrs.issuperset(vrs):
-            raise ModelError(f"getBoolean of value references that are not Boolean: {self._names(vrs)}")
-        return list(map(self.values.__getitem__, vrs))
 
     @_guarded()
     def set_integer(self, vrs: Sequence[int], values: Sequence[int]) -> Any:
@@ -285,7 +379,7 @@ class TableSlave(Fmi2Slave):
         outputs) and the outputs keep their last valid values.  A finite sum proves every
         value finite, so the per-step cost is one ``sum``.
         """
-        total = sum(values)
+        total = sum(values, 0.0)
         if total - total != 0.0:
             bad = [f"{spec.name} = {value!r}" for spec, value in zip(self.VARIABLES[where], values)
                    if not math.isfinite(value)]
@@ -337,6 +431,7 @@ class TableSlave(Fmi2Slave):
     @_guarded()
     def exit_initialization_mode(self) -> Any:
         self._failed = None
+        self._ready = False
         try:
             self.initialize(self.parameters())
         except ModelError:
@@ -344,6 +439,7 @@ class TableSlave(Fmi2Slave):
         except (ValueError, ArithmeticError, KeyError) as err:
             raise ModelError(f"initialization refused: {err}") from None
         self._initialized = True
+        self._update_ready()
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         """Advance one communication step; False (and a logged error) when the model refuses.
@@ -353,6 +449,44 @@ class TableSlave(Fmi2Slave):
         inputs.  After any other refusal the instance stays in error: every later doStep
         fails with the same message until the importer resets or frees it.
         """
+        # the fast path: initialized, not in error, no invalid input, t finite, h finite and >= 0
+        if self._ready and _NEG_BIG <= current_time <= _BIG and 0.0 <= step_size <= _BIG:
+            try:
+                self.step(current_time, step_size)
+            except Exception as err:
+                return self._step_failed(current_time, err)
+            return True
+        return self._do_step_checked(current_time, step_size)
+
+    def use_kernel(self, kernel: Callable, inputs: slice, outputs: slice) -> None:
+        """Let this instance's doStep run ``values[outputs] = kernel(h, values[inputs], True)`` itself.
+
+        For a model whose whole step maps the block of inputs to the block of outputs, and that
+        refuses (raises) rather than return a non-finite output: ``kernel(h, inputs, checked)``,
+        where ``checked`` tells it that the inputs have passed their checks here.  The fast path
+        of :meth:`do_step` then calls the kernel without going through :meth:`step` (two Python
+        calls fewer per step); anything that leaves the fast path is :meth:`do_step`'s, whose
+        :meth:`step` must do the same as the kernel.  pythonfmu calls ``do_step`` by name, so the
+        instance's own function is the one it calls.
+        """
+        values = self.values
+        step_failed, checked_path = self._step_failed, self._do_step_checked
+
+        def do_step(current_time: float, step_size: float) -> bool:
+            # TableSlave.do_step, with the step of the kernel written in
+            if self._ready and _NEG_BIG <= current_time <= _BIG and 0.0 <= step_size <= _BIG:
+                try:
+                    values[outputs] = kernel(step_size, values[inputs], True)
+                except Exception as err:
+                    return step_failed(current_time, err)
+                return True
+            return checked_path(current_time, step_size)
+
+        do_step.__doc__ = TableSlave.do_step.__doc__
+        self.__dict__["do_step"] = do_step
+
+    def _do_step_checked(self, current_time: float, step_size: float) -> bool:
+        """:meth:`do_step` with every check spelled out, in order, with its message."""
         if self._failed is not None:
             self._error(f"instance is in error since: {self._failed}")
             return False
@@ -374,11 +508,20 @@ class TableSlave(Fmi2Slave):
                 raise ModelError(f"communication point t = {current_time!r} s refused: not a finite time")
             self.step(current_time, step_size)
         except Exception as err:
-            detail = str(err) if isinstance(err, ModelError) else f"internal error {type(err).__name__}: {err}"
-            self._failed = f"t = {current_time:.6g} s: {detail}"
-            self._error(self._failed)
-            return False
+            return self._step_failed(current_time, err)
         return True
+
+    def _update_ready(self) -> None:
+        """``_ready``: initialized, not in error, every input valid (the doStep's one test)."""
+        self._ready = self._initialized and self._failed is None and not self._bad_inputs
+
+    def _step_failed(self, current_time: float, err: Exception) -> bool:
+        """The model refused the step (or failed): the instance stays in error."""
+        detail = str(err) if isinstance(err, ModelError) else f"internal error {type(err).__name__}: {err}"
+        self._failed = f"t = {current_time:.6g} s: {detail}"
+        self._ready = False
+        self._error(self._failed)
+        return False
 
     def initialize(self, params: dict[str, Any]) -> None:  # pragma: no cover - abstract
         raise NotImplementedError

@@ -240,52 +240,46 @@ class Stepper:
         comps = [inst.instance.component for inst in insts]
         real_base, real_row = rec.real.ctypes.data, 8 * rec.real.shape[1]
         disc_base, disc_row = rec.discrete.ctypes.data, 4 * rec.discrete.shape[1]
-        out_at = [8 * int(o) for o in rec.offsets]
-        disc_at = [4 * int(o) for o in rec.disc_offsets]
-        widths, out_vr = rec.widths, rec.out_vr
-        int_vr, bool_vr, n_int, n_bool = rec.int_vr, rec.bool_vr, rec.n_int, rec.n_bool
         jacobi = self.jacobi
-        # for each component: its input groups as (dst, count, source, offset, source stepped earlier)
-        inputs = [[(dst, count, s, off, (not jacobi) and s < i) for dst, count, s, off in plan.groups[i]]
-                  for i in range(n)]
+        # Every call of a step, resolved once, in the order it is made: per component, its
+        # fmi2SetReal of each input group as (function, component, value references, count,
+        # address in the row it reads: the previous row, or with Gauss-Seidel the row being
+        # filled when the source stepped earlier), its scheduled inputs, its fmi2DoStep, and its
+        # fmi2Get* as (function, component, value references, count, address in row 0, bytes per
+        # row, name), the zero-width ones left out.
+        steps = []
+        for i in range(n):
+            comp = comps[i]
+            sets = tuple((set_real[i], comp, dst, count, off + (real_row if (not jacobi) and s < i else 0))
+                         for dst, count, s, off in plan.groups[i])
+            at = disc_base + 4 * rec.disc_offsets[i]
+            gets = tuple(call for call in (
+                (get_real[i], comp, rec.out_vr[i], rec.widths[i], real_base + 8 * rec.offsets[i], real_row,
+                 "fmi2GetReal"),
+                (get_int[i], comp, rec.int_vr[i], rec.n_int[i], at, disc_row, "fmi2GetInteger"),
+                (get_bool[i], comp, rec.bool_vr[i], rec.n_bool[i], at + 4 * rec.n_int[i], disc_row, "fmi2GetBoolean"),
+            ) if call[3])
+            steps.append((i, insts[i].instance, sets, do_step[i], comp, gets))
         # scheduled inputs: [vrs, count, table, its first step, its address], refilled chunk by chunk
         sched = [None if e is None else [e[0], len(e[1]), None, -SCHEDULE_CHUNK, 0] for e in plan.scheduled]
 
-        def fetch(i, row, t):
-            comp = comps[i]
-            status = widths[i] and get_real[i](comp, out_vr[i], widths[i], real_base + row * real_row + out_at[i])
-            if status > 1:
-                insts[i].instance.check(status, "fmi2GetReal", t)
-            at = disc_base + row * disc_row + disc_at[i]
-            status = n_int[i] and get_int[i](comp, int_vr[i], n_int[i], at)
-            if status > 1:
-                insts[i].instance.check(status, "fmi2GetInteger", t)
-            status = n_bool[i] and get_bool[i](comp, bool_vr[i], n_bool[i], at + 4 * n_int[i])
-            if status > 1:
-                insts[i].instance.check(status, "fmi2GetBoolean", t)
-
-        def feed(i, p, k, t):
-            comp = comps[i]
-            previous = real_base + p * real_row
-            for dst, count, _s, off, this_step in inputs[i]:
-                status = set_real[i](comp, dst, count, (previous + real_row if this_step else previous) + off)
-                if status > 1:
-                    insts[i].instance.check(status, "fmi2SetReal", t)
+        def feed_schedule(i, k, t):
             entry = sched[i]
-            if entry is not None:
-                if k - entry[3] >= SCHEDULE_CHUNK:
-                    entry[2] = plan.schedule_table(i, k, SCHEDULE_CHUNK)
-                    entry[3], entry[4] = k, entry[2].ctypes.data
-                status = set_real[i](comp, entry[0], entry[1], entry[4] + (k - entry[3]) * 8 * entry[1])
-                if status > 1:
-                    insts[i].instance.check(status, "fmi2SetReal", t)
+            if k - entry[3] >= SCHEDULE_CHUNK:
+                entry[2] = plan.schedule_table(i, k, SCHEDULE_CHUNK)
+                entry[3], entry[4] = k, entry[2].ctypes.data
+            status = set_real[i](comps[i], entry[0], entry[1], entry[4] + (k - entry[3]) * 8 * entry[1])
+            if status > 1:
+                insts[i].instance.check(status, "fmi2SetReal", t)
 
-        for i in range(n):
-            fetch(i, 0, t0)
+        for _i, inst, _sets, _step, _comp, gets in steps:       # row 0: the outputs after initialization
+            for get, comp, vrs, count, at, _row_bytes, name in gets:
+                status = get(comp, vrs, count, at)
+                if status > 1:
+                    inst.check(status, name, t0)
         stop = self.stop
         discrete = rec.discrete
         report_every = max(1, int(round(1.0 / h)))
-        order = range(n)
         window = rec.real.shape[0] - 1 if sink is not None else None
         rec.base = 0
         flushed = 0                 # rows already given to the sink
@@ -295,22 +289,39 @@ class Stepper:
                 if pace is not None:        # real-time runs: wait for step k's slot on the wall clock
                     pace(k)
                 t = t0 + k * h
+                row = real_base + p * real_row      # row p: the state before the step
                 if jacobi:
-                    for i in order:
-                        feed(i, p, k, t)
-                    for i in order:
-                        status = do_step[i](comps[i], t, h, 1)
+                    for i, inst, sets, _step, _comp, _gets in steps:
+                        for set_, comp, dst, count, at in sets:
+                            status = set_(comp, dst, count, row + at)
+                            if status > 1:
+                                inst.check(status, "fmi2SetReal", t)
+                        if sched[i] is not None:
+                            feed_schedule(i, k, t)
+                    for _i, inst, _sets, step, comp, _gets in steps:
+                        status = step(comp, t, h, 1)
                         if status > 1:
-                            insts[i].instance.check(status, "fmi2DoStep", t)
-                    for i in order:
-                        fetch(i, p + 1, t)
+                            inst.check(status, "fmi2DoStep", t)
+                    for _i, inst, _sets, _step, _comp, gets in steps:
+                        for get, comp, vrs, count, at, row_bytes, name in gets:
+                            status = get(comp, vrs, count, at + (p + 1) * row_bytes)
+                            if status > 1:
+                                inst.check(status, name, t)
                 else:
-                    for i in order:
-                        feed(i, p, k, t)
-                        status = do_step[i](comps[i], t, h, 1)
+                    for i, inst, sets, step, comp, gets in steps:
+                        for set_, c, dst, count, at in sets:
+                            status = set_(c, dst, count, row + at)
+                            if status > 1:
+                                inst.check(status, "fmi2SetReal", t)
+                        if sched[i] is not None:
+                            feed_schedule(i, k, t)
+                        status = step(comp, t, h, 1)
                         if status > 1:
-                            insts[i].instance.check(status, "fmi2DoStep", t)
-                        fetch(i, p + 1, t)
+                            inst.check(status, "fmi2DoStep", t)
+                        for get, c, vrs, count, at, row_bytes, name in gets:
+                            status = get(c, vrs, count, at + (p + 1) * row_bytes)
+                            if status > 1:
+                                inst.check(status, name, t)
                 k += 1
                 p += 1
                 self.steps_done = k

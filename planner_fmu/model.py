@@ -69,6 +69,7 @@ Everything per sample is plain float arithmetic (no numpy).
 from __future__ import annotations
 
 import math
+from typing import Optional, Sequence
 
 from cranefmi.sampling import MAX_SAMPLES_PER_STEP, check_sample_time, samples_in
 
@@ -131,6 +132,13 @@ class Planner:
     sample at a time.  The state is sample :attr:`k`.
     """
 
+    # slots: a sample reads and writes a dozen of these (and calls methods), each lookup the
+    # cheaper for it
+    __slots__ = ("plan", "warnings", "t0", "T_s", "k", "x", "vx", "y", "vy", "l", "vl", "transition", "k_end",
+                 "done", "branch", "replan_count", "t_b_replan", "rest_residual", "replans", "_uc", "_h", "_n",
+                 "goal_x", "goal_y", "a_x", "a_y", "zone", "count", "length", "half", "replanned", "a_xc",
+                 "a_yc", "a_ld")
+
     def __init__(self, params: PlannerParameters, t0: float = 0.0):
         plan = make_plan(params)
         self.plan = plan
@@ -152,6 +160,9 @@ class Planner:
         self.rest_residual = 0.0
         self.replans: list[tuple[int, Replan]] = []   # (k, Replan) of every re-planning, for logging and tests
         self._uc = (0.0, 0.0, 0.0)
+        #: the last step size accepted, and its sample count
+        self._h: Optional[float] = None
+        self._n = 0
         self._start_transition()
 
     # -- experiment state machine ------------------------------------------------------------
@@ -288,12 +299,50 @@ class Planner:
     # -- one communication step ------------------------------------------------------------------------
     def samples_in(self, h: float) -> int:
         """Number of samples n of a step h = n*T_s, or PlannerError (``cranefmi.sampling.samples_in``)."""
-        return samples_in(h, self.T_s, PlannerError, "the planner")
+        if h != self._h:      # the same h as the last step has the same count (NaN equals nothing)
+            self._n = samples_in(h, self.T_s, PlannerError, "the planner")
+            self._h = h
+        return self._n
 
     def check_time(self, t: float) -> None:
         """PlannerError unless t is the time of the current sample, t0 + k*T_s
         (``cranefmi.sampling.check_sample_time``)."""
-        check_sample_time(t, self.t0, self.k, self.T_s, PlannerError, "the planner")
+        # exactly t0 + k*T_s (what a master computing t_k = t_0 + k h passes) is that time, finite
+        if t != self.t0 + self.k * self.T_s:
+            check_sample_time(t, self.t0, self.k, self.T_s, PlannerError, "the planner")
+
+    def step_at(self, t: float, h: float, inputs: Sequence[float]) -> tuple:
+        """``doStep(t, h)``: :meth:`samples_in` (h), :meth:`check_time` (t), then :meth:`step`.
+
+        ``inputs`` are ``theta_x, omega_x, theta_y, omega_y``.  The same calls, with the checks'
+        fast paths and the first sample's :meth:`advance` written out on the outputs it just
+        computed (they hold the state of sample k and u_c(k)).
+        """
+        if h != self._h:
+            self._n = samples_in(h, self.T_s, PlannerError, "the planner")
+            self._h = h
+        T_s = self.T_s
+        if t != self.t0 + self.k * T_s:
+            check_sample_time(t, self.t0, self.k, T_s, PlannerError, "the planner")
+        theta_x, omega_x, theta_y, omega_y = inputs
+        out = self.sample(theta_x, omega_x, theta_y, omega_y)
+        # advance(): the reference model (24)-(25), positions first (d(k+1) uses v(k)), and the counter
+        x, vx, y, vy, l, vl, ucx, ucy, ucl = out[:9]
+        self.x = x + T_s * vx
+        self.y = y + T_s * vy
+        self.l = l + T_s * vl
+        self.vx = vx + T_s * ucx
+        self.vy = vy + T_s * ucy
+        self.vl = vl + T_s * ucl
+        self.k += 1
+        self.count += 1
+        if self.count == self.length:
+            self._next_phase()
+        if self._n > 1:
+            for _ in range(self._n - 1):
+                self.sample(theta_x, omega_x, theta_y, omega_y)
+                self.advance()
+        return out + (self.t0 + self.k_end * T_s, self.done)      # t_end and done after the step
 
     def step(self, n: int, theta_x: float, omega_x: float, theta_y: float, omega_y: float) -> tuple:
         """Outputs of sample k (``variables.STEP_OUTPUTS``), then advance the state to k + n.
@@ -310,7 +359,7 @@ class Planner:
         for _ in range(n - 1):
             self.sample(theta_x, omega_x, theta_y, omega_y)
             self.advance()
-        return out + (self.t_end, self.done)
+        return out + (self.t0 + self.k_end * self.T_s, self.done)      # t_end and done after the step
 
     def initial_outputs(self, theta_x: float = 0.0, omega_x: float = 0.0, theta_y: float = 0.0,
                         omega_y: float = 0.0) -> tuple:

@@ -37,7 +37,6 @@ class CranePlanner(TableSlave):
         self.core = None
         self._start_time = 0.0
         vr = self.vr
-        self._in = tuple(vr[n] for n in INPUTS)
         self._in_block = self.block(INPUTS)
         # both output groups are contiguous in the table: write them as slices
         self._step_slice = slice(vr[STEP_OUTPUTS[0]], vr[STEP_OUTPUTS[-1]] + 1)
@@ -55,10 +54,6 @@ class CranePlanner(TableSlave):
         self.core = core
 
     def step(self, t: float, h: float) -> None:
-        core = self.core
-        assert core is not None, "initialized first"
-        values = self.values
-        i = self._in
-        n = core.samples_in(h)
-        core.check_time(t)
-        self.store_outputs(self._step_slice, core.step(n, values[i[0]], values[i[1]], values[i[2]], values[i[3]]))
+        # (called only once initialize has made the core)
+        self.store_outputs(self._step_slice,
+                           self.core.step_at(t, h, self.values[self._in_block]))  # type: ignore[union-attr]

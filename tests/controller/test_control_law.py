@@ -126,8 +126,10 @@ def test_sample_equals_22_plus_27_by_hand(feedforward):
     model = ControllerModel(ControllerParameters.paper(feedforward=feedforward))
     for _ in range(7):   # a non-trivial observer state (and swing rates that change per sample)
         sample(model, random_inputs(rng))
-    s_hat = {a: (axis.d_hat, axis.v_hat) for a, axis in zip(AXES, model.axes)}
-    xi_hat = {a: (obs.theta_hat, obs.omega_hat) for a, obs in zip(("x", "y"), model.swing)}
+    # the estimates s_hat(k), xi_hat(k) the sample starts from: the outputs of the previous one
+    before = outputs(model)
+    s_hat = {a: (before[f"{a}_est"], before[f"v_{a}_est"]) for a in AXES}
+    xi_hat = {a: (before[f"theta_{a}_est"], before[f"omega_{a}_est"]) for a in ("x", "y")}
     assert all(abs(xi_hat[a][1]) > 1e-3 for a in ("x", "y")), "swing rates must matter in this test"
     inp = random_inputs(rng)
     sample(model, inp)

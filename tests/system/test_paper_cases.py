@@ -6,6 +6,7 @@ import pytest
 
 from controller_fmu.model import ControllerModel, ControllerParameters
 from controller_fmu.variables import INPUTS as CONTROLLER_INPUTS
+from controller_fmu.variables import OUTPUTS as CONTROLLER_OUTPUTS
 from orchestration.master import Master
 from orchestration.scenarios import paper_case
 
@@ -81,8 +82,8 @@ def _replay_controller(results, feedforward, planner_row_offset):
             source = "plant" if results.has(f"plant.{name}") else "planner"
             r = k if source == "plant" else k + planner_row_offset
             row[name] = results[f"{source}.{name}"][r]
-        core.step(0.01, [row[name] for name in CONTROLLER_INPUTS])
-        u.append([core.axes[i].u for i in range(3)])
+        out = core.step(0.01, [row[name] for name in CONTROLLER_INPUTS])
+        u.append([out[CONTROLLER_OUTPUTS.index(f"u_{a}")] for a in "xyl"])
     return np.array(u)
 
 
