@@ -15,6 +15,7 @@ Validation runs before the first step and follows the rules of :mod:`cranefmi.co
 """
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -116,6 +117,8 @@ class ComponentInfo:
         if self.role is None and self.name in contract.ROLES:
             self.role = self.name
         self._by_key = {self.renames.get(v.name, v.name): v for v in self.model_description.modelVariables}
+        # connect() asks for the ports of each causality many times: build them once
+        self._ports: dict[str, dict[str, Port]] = {}
 
     @property
     def model_identifier(self) -> str:
@@ -127,9 +130,11 @@ class ComponentInfo:
         return f"{self.name} FMU {self.path.name}"
 
     def ports(self, causality: str) -> dict[str, Port]:
-        """``{system name: Port}`` of the variables of one causality."""
-        return {key: Port(self.name, v.name, v.type, _unit(v), v.valueReference, v.causality, key)
-                for key, v in self._by_key.items() if v.causality == causality}
+        """``{system name: Port}`` of the variables of one causality (a new dict each call)."""
+        if causality not in self._ports:
+            self._ports[causality] = {key: Port(self.name, v.name, v.type, _unit(v), v.valueReference, v.causality, key)
+                                      for key, v in self._by_key.items() if v.causality == causality}
+        return dict(self._ports[causality])
 
     def variable(self, key: str) -> Optional[ScalarVariable]:
         """The fmpy ScalarVariable of system name ``key``, or None."""
@@ -148,13 +153,24 @@ def _unit(variable: ScalarVariable) -> Optional[str]:
     return None
 
 
+@functools.lru_cache(maxsize=64)
+def _description(path: str, mtime_ns: int, size: int) -> ModelDescription:
+    """fmpy's model description of the FMU file ``path``, read once per version of the file.
+
+    A sweep validates the same three FMUs for every run: the key (path, modification time,
+    size) reads a rebuilt FMU anew.  The description is shared, so nobody may change it.
+    """
+    return read_model_description(path, validate=False)
+
+
 def load_component(name: str, path: str | Path, role: Optional[str] = None) -> ComponentInfo:
     """Read the model description of ``path``; ConfigError if it is not a co-simulation FMU."""
     path = Path(path)
     if not path.exists():
         raise ConfigError(f"{name}: FMU file {path} does not exist")
     try:
-        md = read_model_description(str(path), validate=False)
+        stat = path.stat()
+        md = _description(str(path.resolve()), stat.st_mtime_ns, stat.st_size)
     except Exception as err:
         raise ConfigError(f"{name}: {path} is not a readable FMU ({err})") from None
     if md.fmiVersion != "2.0" or md.coSimulation is None:

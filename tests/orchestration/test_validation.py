@@ -82,3 +82,24 @@ def test_unknown_coupling_is_refused(fmus):
 def test_missing_fmu_file_is_named(fmus, tmp_path):
     with pytest.raises(ConfigError, match="does not exist"):
         Master(paper_case(fmus={**fmus, "controller": tmp_path / "none.fmu"}))
+
+
+def test_a_description_is_read_once_per_version_of_its_file(tmp_path):
+    """A sweep validates the same FMUs every run: the description is cached by path,
+    modification time and size, so a rewritten FMU at the same path is read anew."""
+    import os
+
+    from tests.helpers.descriptions import description_fmu
+
+    path = description_fmu(tmp_path, "Cached", "controller")
+    first, again = load_component("controller", path), load_component("controller", path)
+    assert first.model_description is again.model_description
+    assert "u_x" in first.ports("output")
+    first.ports("output").clear()           # callers get their own dict of ports
+    assert "u_x" in first.ports("output")
+    stat = path.stat()
+    description_fmu(tmp_path, "Cached", "controller", drop={"u_y"})
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns + 1_000_000))  # even within one clock tick
+    rebuilt = load_component("controller", path)
+    assert rebuilt.model_description is not first.model_description
+    assert "u_y" not in rebuilt.ports("output") and "u_y" in first.ports("output")
