@@ -16,8 +16,11 @@ drives stick and slip, the hoist mostly holds):
   against scipy DOP853.
 
 Timings on a shared machine vary by several percent from run to run: compare figures of one run.
+``--against OLD.fmu`` times an older plant FMU (built from another checkout, say) in the same
+run: each FMU's doStep in child processes of its own (two plant FMUs in one process would share
+one imported core), the children alternating, and prints both medians and their ratio.
 
-Run:  .venv/bin/python bench/bench_plant.py [--fmu CranePlant.fmu] [--package DIR]
+Run:  .venv/bin/python bench/bench_plant.py [--fmu CranePlant.fmu] [--package DIR] [--against OLD.fmu]
       (default: an FMU built from this checkout into a temporary folder; DIR holds crane_plant_fmu)
 """
 import argparse
@@ -129,10 +132,25 @@ def accuracy(path):
     return err[:3].max(), err[3:5].max()
 
 
+def against(new, old, repeat=3):
+    """Median doStep [us] of the FMUs ``new`` and ``old``, each in ``repeat`` child processes, alternating."""
+    figures: dict = {"new": [], "old": []}
+    for _ in range(repeat):
+        for label, path in (("new", new), ("old", old)):
+            out = subprocess.run([sys.executable, __file__, "--child", str(path)], capture_output=True, text=True,
+                                 check=True)
+            figures[label].append(json.loads(out.stdout)[1])
+    return statistics.median(figures["new"]), statistics.median(figures["old"]), figures
+
+
 def main():
+    if sys.argv[1:2] == ["--child"]:           # one FMU's figures in this fresh process, as JSON
+        print(json.dumps(time_steps(Path(sys.argv[2]))))
+        return
     parser = argparse.ArgumentParser()
     parser.add_argument("--fmu", help="the FMU to time (default: built from this checkout)")
     parser.add_argument("--package", default=str(ROOT), help="folder holding the crane_plant_fmu to time alone")
+    parser.add_argument("--against", help="an older CranePlant.fmu to time in the same run")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         if args.fmu is None:
@@ -152,6 +170,12 @@ def main():
         print(f"  core alone: set_inputs + step + outputs:          {whole:6.1f} us   (step {core_step:.1f}; "
               f"one RK4 step, frictionless: {rk4:.1f})")
         print(f"  slave and FMI call (doStep - floor - core):       {step - floor - whole:6.1f} us")
+        if args.against:
+            new, old, figures = against(path, Path(args.against))
+            print(f"  doStep against {args.against}, 3 child processes each, alternating: "
+                  f"{new:.1f} us against {old:.1f} us, {new / old:.2f} of its time "
+                  f"(new {', '.join(f'{x:.1f}' for x in figures['new'])}; "
+                  f"old {', '.join(f'{x:.1f}' for x in figures['old'])})")
         pos, ang = accuracy(path)
     print(f"accuracy vs solve_ivp DOP853 (rtol 1e-10), 10 s: max |dx,dy,dl| = {pos:.2e} m, "
           f"max |dtheta| = {ang:.2e} rad")
