@@ -23,7 +23,6 @@ Run:  .venv/bin/python bench/bench_controller.py [--fmu CraneController.fmu] [--
       [--steps 6000] [--repeat 5]
 """
 import argparse
-import gc
 import inspect
 import json
 import math
@@ -33,6 +32,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from live import live_slave, median_us  # bench/live.py, beside this script
 
 ROOT = Path(__file__).resolve().parent.parent
 H = 0.01
@@ -49,23 +50,6 @@ def inputs_at(k, names):
         "a_x_cmd": 0.1 * math.sin(t), "a_y_cmd": -0.1 * math.sin(t), "a_l_cmd": -0.0045 * math.sin(0.3 * t),
     }
     return [v[name] for name in names]
-
-
-def _median_us(times):
-    return statistics.median(times) * 1e6
-
-
-def _the_slave(cls: str, name: str):
-    """The Python slave object that pythonfmu made for the live instance ``name`` of class ``cls``.
-
-    Slaves of freed instances wait for the garbage collector (pythonfmu's variables refer back
-    to their slave): collect them first.
-    """
-    gc.collect()
-    found = [o for o in gc.get_objects() if type(o).__name__ == cls and getattr(o, "instance_name", None) == name]
-    if len(found) != 1:
-        raise SystemExit(f"{len(found)} slaves of class {cls} named {name}")
-    return found[0]
 
 
 def child(path, trivial, n):
@@ -85,7 +69,7 @@ def child(path, trivial, n):
         t0 = clock()
         floor.fmu.doStep(k * H, H)
         times.append(clock() - t0)
-    figures = {"floor": _median_us(times)}
+    figures = {"floor": median_us(times)}
 
     inst = FmuInstance(path, "bench")
     inst.initialize()
@@ -106,7 +90,7 @@ def child(path, trivial, n):
         step_only.append(t2 - t1)
         full.append(t3 - t0)
     # the slave's do_step called from Python: the doStep without fmpy, ctypes and pythonfmu's C++
-    slave = _the_slave("CraneController", "bench")
+    slave = live_slave("CraneController", "bench")
     python = []
     for k, row in enumerate(rows):
         fmu.setReal(in_vrs, row)
@@ -131,8 +115,8 @@ def child(path, trivial, n):
         else:
             step(H, row)
         core.append(clock() - t0)
-    figures.update(step=_median_us(step_only), full=_median_us(full), python=_median_us(python),
-                   core=_median_us(core), inputs=len(in_vrs), outputs=len(out_vrs))
+    figures.update(step=median_us(step_only), full=median_us(full), python=median_us(python),
+                   core=median_us(core), inputs=len(in_vrs), outputs=len(out_vrs))
     print(json.dumps(figures))
 
 

@@ -25,7 +25,6 @@ Run:  .venv/bin/python bench/bench_planner.py [--fmu CranePlanner.fmu] [--agains
 (without --fmu, or if the file does not exist, the FMU is built fresh into a temporary folder)
 """
 import argparse
-import gc
 import json
 import statistics
 import subprocess
@@ -33,6 +32,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from live import live_slave, median_us  # bench/live.py, beside this script
 
 ROOT = Path(__file__).resolve().parent.parent
 H = 0.01
@@ -90,23 +91,6 @@ def inputs_of(params, rates):
     return seq, {k: r.branch for k, r in core.replans}
 
 
-def _median_us(times):
-    return statistics.median(times) * 1e6
-
-
-def _the_slave(cls: str, name: str):
-    """The Python slave object that pythonfmu made for the live instance ``name`` of class ``cls``.
-
-    Slaves of freed instances wait for the garbage collector (pythonfmu's variables refer back
-    to their slave): collect them first.
-    """
-    gc.collect()
-    found = [o for o in gc.get_objects() if type(o).__name__ == cls and getattr(o, "instance_name", None) == name]
-    if len(found) != 1:
-        raise SystemExit(f"{len(found)} slaves of class {cls} named {name}")
-    return found[0]
-
-
 def child(path, trivial, cases_file, experiments):
     """Time the FMU ``path`` (and the trivial FMU) on every case in this process; print JSON."""
     sys.path.insert(0, str(ROOT))
@@ -127,20 +111,21 @@ def child(path, trivial, cases_file, experiments):
         floor.fmu.doStep(k * H, H)
         times.append(clock() - t0)
     floor.close()
-    out["floor"] = _median_us(times)
+    out["floor"] = median_us(times)
 
-    for name, (params, seq, replans) in cases.items():
+    for c, (name, (params, seq, replans)) in enumerate(cases.items()):
         replans = {int(k): b for k, b in replans.items()}
         step_only, full, python = [], [], []
         replan = {str(b): [] for b in set(replans.values())}
         for e in range(experiments):
-            inst = FmuInstance(path, f"bench{e}")
+            # a name of its own per case and experiment: a freed slave may wait for the collector
+            inst = FmuInstance(path, f"bench{c}-{e}")
             inst.initialize(**params)
             fmu = inst.fmu
             in_vrs = [v.valueReference for v in inst.md.modelVariables if v.causality == "input"]
             out_vrs = [inst.vr(n) for n in CONTRACT_OUTPUTS]
             set_real, get_real, do_step = fmu.setReal, fmu.getReal, fmu.doStep
-            slave = _the_slave("CranePlanner", f"bench{e}")
+            slave = live_slave("CranePlanner", f"bench{c}-{e}")
             slave_step = slave.do_step
             for k, u in enumerate(seq):
                 if k % 2 and k not in replans:      # every other step from Python: the slave alone
@@ -172,9 +157,9 @@ def child(path, trivial, cases_file, experiments):
             t0 = clock()
             core.step(1, *u)
             costs.append(clock() - t0)
-        out[name] = dict(step=_median_us(step_only), full=_median_us(full), python=_median_us(python),
-                         core=_median_us(costs), steps=len(step_only) + len(python),
-                         replan={b: (_median_us(v), max(v) * 1e6, len(v)) for b, v in sorted(replan.items())})
+        out[name] = dict(step=median_us(step_only), full=median_us(full), python=median_us(python),
+                         core=median_us(costs), steps=len(step_only) + len(python),
+                         replan={b: (median_us(v), max(v) * 1e6, len(v)) for b, v in sorted(replan.items())})
     print(json.dumps(out))
 
 

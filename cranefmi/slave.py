@@ -266,21 +266,19 @@ class TableSlave(Fmi2Slave, _SlaveState):
         return self.values[where] if pick is None else list(pick(self.values))
 
     def get_integer(self, vrs: Sequence[int]) -> list[int]:
-        try:
-            known, where, pick = self._known_get_integer[vrs[0]]
-        except (KeyError, IndexError, TypeError):
-            return self._get_new(vrs, "Integer")
-        if known != vrs:
-            return self._get_new(vrs, "Integer")
-        return self.values[where] if pick is None else list(pick(self.values))
+        return self._get_remembered(vrs, self._known_get_integer, "Integer")
 
     def get_boolean(self, vrs: Sequence[int]) -> list[bool]:
+        return self._get_remembered(vrs, self._known_get_boolean, "Boolean")
+
+    def _get_remembered(self, vrs: Sequence[int], known_lists: dict, kind: str) -> list:
+        """:meth:`get_real`'s fast path for the other types (fewer values, one call more)."""
         try:
-            known, where, pick = self._known_get_boolean[vrs[0]]
+            known, where, pick = known_lists[vrs[0]]
         except (KeyError, IndexError, TypeError):
-            return self._get_new(vrs, "Boolean")
+            return self._get_new(vrs, kind)
         if known != vrs:
-            return self._get_new(vrs, "Boolean")
+            return self._get_new(vrs, kind)
         return self.values[where] if pick is None else list(pick(self.values))
 
     @_guarded(default=lambda args: [{"Real": 0.0, "Integer": 0, "Boolean": False}[args[1]]] * len(args[0]))

@@ -117,3 +117,25 @@ def test_a_step_before_initialization_is_refused():
     assert s.do_step(0.0, H) is False
     (message,) = _errors(s)
     assert message == "doStep called before a successful exitInitializationMode"
+
+
+def test_integer_and_boolean_reads_remember_their_lists_and_refuse_other_types():
+    from planner_fmu.slave import CranePlanner
+
+    s = CranePlanner(instance_name="fast-paths", resources=None, visible=False)
+    s.enter_initialization_mode()
+    s.exit_initialization_mode()
+    ints = [s.vr[n] for n in ("zone", "transition", "replan_branch", "replan_count")]
+    picked = [s.vr["replan_count"], s.vr["zone"]]
+    for k in range(3):
+        assert s.do_step(k * H, H)
+        for vrs in (ints, picked):
+            assert s.get_integer(vrs) == [s.values[vr] for vr in vrs]
+        assert s.get_boolean([s.vr["finished"]]) == [False]
+    assert not _errors(s)
+    # a remembered first reference in a list with a Real in it: refused, by name
+    assert s.get_integer([ints[0], s.vr["x_ref"]]) == [0, 0]
+    assert s.get_boolean([s.vr["finished"], s.vr["zone"]]) == [False, False]
+    first, second = _errors(s)
+    assert first == "getInteger of value references that are not Integer: ['zone', 'x_ref']", first
+    assert second == "getBoolean of value references that are not Boolean: ['finished', 'zone']", second
