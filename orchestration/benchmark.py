@@ -25,7 +25,8 @@ shapers' design length, default the mean of the trajectory's l_low and l_high.
 The table (``benchmark.csv``, ``benchmark.md``)
 -----------------------------------------------
 Per strategy, over the moves of the run (the planner's transitions); swing amplitudes are
-:math:`\sqrt{\theta^2 + (\dot\theta/\omega)^2}`, :math:`\omega = \sqrt{g/l}`, the larger of X and Y:
+:math:`\sqrt{\theta^2 + (\dot\theta/\omega)^2}`, :math:`\omega = \sqrt{g/L}`, the larger of X and Y, with
+:math:`L` the pendulum's length from the trolley to the load's centre of mass (``l + l_hook``):
 
 * ``peak_swing_deg``: the largest :math:`\max(|\theta_x|, |\theta_y|)` while a move runs (its
   first sample to its first sample at the goal);
@@ -61,9 +62,8 @@ amplitude at the end of a dwell.  The axes:
 * ``l_hook``: the distance from the rope's end to the load's centre of mass, 0 to 0.10 m, so
   the pendulum is ``l + l_hook`` while encoders, hoist and every controller and shaper see
   ``l``.  It needs a plant that declares the parameter ``l_hook``; with one that does not, the
-  axis is skipped and the command says so.  (The sweep's swing amplitude takes
-  :math:`\omega = \sqrt{g/l}` of the rope, not of the longer pendulum: at ``l_hook = 0.10`` m
-  on a 0.20 m rope it weighs the rate term up to 18 % low.)
+  axis is skipped and the command says so.  The swing amplitudes take :math:`\omega` of the
+  pendulum, :math:`\sqrt{g/(l + l_{hook})}`, from the load's recorded position.
 
 Errors
 ------
@@ -92,7 +92,7 @@ from . import interrupts
 from .build import FMU_DIR, RECIPES
 from .interrupts import RunInterrupted
 from .master import Master, Results, SimulationError, SystemConfig
-from .metrics import compute, find_transitions
+from .metrics import compute, find_transitions, pendulum_lengths
 from .output import RunFolder
 from .scenarios import TRAJECTORIES, paper_case
 from .system import ConfigError
@@ -242,8 +242,9 @@ def validate(strategies: list[Strategy], trajectory: str, fmus: dict, l_design: 
 
 # -- the table ---------------------------------------------------------------------------------------
 def swing_amplitude(r: Results, g: float = G) -> np.ndarray:
-    """Per row: max over X, Y of sqrt(theta^2 + (omega/w)^2), w = sqrt(g/l), in degrees."""
-    w = np.sqrt(g / r["plant.l"])
+    """Per row: max over X, Y of sqrt(theta^2 + (omega/w)^2), w = sqrt(g/L), in degrees (L: the
+    pendulum's length, :func:`orchestration.metrics.pendulum_lengths`)."""
+    w = np.sqrt(g / pendulum_lengths(r))
     return np.degrees(np.maximum(np.hypot(r["plant.theta_x"], r["plant.omega_x"] / w),
                                  np.hypot(r["plant.theta_y"], r["plant.omega_y"] / w)))
 
@@ -350,7 +351,7 @@ def table_markdown(rows: dict[str, dict], trajectory: str, l_design: Optional[fl
     lines = [f"# Anti-sway benchmark, {trajectory} trajectory", "",
              f"The paper's experiment (Table 2, {trajectory}: three times forward and back, 4 s dwell) on the "
              f"same CranePlant; fixed shapers designed at {design}. Maxima over the six moves. "
-             "Swing amplitude sqrt(theta^2 + (theta_dot/omega)^2), omega = sqrt(g/l), the larger of X and Y. "
+             "Swing amplitude sqrt(theta^2 + (theta_dot/omega)^2), omega = sqrt(g/L), L = l + l_hook, the larger of X and Y. "
              "`never`: some move is not within 1 mm and 0.2 deg by the end of its dwell.", ""]
     heads = ["strategy"] + [head for _, head, _ in TABLE_COLUMNS]
     lines.append("| " + " | ".join(heads) + " |")

@@ -84,7 +84,8 @@ OMEGA = _columns("omega_{}", SWING_AXES)                # plant.omega_x, plant.o
 THETA_MEAS = _columns("theta_{}_meas", SWING_AXES)      # plant.theta_x_meas, ...: encoder
 THETA_EST = _columns("theta_{}_est", SWING_AXES)        # controller.theta_x_est, ...
 OMEGA_EST = _columns("omega_{}_est", SWING_AXES)        # controller.omega_x_est, ...
-ROPE = contract.column("l")                             # plant.l (the pendulum length)
+ROPE = contract.column("l")                             # plant.l: the rope's length
+LOAD = _columns("load_{}", ("x", "y", "z"))             # plant.load_x, ...: the load's centre of mass
 ZONES = (contract.column("zone"), contract.column("transition"))
 T_B_REPLAN = contract.column("t_b_replan")
 REPLAN_BRANCH = contract.column("replan_branch")
@@ -97,8 +98,36 @@ def _v(*groups) -> tuple[str, ...]:
 
 
 #: the columns whose values the per-transition metrics read at a transition's particular rows
-_CAPTURED = tuple(dict.fromkeys(_v(REFERENCE, POSITION, POSITION_MEAS, THETA, OMEGA)
+_CAPTURED = tuple(dict.fromkeys(_v(REFERENCE, POSITION, POSITION_MEAS, THETA, OMEGA, LOAD)
                                 + (ROPE, T_B_REPLAN, REPLAN_BRANCH)))
+#: what the pendulum length is computed from when all of it is recorded (see pendulum_length)
+_PENDULUM = (POSITION["x"], POSITION["y"], *LOAD.values())
+
+
+def pendulum_length(x, y, l, load_x=None, load_y=None, load_z=None):
+    r"""The pendulum's length :math:`L` [m]: from the trolley to the load's centre of mass.
+
+    With the load's position recorded, :math:`L = \sqrt{(p_x - x)^2 + (p_y - y)^2 + p_z^2}`
+    (the trolley at :math:`z = 0`), which is ``l + l_hook`` for our plant and whatever geometry
+    a stranger's plant has; without it the rope's length ``l``.  Scalars or arrays.
+    """
+    if load_x is None or load_y is None or load_z is None:
+        return l
+    return np.sqrt((load_x - x) ** 2 + (load_y - y) ** 2 + load_z ** 2)
+
+
+def pendulum_lengths(results: Results, rope: Optional[np.ndarray] = None) -> np.ndarray:
+    """:func:`pendulum_length` of every row of ``results`` [m].
+
+    From the load's position where it is recorded with the trolley's, else ``rope`` (default the
+    column ``plant.l``).
+    """
+    rope = results[ROPE] if rope is None else rope
+    if all(results.has(c) for c in _PENDULUM):
+        x, y, load_x, load_y, load_z = (results[c] for c in _PENDULUM)
+        return pendulum_length(x, y, rope, load_x, load_y, load_z)
+    return rope
+
 #: the zones whose rows after their last sample the per-transition metrics read
 _ZONE_ORDER = (ZONE_ACCEL, ZONE_CONST, ZONE_DECEL, ZONE_REST)
 _ENDS_READ = (ZONE_CONST, ZONE_DECEL, ZONE_REST)
@@ -508,13 +537,19 @@ class _DwellError(_Accumulator):
 
 
 class _SwingAmplitude(_Accumulator):
-    """sqrt(theta^2 + (omega/w)^2), w = sqrt(g/l), at the end of every constant-velocity zone."""
+    """sqrt(theta^2 + (omega/w)^2), w = sqrt(g/L), at the end of every constant-velocity zone
+    (L: :func:`pendulum_length`)."""
 
     def finish(self, run: _Run, out: dict):
+        with_load = all(c in run.stream.captured_at for c in _PENDULUM)
         for t, item in zip(run.transitions, run.items):
             if ZONE_CONST in t.zones:
                 row = t.zones[ZONE_CONST][1] + 1              # state at the end of the constant zone
-                w = math.sqrt(run.g / run.at(t, ROPE, row))
+                rope = run.at(t, ROPE, row)
+                if with_load:
+                    x, y, load_x, load_y, load_z = (run.at(t, c, row) for c in _PENDULUM)
+                    rope = pendulum_length(x, y, rope, load_x, load_y, load_z)
+                w = math.sqrt(run.g / float(rope))
                 amp = [math.hypot(run.at(t, THETA[a], row), run.at(t, OMEGA[a], row) / w) for a in SWING_AXES]
                 item["swing_amplitude_end_constant_deg"] = float(np.degrees(max(amp)))
         amps = [item["swing_amplitude_end_constant_deg"] for item in run.items
@@ -922,7 +957,7 @@ def settling(results: Results, position_mm: float = 1.0, swing_deg: float | None
     sample of the end-of-transition error) until the trolley's XY position error
     ``|(x, y) - (x_ref, y_ref)|`` stays within ``position_mm`` -- and, if ``swing_deg`` is
     given, the swing amplitude ``max over X, Y of sqrt(theta^2 + (omega/w)^2)``, ``w =
-    sqrt(g/l)``, within ``swing_deg`` -- at every sample through the end of the dwell.  A
+    sqrt(g/L)`` (L: :func:`pendulum_length`), within ``swing_deg`` -- at every sample through the end of the dwell.  A
     transition whose last dwell sample is outside the band has not settled (None).
 
     Returns ``settling_time_s`` (the maximum over transitions; None if any transition did not
@@ -954,7 +989,7 @@ def settling(results: Results, position_mm: float = 1.0, swing_deg: float | None
     chosen = _settling_transitions(transitions)
     amp: Optional[np.ndarray] = None
     if all(r.has(c) for c in swing_cols):
-        w = np.sqrt(g / r[ROPE])
+        w = np.sqrt(g / pendulum_lengths(r))
         amp = np.degrees(np.maximum(np.hypot(r[THETA["x"]], r[OMEGA["x"]] / w),
                                     np.hypot(r[THETA["y"]], r[OMEGA["y"]] / w)))
         residual = [float(amp[t.dwell[1] + 1]) for t in chosen]

@@ -36,6 +36,7 @@ import numpy as np
 from cranefmi import contract
 
 from .master import Results
+from .metrics import pendulum_lengths
 
 if TYPE_CHECKING:                       # matplotlib is imported when a figure is drawn
     from matplotlib.figure import Figure
@@ -515,7 +516,7 @@ def _fig_load_path_3d(s: _Signals):
 def _fig_swing_amplitude(s: _Signals):
     r = s.r
     rope, _ = s.first(*_true_or_encoder("l"))
-    w = np.sqrt(G / rope)
+    w = np.sqrt(G / pendulum_lengths(r, rope))
     fig, axes = _figure()
     ax = axes[0, 0]
     for a in "xy":
@@ -578,10 +579,10 @@ FIGURE_SPECS: tuple[FigureSpec, ...] = (
                (_c("x_ref"), _c("y_ref"), _c("l_ref"), _true_or_encoder("x"), _true_or_encoder("y")),
                _LOAD, _fig_load_path_3d, "Trolley and load paths"),
     FigureSpec("fig_swing_amplitude.png",
-               "swing amplitude sqrt(theta^2 + (omega/w)^2), w = sqrt(g/l), per axis",
+               "swing amplitude sqrt(theta^2 + (omega/w)^2), w = sqrt(g/L), L the pendulum's length, per axis",
                tuple(_c(f"theta_{a}") for a in "xy") + tuple(_c(f"omega_{a}") for a in "xy")
                + (_true_or_encoder("l"),), _ZONE, _fig_swing_amplitude,
-               f"Swing amplitude √(θ² + (θ'/ω)²), ω = √(g/l), g = {G:g} m/s²"),
+               f"Swing amplitude √(θ² + (θ'/ω)²), ω = √(g/L), g = {G:g} m/s²"),
 )
 
 #: {file: what it shows}

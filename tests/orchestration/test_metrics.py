@@ -367,6 +367,41 @@ def test_without_any_reference_velocity_or_zones_nothing_per_transition():
     assert m["rms_tracking_error_mm"] == compute(full(), g=G)["rms_tracking_error_mm"]
 
 
+def with_load(cols: dict, hook: float) -> dict:
+    """``cols`` and the load's centre of mass at ``hook`` [m] below the rope's end (pendulum l + hook)."""
+    out = dict(cols)
+    L = cols[c("l")] + hook
+    tx, ty = cols[c("theta_x")], cols[c("theta_y")]
+    out[c("load_x")] = cols[c("x")] + L * np.sin(tx) * np.cos(ty)
+    out[c("load_y")] = cols[c("y")] + L * np.sin(ty)
+    out[c("load_z")] = -L * np.cos(tx) * np.cos(ty)
+    return out
+
+
+def test_swing_amplitude_takes_the_pendulum_length_from_the_load_position():
+    # l = 2 m; the load 1.125 m below the rope's end: L = 3.125 m, w = sqrt(8 / 3.125) = 1.6 rad/s
+    # (the rope alone would give w = 2): hypot(0.03, 0.08 / 1.6) and hypot(0.04, 0.18 / 1.6)
+    m = compute(results(with_load(record(), 1.125)), g=G)
+    t1, t2 = m["transitions"]
+    assert t1["swing_amplitude_end_constant_deg"] == pytest.approx(math.degrees(math.hypot(0.03, 0.05)), rel=1e-12)
+    assert t2["swing_amplitude_end_constant_deg"] == pytest.approx(math.degrees(math.hypot(0.04, 0.1125)),
+                                                                   rel=1e-12)
+    # no hook: the load's position gives the rope's length back
+    plain = compute(results(with_load(record(), 0.0)), g=G)["transitions"][1]["swing_amplitude_end_constant_deg"]
+    assert plain == pytest.approx(math.degrees(math.hypot(0.04, 0.09)), rel=1e-12)
+    # the settling's residual swing reads the same length: a swing left at the end of dwell 2
+    cols = record()
+    end = find_transitions(full())[0][1].dwell[1] + 1
+    cols[c("omega_y")] = cols[c("omega_y")].copy()
+    cols[c("omega_y")][end] = 0.16
+    l_end = cols[c("l")][end]                   # 2 m less the 0.244 mm offset of that row
+    assert abs(l_end - 2.0) < 1e-3
+    assert settling(results(cols), g=G)["residual_swing_deg"] == pytest.approx(
+        math.degrees(0.16 / math.sqrt(G / l_end)), rel=1e-12)
+    assert settling(results(with_load(cols, 1.125)), g=G)["residual_swing_deg"] == pytest.approx(
+        math.degrees(0.16 / math.sqrt(G / (l_end + 1.125))), rel=1e-12)
+
+
 # -- settling ---------------------------------------------------------------------------------------
 def test_settling_with_and_without_zones():
     # rows 9 and 23 (the ends) are hypot(0.977, 0.244) = 1.007 mm off, the next rows on the goal,

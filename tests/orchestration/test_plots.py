@@ -192,7 +192,7 @@ TITLES = {"fig08_trajectories.png": "Trajectories", "fig09_voltages.png": "Contr
           "fig12_references.png": "References", "fig13_tracking_error.png": "Tracking errors",
           "fig_load_path_xy.png": "Trolley and load paths, top view",
           "fig_load_path_3d.png": "Trolley and load paths",
-          "fig_swing_amplitude.png": "Swing amplitude √(θ² + (θ'/ω)²), ω = √(g/l), g = 9.81 m/s²"}
+          "fig_swing_amplitude.png": "Swing amplitude √(θ² + (θ'/ω)²), ω = √(g/L), g = 9.81 m/s²"}
 UNIT = re.compile(r"\S \[[^\[\]]+\]$")
 
 
