@@ -104,7 +104,8 @@ _CAPTURED = tuple(dict.fromkeys(_v(REFERENCE, POSITION, POSITION_MEAS, THETA, OM
 _PENDULUM = (POSITION["x"], POSITION["y"], *LOAD.values())
 
 
-def pendulum_length(x, y, l, load_x=None, load_y=None, load_z=None):
+def pendulum_length(x: npt.ArrayLike, y: npt.ArrayLike, l: npt.ArrayLike, load_x: Optional[npt.ArrayLike] = None,
+                    load_y: Optional[npt.ArrayLike] = None, load_z: Optional[npt.ArrayLike] = None) -> Any:
     r"""The pendulum's length :math:`L` [m]: from the trolley to the load's centre of mass.
 
     With the load's position recorded, :math:`L = \sqrt{(p_x - x)^2 + (p_y - y)^2 + p_z^2}`
@@ -113,7 +114,8 @@ def pendulum_length(x, y, l, load_x=None, load_y=None, load_z=None):
     """
     if load_x is None or load_y is None or load_z is None:
         return l
-    return np.sqrt((load_x - x) ** 2 + (load_y - y) ** 2 + load_z ** 2)
+    dx, dy = np.subtract(load_x, x), np.subtract(load_y, y)
+    return np.sqrt(dx * dx + dy * dy + np.square(load_z))
 
 
 def pendulum_lengths(results: Results, rope: Optional[np.ndarray] = None) -> np.ndarray:
