@@ -55,7 +55,7 @@ def main():
     args = parser.parse_args()
     cycles = int(round(args.hours * 3600 / 18))
     cfg = paper_case("fast", "III")
-    cfg.parameters["planner"]["repetitions"] = cycles
+    cfg.parameters.setdefault("planner", {})["repetitions"] = cycles
     cfg.stop_when, cfg.stop_time = None, cycles * 18.0
     csv = CsvSink(args.csv, cfg.step_size) if args.csv else None
     monitor = Monitor(csv)

@@ -1,0 +1,40 @@
+"""Every benchmark script of ``bench/`` still runs to its end on today's FMUs.
+
+The benchmarks print figures and assert nothing about time; these smoke runs, with the
+shortest settings each script offers, check only that the script works and prints its
+figures (a bench that broke with an API change is found here, not the next time someone
+measures).
+"""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _run(script: str, *args: str) -> str:
+    done = subprocess.run([sys.executable, str(ROOT / "bench" / script), *args], capture_output=True, text=True,
+                          timeout=300, cwd=ROOT)
+    assert done.returncode == 0, done.stderr[-2000:]
+    return done.stdout
+
+
+@pytest.mark.parametrize("script,args,printed", [
+    ("bench_plant.py", ("--fmu", "{plant}"), ["doStep via fmpy:", "accuracy vs solve_ivp DOP853"]),
+    ("bench_controller.py", ("--fmu", "{controller}", "--steps", "200", "--repeat", "1"),
+     ["doStep via fmpy:", "the core: ControllerModel.step"]),
+    ("bench_planner.py", ("--fmu", "{planner}", "--experiments", "1", "--repeat", "1"),
+     ["paper fast experiment (branch 0):", "re-planning doStep, branch 3"]),
+    ("bench_closed_loop.py", ("--fmus", "{folder}", "--repeat", "1", "--no-process"),
+     ["ratio to the floor:", "master (loop, ctypes, C++, shim)"]),
+    ("bench_endurance.py", ("--hours", "0.1"), ["36000 steps (360 s simulated)", "resident memory:"]),
+])
+def test_the_bench_runs_and_prints_its_figures(fmus, script, args, printed):
+    folder = {Path(p).parent for p in fmus.values()}
+    assert len(folder) == 1
+    names = {**{role: str(path) for role, path in fmus.items()}, "folder": str(folder.pop())}
+    out = _run(script, *(a.format(**names) for a in args))
+    for text in printed:
+        assert text in out, out
