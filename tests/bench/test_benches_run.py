@@ -30,8 +30,16 @@ def _run(script: str, *args: str) -> str:
     ("bench_closed_loop.py", ("--fmus", "{folder}", "--repeat", "1", "--no-process"),
      ["ratio to the floor:", "master (loop, ctypes, C++, shim)"]),
     ("bench_endurance.py", ("--hours", "0.1"), ["36000 steps (360 s simulated)", "resident memory:"]),
+    ("bench_sweep.py", ("--runs", "2", "--repeat", "1", "--no-two"),
+     ["1 Dask worker / plain closed loop", "per-run results identical in every measurement"]),
+    ("bench_libcosim.py", ("--repeat", "1"), ["libcosim / our master, Gauss-Seidel"]),
+    ("bench_long_run.py", ("--steps", "6000", "--base", "600"), ["6000 steps: peak RSS", "-> ok"]),
+    ("bench_animate.py", ("--fps", "2", "--speed", "8"), ["within the limits"]),
+    ("bench_realtime.py", ("--factor", "50", "--steps", "600"), ["lateness p99", "wall time"]),
 ])
 def test_the_bench_runs_and_prints_its_figures(fmus, script, args, printed):
+    if script == "bench_libcosim.py":
+        pytest.importorskip("libcosimpy", reason="libcosim is an optional extra ([libcosim])")
     folder = {Path(p).parent for p in fmus.values()}
     assert len(folder) == 1
     names = {**{role: str(path) for role, path in fmus.items()}, "folder": str(folder.pop())}
