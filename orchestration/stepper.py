@@ -290,6 +290,8 @@ class Stepper:
                     pace(k)
                 t = t0 + k * h
                 row = real_base + p * real_row      # row p: the state before the step
+                # the set/step/get phases are written out in both couplings (only their order
+                # differs): a Python call per component and phase would cost more than the lines
                 if jacobi:
                     for i, inst, sets, _step, _comp, _gets in steps:
                         for set_, comp, dst, count, at in sets:
