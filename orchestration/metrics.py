@@ -130,6 +130,7 @@ def pendulum_lengths(results: Results, rope: Optional[np.ndarray] = None) -> np.
         return pendulum_length(x, y, rope, load_x, load_y, load_z)
     return rope
 
+
 #: the zones whose rows after their last sample the per-transition metrics read
 _ZONE_ORDER = (ZONE_ACCEL, ZONE_CONST, ZONE_DECEL, ZONE_REST)
 _ENDS_READ = (ZONE_CONST, ZONE_DECEL, ZONE_REST)
