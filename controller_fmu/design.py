@@ -41,6 +41,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from cranefmi.errors import ModelError
+from cranefmi.rig import RigParameters
 from cranefmi.variables import TableParameters
 
 from .variables import VARIABLES
@@ -63,7 +64,7 @@ class ControllerError(ModelError):
 
 
 @dataclass
-class ControllerParameters(TableParameters):
+class ControllerParameters(RigParameters, TableParameters):
     """Everything the controller is configured with; defaults are the paper's (``variables.py``).
 
     Per drive axis i in {x, y, l}: the assumed model ``J_ei`` [kg.m], ``B_ei`` [kg.m/s],
@@ -74,27 +75,6 @@ class ControllerParameters(TableParameters):
     """
 
     T_s: float
-    J_ex: float
-    B_ex: float
-    r_gx: float
-    R_px: float
-    K_ex: float
-    alpha1_x: float
-    alpha2_x: float
-    J_ey: float
-    B_ey: float
-    r_gy: float
-    R_py: float
-    K_ey: float
-    alpha1_y: float
-    alpha2_y: float
-    J_el: float
-    B_el: float
-    r_gl: float
-    R_pl: float
-    K_el: float
-    alpha1_l: float
-    alpha2_l: float
     k1_x: float
     k2_x: float
     l1_x: float
@@ -111,9 +91,6 @@ class ControllerParameters(TableParameters):
     l2_theta_x: float
     l1_theta_y: float
     l2_theta_y: float
-    m: float
-    g: float
-    u_max: float
     feedforward: bool
 
     TABLE = VARIABLES

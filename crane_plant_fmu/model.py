@@ -76,6 +76,7 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 from cranefmi.errors import ModelError
+from cranefmi.rig import RigParameters
 from cranefmi.variables import TableParameters
 
 from .rk4_modes import STEPS
@@ -95,7 +96,7 @@ class PlantError(ModelError):
 
 
 @dataclass
-class PlantParameters(TableParameters):
+class PlantParameters(RigParameters, TableParameters):
     """Physical parameters of the rig; defaults are the paper's (see ``variables.py``).
 
     Per axis i in {x, y, l}: ``J_ei`` [kg.m], ``B_ei`` [kg.m/s], ``r_gi`` [-], ``R_pi`` [m],
@@ -106,30 +107,6 @@ class PlantParameters(TableParameters):
     centre of mass (0 in the paper).
     """
 
-    J_ex: float
-    B_ex: float
-    r_gx: float
-    R_px: float
-    K_ex: float
-    alpha1_x: float
-    alpha2_x: float
-    J_ey: float
-    B_ey: float
-    r_gy: float
-    R_py: float
-    K_ey: float
-    alpha1_y: float
-    alpha2_y: float
-    J_el: float
-    B_el: float
-    r_gl: float
-    R_pl: float
-    K_el: float
-    alpha1_l: float
-    alpha2_l: float
-    m: float
-    g: float
-    u_max: float
     encoder_ppr: int
     friction: bool
     max_substep: float

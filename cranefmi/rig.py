@@ -1,9 +1,12 @@
 """The rig's drives (paper Table 1), shared by the plant's true model and the controller's assumed one.
 
 Both FMUs declare the same drive parameters under the same names, so that a master can give
-them the same values; their start values are written here once.  Each FMU still has its
+them the same values; their start values are written here once, and so are the fields of
+the parameter dataclasses that hold them (:class:`RigParameters`).  Each FMU still has its
 own parameters: a controller whose assumed model differs from the plant is an experiment.
 """
+from dataclasses import dataclass
+
 from .variables import Variable, parameter
 
 #: axis -> name used in descriptions
@@ -37,3 +40,38 @@ def drive_parameters(axis: str, qualifier: str = "") -> list[Variable]:
         parameter(f"alpha2_{axis}", a2, "N.m",
                   f"{q}Coulomb friction of the {name} drive moving negative (f_cf = -alpha2, eq. 15)", min=0.0),
     ]
+
+
+@dataclass
+class RigParameters:
+    """The rig's fields of an FMU's parameter dataclass (a base of the plant's and the controllers').
+
+    Per drive i in {x, y, l} the rows of :func:`drive_parameters`: ``J_ei`` [kg.m], ``B_ei``
+    [kg.m/s], ``r_gi`` [-], ``R_pi`` [m], ``K_ei`` [N.m/V], ``alpha1_i``, ``alpha2_i`` [N.m]; then
+    the load mass ``m`` [kg], ``g`` [m/s^2] and the drive limit ``u_max`` [V].
+    """
+
+    J_ex: float
+    B_ex: float
+    r_gx: float
+    R_px: float
+    K_ex: float
+    alpha1_x: float
+    alpha2_x: float
+    J_ey: float
+    B_ey: float
+    r_gy: float
+    R_py: float
+    K_ey: float
+    alpha1_y: float
+    alpha2_y: float
+    J_el: float
+    B_el: float
+    r_gl: float
+    R_pl: float
+    K_el: float
+    alpha1_l: float
+    alpha2_l: float
+    m: float
+    g: float
+    u_max: float

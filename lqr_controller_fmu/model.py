@@ -66,6 +66,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from cranefmi.errors import ModelError
+from cranefmi.rig import RigParameters
 from cranefmi.sampling import samples_in
 from cranefmi.variables import TableParameters
 
@@ -86,34 +87,10 @@ class LqrError(ModelError):
 
 
 @dataclass
-class LqrParameters(TableParameters):
+class LqrParameters(RigParameters, TableParameters):
     """Everything the controller is configured with; defaults in ``variables.py``."""
 
     T_s: float
-    J_ex: float
-    B_ex: float
-    r_gx: float
-    R_px: float
-    K_ex: float
-    alpha1_x: float
-    alpha2_x: float
-    J_ey: float
-    B_ey: float
-    r_gy: float
-    R_py: float
-    K_ey: float
-    alpha1_y: float
-    alpha2_y: float
-    J_el: float
-    B_el: float
-    r_gl: float
-    R_pl: float
-    K_el: float
-    alpha1_l: float
-    alpha2_l: float
-    m: float
-    g: float
-    u_max: float
     feedforward: bool
     q_d: float
     q_v: float
