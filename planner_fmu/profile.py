@@ -46,13 +46,13 @@ class PlannerError(ModelError):
 
 
 @dataclass
-class PlannerParameters(TableParameters):
-    """Everything the planner is configured with; defaults are the paper's (``variables.py``).
+class ExperimentParameters:
+    """The experiment's fields of a planner's parameter dataclass (the paper planner's and the
+    shaping planner's).
 
     ``trajectory`` (0 slow, 1 fast) selects the row of Table 2; ``t_b``, ``t_f`` [s],
     ``l_low``, ``l_high`` [m] override it when not 0; ``x0, y0, xf, yf`` [m] start and goal;
-    ``repetitions``, ``dwell`` [s]; ``swing_control``, ``k_theta_x``, ``k_theta_y``
-    [m/(s.rad)], ``enforce_eq43``; limits ``v_max`` [m/s], ``a_max`` [m/s^2]; ``T_s`` [s].
+    ``repetitions``, ``dwell`` [s]; the sampling time ``T_s`` [s].
     """
 
     trajectory: int
@@ -66,13 +66,23 @@ class PlannerParameters(TableParameters):
     yf: float
     repetitions: int
     dwell: float
+    T_s: float
+
+
+@dataclass
+class PlannerParameters(ExperimentParameters, TableParameters):
+    """Everything the planner is configured with; defaults are the paper's (``variables.py``).
+
+    The experiment (:class:`ExperimentParameters`), then ``swing_control``, ``k_theta_x``,
+    ``k_theta_y`` [m/(s.rad)], ``enforce_eq43`` and the limits ``v_max`` [m/s], ``a_max`` [m/s^2].
+    """
+
     swing_control: bool
     k_theta_x: float
     k_theta_y: float
     enforce_eq43: bool
     v_max: float
     a_max: float
-    T_s: float
 
     TABLE = VARIABLES
     KIND = "planner"

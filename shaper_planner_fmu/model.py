@@ -28,12 +28,12 @@ multiple of :math:`T_s` and a :math:`t_k` other than :math:`t_0 + kT_s` are refu
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 from cranefmi.sampling import check_sample_time, samples_in
 from cranefmi.variables import TableParameters
 from planner_fmu.model import Planner
-from planner_fmu.profile import Plan, PlannerError, PlannerParameters, make_plan
+from planner_fmu.profile import ExperimentParameters, Plan, PlannerError, PlannerParameters, make_plan
 from planner_fmu.variables import STEP_OUTPUTS as PLANNER_OUTPUTS
 
 from .profile import Phase, ShapedMove, fit_problem, shape_move
@@ -53,35 +53,24 @@ class ShaperError(PlannerError):
 
 
 @dataclass
-class ShaperParameters(TableParameters):
-    """Everything the shaping planner is configured with; defaults from ``variables.py``."""
+class ShaperParameters(ExperimentParameters, TableParameters):
+    """Everything the shaping planner is configured with; defaults from ``variables.py``.
+
+    The paper's experiment (:class:`planner_fmu.profile.ExperimentParameters`), then the shaper.
+    """
 
     shaper: int
     frequency_mode: int
     l_design: float
     g: float
-    trajectory: int
-    t_b: float
-    t_f: float
-    l_low: float
-    l_high: float
-    x0: float
-    y0: float
-    xf: float
-    yf: float
-    repetitions: int
-    dwell: float
-    T_s: float
 
     TABLE = VARIABLES
     KIND = "shaper planner"
 
     def planner_parameters(self) -> PlannerParameters:
         """The paper planner's parameters of the same moves (swing control off)."""
-        return PlannerParameters.paper(
-            trajectory=self.trajectory, t_b=self.t_b, t_f=self.t_f, l_low=self.l_low, l_high=self.l_high,
-            x0=self.x0, y0=self.y0, xf=self.xf, yf=self.yf, repetitions=self.repetitions,
-            dwell=self.dwell, T_s=self.T_s, swing_control=False)
+        moves = {f.name: getattr(self, f.name) for f in fields(ExperimentParameters)}
+        return PlannerParameters.paper(**moves, swing_control=False)
 
 
 @dataclass(frozen=True)

@@ -125,3 +125,17 @@ def test_steps_and_times_are_refused_like_the_papers_planner():
     planner.step(3)
     planner.check_time(1.03)
     assert planner.t_end == pytest.approx(1.0 + planner.shaped.n_total * T)
+
+
+def test_the_paper_planners_parameters_are_the_same_moves_without_swing_control():
+    from dataclasses import fields
+
+    from planner_fmu.profile import ExperimentParameters, PlannerParameters
+
+    p = ShaperParameters.paper(trajectory=0, t_b=3.0, t_f=8.0, l_low=0.3, l_high=0.1, x0=0.1, y0=0.2, xf=0.7,
+                               yf=0.5, repetitions=2, dwell=2.5, T_s=0.01)
+    q = p.planner_parameters()
+    moves = [f.name for f in fields(ExperimentParameters)]
+    assert {n: getattr(q, n) for n in moves} == {n: getattr(p, n) for n in moves}
+    assert q == PlannerParameters.paper(**{n: getattr(p, n) for n in moves}, swing_control=False)
+    assert q.swing_control is False and q.v_max == PlannerParameters.paper().v_max
