@@ -11,7 +11,6 @@ Run:  .venv/bin/python bench/bench_realtime.py                       # 54 s
       .venv/bin/python bench/bench_realtime.py --factor 10 --steps 1000   # a 1 s check
 """
 import argparse
-import inspect
 import os
 import sys
 import tempfile
@@ -21,37 +20,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from orchestration import master as master_module  # noqa: E402
+from orchestration.master import Master, SimulationError  # noqa: E402
 from orchestration.realtime import WINDOW, Pacer  # noqa: E402
 from orchestration.recorder import Recorder  # noqa: E402
 from orchestration.scenarios import paper_case  # noqa: E402
-from orchestration.stepper import Stepper  # noqa: E402
-
-
-def paced_stepper(pacer):
-    """The master's Stepper with ``pacer`` hooked in: ``loop(pace=, paced=)`` once the stepper
-    has them, until then through the ``interrupted`` callable it asks after every step."""
-    hooks = "pace" in inspect.signature(Stepper.loop).parameters
-
-    class PacedStepper(Stepper):
-        def loop(self, t0, h, n_max, progress=None, sink=None, interrupted=None, pace=None, paced=None):
-            if hooks:
-                return super().loop(t0, h, n_max, progress, sink, interrupted, pace=pacer.wait, paced=pacer.done)
-            pacer.wait(0)
-            ended = [0]
-
-            def between():
-                k = self.steps_done
-                if ended[0] < k:
-                    ended[0] = k
-                    pacer.done(k - 1)
-                    if k < n_max and (interrupted is None or interrupted() is None):
-                        pacer.wait(k)
-                return interrupted() if interrupted is not None else None
-
-            return super().loop(t0, h, n_max, progress, sink, between)
-
-    return PacedStepper
 
 
 def main():
@@ -69,24 +41,18 @@ def main():
     cfg = paper_case("fast", "III")
     cfg.stop_when, cfg.stop_time = None, cfg.start_time + args.steps * cfg.step_size
     pacer = Pacer(args.factor, cfg.step_size, strict=args.strict, t0=cfg.start_time)
-    wired = "pacer" in inspect.signature(master_module.Master.run).parameters
-    if not wired:
-        master_module.Stepper = paced_stepper(pacer)
     print(f"fast Scenario III, {args.steps} steps of {cfg.step_size} s at {args.factor:g}x real time "
           f"({args.steps * cfg.step_size / args.factor:.1f} s of wall time), window {args.window}"
           f"{', SCHED_FIFO' if args.fifo else ''} ...", flush=True)
     load_before = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         recorder = Recorder(Path(tmp) / "results.csv", cfg.step_size, cfg.start_time)
-        master = master_module.Master(cfg)
+        master = Master(cfg)
         started = time.perf_counter()
         try:
-            if wired:
-                master.run(sink=recorder, window=args.window, pacer=pacer)
-            else:
-                master.run(sink=recorder, window=args.window)
+            master.run(sink=recorder, window=args.window, pacer=pacer)
             recorder.finish()
-        except master_module.SimulationError as err:
+        except SimulationError as err:
             print(f"stopped: {err}")
             recorder.abandon(None)
         wall = time.perf_counter() - started

@@ -5,7 +5,6 @@ The fake clock makes every number exact whatever the machine's load: reading it 
 ``tick`` ns (1 us), sleeping advances it by exactly the time asked (plus a chosen overshoot),
 and a step's computation is ``clock.work(ns)``.
 """
-import inspect
 import io
 import math
 import signal
@@ -379,38 +378,6 @@ def test_good_factors():
 FACTOR, STEPS = 20.0, 300          # a budget of 0.5 ms, some 3x what a step of the FMUs costs
 
 
-def _loop_params():
-    from orchestration.stepper import Stepper
-
-    return inspect.signature(Stepper.loop).parameters
-
-
-def _paced_stepper(pacer):
-    """The master's Stepper with ``pacer`` hooked in: through ``loop(pace=, paced=)`` once the
-    stepper has them, until then through the ``interrupted`` callable it asks after every step."""
-    from orchestration.stepper import Stepper
-
-    class PacedStepper(Stepper):
-        def loop(self, t0, h, n_max, progress=None, sink=None, interrupted=None, pace=None, paced=None):
-            if "pace" in _loop_params():
-                return super().loop(t0, h, n_max, progress, sink, interrupted, pace=pacer.wait, paced=pacer.done)
-            pacer.wait(0)
-            ended = [0]
-
-            def between():            # after step k - 1: its end, and the release of step k
-                k = self.steps_done
-                if ended[0] < k:
-                    ended[0] = k
-                    pacer.done(k - 1)
-                    if k < n_max and (interrupted is None or interrupted() is None):
-                        pacer.wait(k)
-                return interrupted() if interrupted is not None else None
-
-            return super().loop(t0, h, n_max, progress, sink, between)
-
-    return PacedStepper
-
-
 @pytest.fixture(scope="module")
 def short_case(fmus):
     from orchestration.scenarios import paper_case
@@ -420,30 +387,17 @@ def short_case(fmus):
     return cfg, Master(cfg).run()
 
 
-def test_a_short_paced_run_keeps_its_schedule_and_its_results(short_case, monkeypatch):
-    from orchestration import master as master_module
-
+def test_a_short_paced_run_keeps_its_schedule_and_its_results(short_case):
     cfg, free = short_case
     p = Pacer(FACTOR, cfg.step_size, t0=cfg.start_time)
-    monkeypatch.setattr(master_module, "Stepper", _paced_stepper(p))
-    paced = master_module.Master(cfg).run()
+    paced = Master(cfg).run(pacer=p)
     r = p.report()
     assert paced.steps == r["steps"] == STEPS
     np.testing.assert_array_equal(paced.data, free.data)           # pacing changes no result
+    assert paced.meta["realtime"]["steps"] == STEPS
     # never ahead of the wall clock: the last step started no earlier than its slot
     assert r["wall_s"] >= (STEPS - 1) * cfg.step_size / FACTOR
     assert r["wall_s"] < 5.0
     assert 0 <= r["p99_lateness_ms"] <= r["max_lateness_ms"]
     assert 0 <= r["late_steps"] <= STEPS and 0 < r["mean_load"] <= r["max_load"]
     assert r["measured_factor"] <= FACTOR * 1.0001
-
-
-@pytest.mark.skipif("pacer" not in inspect.signature(Master.run).parameters,
-                    reason="Master.run(pacer=...) is not wired yet")
-def test_master_run_with_a_pacer(short_case):
-    cfg, free = short_case
-    p = Pacer(FACTOR, cfg.step_size, t0=cfg.start_time)
-    paced = Master(cfg).run(pacer=p)
-    assert paced.steps == p.report()["steps"] == STEPS
-    np.testing.assert_array_equal(paced.data, free.data)
-    assert paced.meta["realtime"]["steps"] == STEPS
