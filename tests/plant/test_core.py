@@ -25,10 +25,11 @@ def hold_voltage(p: PlantParameters) -> float:
 
 
 # -- energy ------------------------------------------------------------------------------------
-def test_energy_is_conserved_without_damping_friction_and_input():
-    # a large 3D swing while the rope pays out and reels in (free hoist with a heavy drum)
+def large_free_swing(**overrides):
+    """20 s of a large 3D swing while the rope pays out and reels in (no damping, friction or
+    input; a free hoist with a heavy drum): (parameters, states, energies, relative energy drift)."""
     p = PlantParameters.paper(B_ex=0.0, B_ey=0.0, B_el=0.0, friction=False, J_el=66e-4 * 100,
-                              theta_x0=0.6, theta_y0=-0.4, omega_x0=0.5, l0=0.4, v_l0=-0.01)
+                              theta_x0=0.6, theta_y0=-0.4, omega_x0=0.5, l0=0.4, v_l0=-0.01, **overrides)
     model = PlantModel(p)
     e0 = model.energy()
     states = []
@@ -37,8 +38,12 @@ def test_energy_is_conserved_without_damping_friction_and_input():
         model.step(H)
         states.append(model.s)
         energies.append(model.energy())
-    states = np.array(states)
     drift = np.max(np.abs(np.array(energies) - e0)) / abs(e0)
+    return p, np.array(states), np.array(energies), drift
+
+
+def test_energy_is_conserved_without_damping_friction_and_input():
+    _, states, _, drift = large_free_swing()
     assert drift <= 1e-6, f"relative energy drift {drift:.2e}"
     assert states[:, 2].max() - states[:, 2].min() > 0.1           # the rope length really moved
     assert np.abs(states[:, 3]).max() > 0.3 and np.abs(states[:, 4]).max() > 0.3

@@ -12,7 +12,7 @@ from crane_plant_fmu.model import PlantError, PlantModel, PlantParameters
 from crane_plant_fmu.variables import VARIABLES
 from cranefmi.variables import defaults
 from tests.plant.reference import accelerations, lagrange_accelerations
-from tests.plant.test_core import H, breakaway_voltages, hold_voltage, measured_period, run
+from tests.plant.test_core import H, breakaway_voltages, hold_voltage, large_free_swing, measured_period, run
 
 HOOK = 0.35
 
@@ -56,17 +56,7 @@ def test_closed_form_matches_the_dense_equations_and_lagrange(seed):
 
 def test_energy_is_conserved_with_a_hook():
     # the large 3D swing of test_core, rope paying out and reeling in, load 0.35 m below the rope's end
-    p = PlantParameters.paper(B_ex=0.0, B_ey=0.0, B_el=0.0, friction=False, J_el=66e-4 * 100, l_hook=HOOK,
-                              theta_x0=0.6, theta_y0=-0.4, omega_x0=0.5, l0=0.4, v_l0=-0.01)
-    model = PlantModel(p)
-    e0 = model.energy()
-    states, energies = [], []
-    for _ in range(2000):                      # 20 s
-        model.step(H)
-        states.append(model.s)
-        energies.append(model.energy())
-    states = np.array(states)
-    drift = np.max(np.abs(np.array(energies) - e0)) / abs(e0)
+    p, states, energies, drift = large_free_swing(l_hook=HOOK)
     assert drift <= 1e-6, f"relative energy drift {drift:.2e}"
     assert states[:, 2].max() - states[:, 2].min() > 0.1
     assert np.abs(states[:, 3]).max() > 0.3 and np.abs(states[:, 4]).max() > 0.3
@@ -74,7 +64,7 @@ def test_energy_is_conserved_with_a_hook():
     # end (l_hook = 0 in the energy only) the same motion would not conserve it
     shifted = PlantModel(PlantParameters.paper(**{**vars(p), "l_hook": 0.0}))
     e_end = [shifted.energy(tuple(s)) for s in states[::50]]
-    assert np.ptp(e_end) > 100 * np.ptp(np.array(energies)[::50])
+    assert np.ptp(e_end) > 100 * np.ptp(energies[::50])
 
 
 @pytest.mark.parametrize("axis", ["x", "y"])
