@@ -260,9 +260,9 @@ class TableSlave(Fmi2Slave, _SlaveState):
         try:
             known, where, pick = self._known_get_real[vrs[0]]
         except (KeyError, IndexError, TypeError):
-            return self._get_new(vrs, "Real")
+            return self._get_new(vrs, "Real", self._known_get_real)
         if known != vrs:
-            return self._get_new(vrs, "Real")
+            return self._get_new(vrs, "Real", self._known_get_real)
         return self.values[where] if pick is None else list(pick(self.values))
 
     def get_integer(self, vrs: Sequence[int]) -> list[int]:
@@ -276,20 +276,21 @@ class TableSlave(Fmi2Slave, _SlaveState):
         try:
             known, where, pick = known_lists[vrs[0]]
         except (KeyError, IndexError, TypeError):
-            return self._get_new(vrs, kind)
+            return self._get_new(vrs, kind, known_lists)
         if known != vrs:
-            return self._get_new(vrs, kind)
+            return self._get_new(vrs, kind, known_lists)
         return self.values[where] if pick is None else list(pick(self.values))
 
     @_guarded(default=lambda args: [{"Real": 0.0, "Integer": 0, "Boolean": False}[args[1]]] * len(args[0]))
-    def _get_new(self, vrs, kind):
-        """fmi2Get* of a list of value references not validated yet: check it, remember it, read it."""
+    def _get_new(self, vrs, kind, known_lists):
+        """fmi2Get* of a list of value references not validated yet: check it, remember it in
+        ``known_lists`` (the getter's), read it."""
         vrs = list(vrs)
         wanted = {"Real": self._real_vrs, "Integer": self._int_vrs, "Boolean": self._bool_vrs}[kind]
         if not all(vr in wanted for vr in vrs):
             raise ModelError(f"get{kind} of value references that are not {kind}: {self._names(vrs)}")
         if vrs:
-            getattr(self, f"_known_get_{kind.lower()}")[vrs[0]] = (vrs, *_reader(vrs))
+            known_lists[vrs[0]] = (vrs, *_reader(vrs))
         return [self.values[vr] for vr in vrs]
 
     def set_real(self, vrs: Sequence[int], values: Sequence[float]) -> Any:
