@@ -20,15 +20,15 @@ from typing import Optional
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from orchestration.benchmark import default_fmus, run_benchmark  # noqa: E402
-from orchestration.build import FMU_DIR  # noqa: E402
+from orchestration.crane.fmus import fmu_dir  # noqa: E402
+from orchestration.studies.benchmark import default_fmus, run_benchmark  # noqa: E402
 
 
 def main(argv: Optional[list[str]] = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trajectory", choices=("fast", "slow"), default="fast")
     parser.add_argument("--points", type=int, default=6)
-    parser.add_argument("--fmu-dir", default=str(FMU_DIR))
+    parser.add_argument("--fmu-dir", default=str(fmu_dir()))
     args = parser.parse_args(argv)
     fmus = default_fmus(Path(args.fmu_dir))
     results = {}

@@ -38,10 +38,11 @@ sys.path.insert(0, str(ROOT))
 
 from fmpy import read_model_description  # noqa: E402
 
-from orchestration import stepper as stepper_module  # noqa: E402
-from orchestration.build import RECIPES, FmuBuilder, build_fmu  # noqa: E402  (the installed pythonfmu)
-from orchestration.master import Master  # noqa: E402
-from orchestration.scenarios import ROLES, paper_case  # noqa: E402
+from orchestration.build.fmus import FmuBuilder, build_fmu  # noqa: E402  (the installed pythonfmu)
+from orchestration.cosim import stepper as stepper_module  # noqa: E402
+from orchestration.cosim.master import Master  # noqa: E402
+from orchestration.crane.fmus import CATALOGUE  # noqa: E402
+from orchestration.crane.scenarios import ROLES, paper_case  # noqa: E402
 
 _TRIVIAL = '''
 import ctypes
@@ -210,9 +211,9 @@ def main():
     with tempfile.TemporaryDirectory(prefix="bench_closed_loop_") as tmp:
         tmp = Path(tmp)
         if args.fmus is not None:
-            fmus = {role: args.fmus / f"{RECIPES[role].model_name}.fmu" for role in ROLES}
+            fmus = {role: args.fmus / f"{CATALOGUE[role].model_name}.fmu" for role in ROLES}
         else:
-            fmus = {role: build_fmu(RECIPES[role], tmp / "ours") for role in ROLES}
+            fmus = {role: build_fmu(CATALOGUE[role], tmp / "ours") for role in ROLES}
         trivial = {role: build_trivial(role, path, tmp) for role, path in fmus.items()}
         ours = paper_case("fast", "III", fmus=fmus)
         _, _, steps = run_once(ours)                # warm-up: imports, first loads

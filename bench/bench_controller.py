@@ -55,7 +55,7 @@ def inputs_at(k, names):
 def child(path, trivial, n):
     """Time the FMU ``path`` (and the trivial FMU) in this process; print the medians as JSON."""
     sys.path.insert(0, str(ROOT))
-    from orchestration.fmu import FmuInstance
+    from orchestration.cosim.fmu import FmuInstance
     # the master's packages import cranefmi: forget it, so that the FMU loads its own copy
     for name in [m for m in sys.modules if m == "cranefmi" or m.startswith("cranefmi.")]:
         del sys.modules[name]
@@ -145,8 +145,9 @@ def main():
         tmp = Path(tmp)
         path = Path(args.fmu) if args.fmu else None
         if path is None:
-            from orchestration.build import RECIPES, build_fmu
-            path = build_fmu(RECIPES["controller"], tmp)
+            from orchestration.build.fmus import build_fmu
+            from orchestration.crane.fmus import CATALOGUE
+            path = build_fmu(CATALOGUE["controller"], tmp)
         trivial = build_trivial("controller", path, tmp)
         fmus = {"this": path, **({"against": Path(args.against)} if args.against else {})}
         runs = {label: [] for label in fmus}

@@ -19,9 +19,9 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
-from orchestration.master import Master  # noqa: E402
-from orchestration.output import CsvSink  # noqa: E402
-from orchestration.scenarios import paper_case  # noqa: E402
+from orchestration.cosim.master import Master  # noqa: E402
+from orchestration.crane.scenarios import paper_case  # noqa: E402
+from orchestration.store.folder import CsvSink  # noqa: E402
 
 WINDOW = 3600
 

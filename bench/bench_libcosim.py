@@ -4,7 +4,7 @@ Per engine, medians of ``--repeat`` runs:
 
 * whole run: ``run()`` (what ``crane run`` pays: load, initialize, step, record) divided by
   the number of steps, for our master with Gauss-Seidel and with Jacobi coupling, and for
-  :class:`orchestration.libcosim_engine.LibcosimMaster` (SSP written, checked, loaded by
+  :class:`orchestration.interop.libcosim.LibcosimMaster` (SSP written, checked, loaded by
   libcosim, every output recorded);
 * per step: the marginal cost, (run to 54 s - run to 14 s) / 4000 steps, which leaves out
   every fixed cost (loading, initialization, writing the SSP);
@@ -26,10 +26,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from orchestration.libcosim_engine import LibcosimMaster  # noqa: E402
-from orchestration.master import Master  # noqa: E402
-from orchestration.scenarios import paper_case  # noqa: E402
-from orchestration.ssp import export_ssp  # noqa: E402
+from orchestration.cosim.master import Master  # noqa: E402
+from orchestration.crane.scenarios import paper_case  # noqa: E402
+from orchestration.interop.libcosim import LibcosimMaster  # noqa: E402
+from orchestration.interop.ssp import export_ssp  # noqa: E402
 
 
 def per_step_of_runs(make, cfg, repeat, short=14.0):

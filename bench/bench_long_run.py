@@ -2,7 +2,7 @@
 
 Fast Scenario III repeated (the planner's ``repetitions`` raised to cover the stop time, and the
 stop time set instead of the planner's ``finished``) runs through
-``orchestration.recorder.Recorder`` as the master's sink, in windows of 4096 steps: every row
+``orchestration.store.recorder.Recorder`` as the master's sink, in windows of 4096 steps: every row
 is written to the CSV (output interval = one step, every column, ``%.17g``), the metrics are
 computed from the stream and the decimated copy for the figures is kept.  Each run is measured
 in a fresh subprocess: its peak resident memory (``ru_maxrss``) at the end, after the metrics
@@ -33,9 +33,9 @@ CYCLE_S = 18.0          # one forward-dwell-return-dwell cycle of the fast traje
 
 def child(steps: int, out: Path, fmus=None, output_interval=None) -> dict:
     """One run of ``steps`` steps into ``out``; what it cost."""
-    from orchestration.master import Master
-    from orchestration.recorder import Recorder, recorded_columns
-    from orchestration.scenarios import paper_case
+    from orchestration.cosim.master import Master
+    from orchestration.crane.scenarios import paper_case
+    from orchestration.store.recorder import Recorder, recorded_columns
 
     cfg = paper_case("fast", "III", fmus={k: Path(v) for k, v in (fmus or {}).items()})
     cfg.stop_when = None

@@ -94,7 +94,7 @@ def inputs_of(params, rates):
 def child(path, trivial, cases_file, experiments):
     """Time the FMU ``path`` (and the trivial FMU) on every case in this process; print JSON."""
     sys.path.insert(0, str(ROOT))
-    from orchestration.fmu import FmuInstance
+    from orchestration.cosim.fmu import FmuInstance
     # the master's packages import cranefmi: forget it, so that the FMU loads its own copy
     for name in [m for m in sys.modules if m == "cranefmi" or m.startswith("cranefmi.")]:
         del sys.modules[name]
@@ -192,8 +192,9 @@ def main():
         tmp = Path(tmp)
         path = Path(args.fmu) if args.fmu else None
         if path is None or not path.exists():
-            from orchestration.build import RECIPES, build_fmu
-            path = build_fmu(RECIPES["planner"], tmp)
+            from orchestration.build.fmus import build_fmu
+            from orchestration.crane.fmus import CATALOGUE
+            path = build_fmu(CATALOGUE["planner"], tmp)
         trivial = build_trivial("planner", path, tmp)
         cases_file = tmp / "cases.json"
         cases_file.write_text(json.dumps({name: (params, *inputs_of(params, rates))

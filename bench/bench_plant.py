@@ -37,9 +37,9 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 # build_trivial imports pythonfmu's builder now, before an FMU is loaded: a loaded FMU puts its own
-# copy of pythonfmu (without the binaries) first on sys.path (see orchestration/build.py)
+# copy of pythonfmu (without the binaries) first on sys.path (see orchestration/build/fmus.py)
 from bench.bench_closed_loop import build_trivial  # noqa: E402
-from orchestration.fmu import FmuInstance  # noqa: E402
+from orchestration.cosim.fmu import FmuInstance  # noqa: E402
 
 H = 0.01
 STEPS = 6000
@@ -154,9 +154,10 @@ def main():
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         if args.fmu is None:
-            from orchestration.build import RECIPES, build_fmu
+            from orchestration.build.fmus import build_fmu
+            from orchestration.crane.fmus import CATALOGUE
 
-            path, origin = build_fmu(RECIPES["plant"], Path(tmp)), "built from this checkout"
+            path, origin = build_fmu(CATALOGUE["plant"], Path(tmp)), "built from this checkout"
         else:
             path, origin = Path(args.fmu), "given"
         setting, step, getting, full, n_out = time_steps(path)

@@ -3,7 +3,7 @@
 At ``--factor 1`` the 5400 steps of fast III take 54 s of wall time.  The run is what ``crane
 run --realtime`` does: the master with its recorder (the CSV streamed to a temporary file, the
 metrics computed on the way, windows of ``--window`` steps), paced by
-:class:`orchestration.realtime.Pacer`.  Prints the late steps, the max and p99 lateness, the
+:class:`orchestration.cosim.pacing.Pacer`.  Prints the late steps, the max and p99 lateness, the
 mean load and the load average of the machine while it ran (the figures are only meaningful on
 an idle machine).
 
@@ -20,10 +20,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from orchestration.master import Master, SimulationError  # noqa: E402
-from orchestration.realtime import WINDOW, Pacer  # noqa: E402
-from orchestration.recorder import Recorder  # noqa: E402
-from orchestration.scenarios import paper_case  # noqa: E402
+from orchestration.cosim.master import Master, SimulationError  # noqa: E402
+from orchestration.cosim.pacing import WINDOW, Pacer  # noqa: E402
+from orchestration.crane.scenarios import paper_case  # noqa: E402
+from orchestration.store.recorder import Recorder  # noqa: E402
 
 
 def main():

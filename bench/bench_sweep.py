@@ -37,9 +37,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from orchestration.master import Master, Session  # noqa: E402
-from orchestration.scenarios import default_fmus  # noqa: E402
-from orchestration.sweep import execute, load_sweep_file, make_tasks, run_fresh, run_one, run_plain  # noqa: E402
+from orchestration.cosim.master import Master, Session  # noqa: E402
+from orchestration.crane.scenarios import default_fmus  # noqa: E402
+from orchestration.studies.sweep import execute, load_sweep_file, make_tasks, run_fresh, run_one, run_plain  # noqa: E402
 
 SWEEP = """
 name = "bench"
@@ -96,7 +96,8 @@ def others_since(before: dict) -> float:
 
 def _warm(_):
     time.sleep(0.5)                          # keeps this process busy so the other one starts too
-    from orchestration import master, metrics  # noqa: F401
+    from orchestration.analysis import metrics  # noqa: F401
+    from orchestration.cosim import master  # noqa: F401
 
 
 def two_plain_processes(tasks):

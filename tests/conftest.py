@@ -3,7 +3,8 @@ from pathlib import Path
 
 import pytest
 
-from orchestration.build import RECIPES, build_fmu
+from orchestration.build.fmus import build_fmu
+from orchestration.crane.fmus import CATALOGUE
 
 
 @pytest.fixture(scope="session")
@@ -18,7 +19,7 @@ def build(fmu_dir):
 
     def _build(role: str) -> Path:
         if role not in cache:
-            cache[role] = build_fmu(RECIPES[role], fmu_dir)
+            cache[role] = build_fmu(CATALOGUE[role], fmu_dir)
         return cache[role]
 
     return _build
@@ -27,7 +28,7 @@ def build(fmu_dir):
 @pytest.fixture
 def instances(build):
     """``instances(role, name)`` -> a fresh FmuInstance of that role's FMU, closed after the test."""
-    from orchestration.fmu import FmuInstance
+    from orchestration.cosim.fmu import FmuInstance
 
     made = []
 
@@ -44,6 +45,6 @@ def instances(build):
 @pytest.fixture(scope="session")
 def fmus(build):
     """{role: path} of the freshly built FMUs of the three roles."""
-    from orchestration.scenarios import ROLES
+    from orchestration.crane.scenarios import ROLES
 
     return {role: build(role) for role in ROLES}

@@ -15,7 +15,7 @@ import pytest
 
 from controller_fmu.variables import VARIABLES as CONTROLLER
 from crane_plant_fmu.variables import VARIABLES as PLANT
-from orchestration.fmu import ERROR, OK, FmuInstance
+from orchestration.cosim.fmu import ERROR, OK, FmuInstance
 from planner_fmu.variables import VARIABLES as PLANNER
 
 ROLES = ("plant", "controller", "planner")

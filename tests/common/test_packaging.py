@@ -4,9 +4,10 @@ from collections import defaultdict
 
 import pytest
 
-from orchestration.build import RECIPES, ROOT, SHARED_PACKAGES
+from orchestration.build.fmus import ROOT, SHARED_PACKAGES
+from orchestration.crane.fmus import CATALOGUE
 
-ROLES = list(RECIPES)
+ROLES = list(CATALOGUE)
 
 
 @pytest.fixture(scope="module")
@@ -26,8 +27,8 @@ def test_every_module_is_unique_to_its_fmu_or_shared_and_identical(archives):
     # a package that several FMUs ship is shared: cranefmi and pythonfmu by all, and an FMU's own
     # package by the FMUs that build on it (the shaper planner ships the planner's profiles);
     # whatever is shared must be identical, or one process would run whichever came first
-    own = {RECIPES[role].package for role in ROLES}
-    extras = {str(e) for role in ROLES for e in RECIPES[role].extra}
+    own = {CATALOGUE[role].package for role in ROLES}
+    extras = {str(e) for role in ROLES for e in CATALOGUE[role].extra}
     for name, by_role in owners.items():
         top = name.split("/")[1].removesuffix(".py")
         if len(by_role) > 1:
@@ -38,7 +39,7 @@ def test_every_module_is_unique_to_its_fmu_or_shared_and_identical(archives):
 
 def test_each_fmu_ships_its_package_whole(archives):
     for role, files in archives.items():
-        package = RECIPES[role].package
+        package = CATALOGUE[role].package
         for source in (ROOT / package).glob("*.py"):
             shipped = files.get(f"resources/{package}/{source.name}")
             assert shipped == source.read_bytes(), f"{role}: {source.name}"
@@ -88,9 +89,9 @@ def test_requirements_list_what_the_code_imports(build, role):
 
 
 def test_build_is_reproducible(tmp_path):
-    from orchestration.build import build_fmu
+    from orchestration.build.fmus import build_fmu
 
     for role in ROLES:
-        first = build_fmu(RECIPES[role], tmp_path / "a")
-        second = build_fmu(RECIPES[role], tmp_path / "b")
+        first = build_fmu(CATALOGUE[role], tmp_path / "a")
+        second = build_fmu(CATALOGUE[role], tmp_path / "b")
         assert first.read_bytes() == second.read_bytes(), role

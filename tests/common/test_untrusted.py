@@ -4,10 +4,10 @@ import zipfile
 
 import pytest
 
-from orchestration.build import ROOT
-from orchestration.master import Master
-from orchestration.scenarios import load_scenario_file, paper_case
-from orchestration.system import ConfigError, safe_name
+from orchestration.build.fmus import ROOT
+from orchestration.cosim.master import Master
+from orchestration.cosim.system import ConfigError, safe_name
+from orchestration.crane.scenarios import load_scenario_file, paper_case
 
 PACKAGES = ("cranefmi", "crane_plant_fmu", "controller_fmu", "planner_fmu", "orchestration")
 FORBIDDEN = re.compile(r"\beval\(|\bexec\(|\bimport pickle|\bpickle\.|yaml\.load\(|shell=True|\bmarshal\.")

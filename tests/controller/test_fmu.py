@@ -8,7 +8,7 @@ from fmpy.validation import validate_fmu
 
 from controller_fmu.model import ControllerModel, ControllerParameters
 from controller_fmu.variables import INPUTS, L_MEAS_START, OUTPUTS
-from orchestration.fmu import ERROR, OK, WARNING
+from orchestration.cosim.fmu import ERROR, OK, WARNING
 
 from . import spec
 

@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 import re
 
-from orchestration.fmu import DISCARD, ERROR, FATAL, OK, WARNING
+from orchestration.cosim.fmu import DISCARD, ERROR, FATAL, OK, WARNING
 
 LABEL = {OK: "ok", WARNING: "warning", DISCARD: "discard", ERROR: "error", FATAL: "fatal"}
 

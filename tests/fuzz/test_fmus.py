@@ -30,7 +30,7 @@ from hypothesis import strategies as st
 
 from controller_fmu.variables import VARIABLES as CONTROLLER_TABLE
 from crane_plant_fmu.variables import VARIABLES as PLANT_TABLE
-from orchestration.fmu import FmuInstance
+from orchestration.cosim.fmu import FmuInstance
 from planner_fmu.variables import VARIABLES as PLANNER_TABLE
 
 from . import strategies as S

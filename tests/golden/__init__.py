@@ -67,9 +67,9 @@ def load(case: str) -> dict:
 
 def write_all(fmus=None) -> list[Path]:
     """Run the seven cases (on ``fmus``, default ``fmus/``) and write their golden files."""
-    from orchestration.master import Master
-    from orchestration.metrics import compute
-    from orchestration.scenarios import paper_case
+    from orchestration.analysis.metrics import compute
+    from orchestration.cosim.master import Master
+    from orchestration.crane.scenarios import paper_case
 
     written = []
     for case, (trajectory, scenario, coupling) in CASES.items():

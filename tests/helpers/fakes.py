@@ -7,7 +7,7 @@ their unit changed.  Their doStep does nothing: they exist for start-up validati
 import textwrap
 from pathlib import Path
 
-from orchestration.build import FmuRecipe, build_fmu
+from orchestration.build.fmus import FmuRecipe, build_fmu
 
 _TEMPLATE = '''
 """Test double of the crane plant: {doc}"""

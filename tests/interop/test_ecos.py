@@ -39,9 +39,9 @@ from xml.etree import ElementTree as ET
 import numpy as np
 import pytest
 
-from orchestration.master import Master
-from orchestration.scenarios import paper_case
-from orchestration.ssp import SSD, export_ssp
+from orchestration.cosim.master import Master
+from orchestration.crane.scenarios import paper_case
+from orchestration.interop.ssp import SSD, export_ssp
 from tests.interop.test_libcosim import TOLERANCE, initialization_outputs
 
 try:

@@ -36,9 +36,9 @@ from xml.etree import ElementTree as ET
 import numpy as np
 import pytest
 
-from orchestration.master import Master
-from orchestration.scenarios import paper_case
-from orchestration.ssp import NS, export_ssp
+from orchestration.cosim.master import Master
+from orchestration.crane.scenarios import paper_case
+from orchestration.interop.ssp import NS, export_ssp
 from tests.interop.test_libcosim import TOLERANCE, initialization_outputs
 
 try:

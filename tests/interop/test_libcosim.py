@@ -32,13 +32,13 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from orchestration.libcosim_engine import LibcosimMaster
-from orchestration.master import Master, Schedule, SimulationError
-from orchestration.osp import OSP_NS, export_osp
-from orchestration.output import read_csv
-from orchestration.scenarios import paper_case
-from orchestration.ssp import export_ssp, resolved_parameters
-from orchestration.system import ConfigError
+from orchestration.cosim.master import Master, Schedule, SimulationError
+from orchestration.cosim.system import ConfigError
+from orchestration.crane.scenarios import paper_case
+from orchestration.interop.libcosim import LibcosimMaster
+from orchestration.interop.osp import OSP_NS, export_osp
+from orchestration.interop.ssp import export_ssp, resolved_parameters
+from orchestration.store.folder import read_csv
 from tests.helpers.cli import crane, fmu_args
 
 TOLERANCE = 1e-9

@@ -8,7 +8,7 @@ from fmpy.validation import validate_fmu
 from cranefmi import contract
 from lqr_controller_fmu.model import LqrController, LqrParameters
 from lqr_controller_fmu.variables import INPUTS, OUTPUTS
-from orchestration.fmu import ERROR, OK
+from orchestration.cosim.fmu import ERROR, OK
 
 H = 0.01
 

@@ -1,4 +1,4 @@
-"""``orchestration.animate``: frames drawn where the camera says, their number, partial runs, refusals.
+"""``orchestration.viz.animate``: frames drawn where the camera says, their number, partial runs, refusals.
 
 The run is synthetic (0.4 s at h = 0.01 s): the trolley moves diagonally, the rope shortens and
 the load swings, so the load crosses a good part of the frame.  Its recorded position is the
@@ -13,10 +13,10 @@ import pytest
 from PIL import Image
 
 from cranefmi import contract
-from orchestration import animate as anim
-from orchestration import output
-from orchestration.master import Results
-from orchestration.system import ConfigError
+from orchestration.cosim.master import Results
+from orchestration.cosim.system import ConfigError
+from orchestration.store import folder as output
+from orchestration.viz import animate as anim
 
 H = 0.01
 N = 40                                     # rows 0..40: 0.4 s

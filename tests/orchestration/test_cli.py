@@ -4,8 +4,8 @@ import json
 import pytest
 from fmpy import read_model_description
 
-from orchestration import plots
-from orchestration.output import read_csv
+from orchestration.store.folder import read_csv
+from orchestration.viz import plots
 from tests.helpers.cli import crane, fmu_args
 from tests.helpers.fakes import build_fake_plant
 
@@ -119,8 +119,8 @@ def test_plot_draws_partial_results_beside_a_complete_run(tmp_path, fmus):
     drawn = sorted(p.name for p in out.glob("partial-fig*.png"))
     assert drawn and all(f"wrote {out / name}" in stdout for name in drawn)
     assert not list(out.glob("fig*.png"))            # never in the place of a complete run's figures
-    from orchestration import plots
-    from orchestration.output import read_csv
+    from orchestration.store.folder import read_csv
+    from orchestration.viz import plots
 
     figure = plots.draw("fig11_swing.png", read_csv(out / "results.partial.csv"), title="(o, partial: 108 steps)")
     assert "partial" in figure.axes[0].get_title() or "partial" in (figure._suptitle.get_text()

@@ -4,9 +4,9 @@ import json
 import numpy as np
 import pytest
 
-from orchestration import cli
-from orchestration.output import read_csv
-from orchestration.scenarios import paper_case
+from orchestration.cli import main as cli
+from orchestration.crane.scenarios import paper_case
+from orchestration.store.folder import read_csv
 from tests.helpers.cli import crane, error_line, fmu_args
 
 
@@ -91,7 +91,7 @@ def test_a_failure_in_post_processing_keeps_the_completed_run(fmus, tmp_path, mo
     def broken(self, results):
         raise ValueError("'planner.zone' is not in list")
 
-    monkeypatch.setattr("orchestration.recorder.Recorder.metrics", broken)
+    monkeypatch.setattr("orchestration.store.recorder.Recorder.metrics", broken)
     cfg = paper_case(fmus=fmus)
     cfg.stop_when, cfg.stop_time = None, 1.0
     with pytest.raises(cli.PostProcessingError) as err:
@@ -105,7 +105,7 @@ def test_a_failure_in_post_processing_keeps_the_completed_run(fmus, tmp_path, mo
 
 
 def test_the_cli_exits_1_after_a_post_processing_failure(fmus, tmp_path, monkeypatch, capsys):
-    monkeypatch.setattr("orchestration.recorder.Recorder.metrics", lambda self, results: 1 / 0)
+    monkeypatch.setattr("orchestration.store.recorder.Recorder.metrics", lambda self, results: 1 / 0)
     code = cli.main(["run", "--stop-time", "0.2", "--no-figures", "--out", str(tmp_path), *map(str, fmu_args(fmus))])
     assert code == 1
     assert capsys.readouterr().err.splitlines() == [

@@ -9,9 +9,9 @@ from dataclasses import replace
 import pytest
 
 from cranefmi import contract
-from orchestration.master import Master
-from orchestration.scenarios import FREE_INPUTS, paper_case
-from orchestration.system import ConfigError, connect, load_component
+from orchestration.cosim.master import Master
+from orchestration.cosim.system import ConfigError, connect, load_component
+from orchestration.crane.scenarios import FREE_INPUTS, paper_case
 from tests.helpers.descriptions import description_fmu
 
 #: what a PD position controller declares: measurements and references in, voltages out

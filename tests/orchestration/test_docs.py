@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from cranefmi import contract
-from orchestration import docs
+from orchestration.build import docs
 
 ROOT = docs.ROOT
 EQUATIONS = ROOT / "docs" / "equations.md"
@@ -20,7 +20,7 @@ _NOT_IMPLEMENTED = "—"
 
 # -- generated blocks ----------------------------------------------------------------------------
 def test_generated_blocks_are_up_to_date():
-    assert docs.stale() == [], "run: python -m orchestration.docs"
+    assert docs.stale() == [], "run: python -m orchestration.build.docs"
 
 
 def test_every_block_is_in_its_file_once():

@@ -4,9 +4,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from orchestration.master import Master
-from orchestration.output import CsvSink, read_csv
-from orchestration.scenarios import paper_case
+from orchestration.cosim.master import Master
+from orchestration.crane.scenarios import paper_case
+from orchestration.store.folder import CsvSink, read_csv
 
 
 @pytest.fixture(scope="module")
@@ -47,8 +47,8 @@ def test_time_grid_is_exact(reference):
 
 
 def test_both_masters_implement_the_engine_protocol(fmus):
-    from orchestration.engine import Engine
-    from orchestration.experiments import make_master
+    from orchestration.cosim.engine import Engine
+    from orchestration.studies.experiments import make_master
 
     cfg = paper_case(fmus=fmus)
     ours = make_master(cfg, "fmpy")

@@ -1,4 +1,4 @@
-"""``orchestration.metrics`` on hand-made records: every metric from the columns it needs, the
+"""``orchestration.analysis.metrics`` on hand-made records: every metric from the columns it needs, the
 stand-ins when signals are missing, the ``omitted`` list and the printed summary.
 
 The record (``record()``): 30 samples of h = 0.01 s, two transitions.  Transition 1 moves X:
@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from cranefmi import contract
-from orchestration.master import Results
-from orchestration.metrics import METRICS, compute, find_transitions, needs, settling, summary_lines
+from orchestration.analysis.metrics import METRICS, compute, find_transitions, needs, settling, summary_lines
+from orchestration.cosim.master import Results
 
 H = 0.01
 N = 30                                   # samples 0..29, rows 0..30
@@ -493,8 +493,8 @@ def test_settling_skips_a_transition_whose_rest_begins_before_its_decelerating_z
 # -- our own run ------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def fast_iii(fmus):
-    from orchestration.master import Master
-    from orchestration.scenarios import paper_case
+    from orchestration.cosim.master import Master
+    from orchestration.crane.scenarios import paper_case
 
     return Master(paper_case("fast", "III", fmus=fmus)).run()
 

@@ -1,4 +1,4 @@
-"""``orchestration.plots``: each figure is drawn from the columns it needs, or skipped and named;
+"""``orchestration.viz.plots``: each figure is drawn from the columns it needs, or skipped and named;
 its labels, units, legend, title, zones and line styles.
 
 The records are those of ``test_metrics`` (two transitions, every signal but the load's position),
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from cranefmi import contract
-from orchestration import plots
+from orchestration.viz import plots
 from tests.orchestration.test_metrics import ESTIMATES, PLANNED, TRUE_STATE, H, N, record, results
 from tests.orchestration.test_metrics import ZONES as ZONES_COLUMNS
 
@@ -237,9 +237,9 @@ def test_foreign_fmus():
 
 
 def test_own_fmus_are_the_built_ones():
-    from orchestration.build import RECIPES
+    from orchestration.crane.fmus import CATALOGUE
 
-    assert plots.OWN_FMUS == {role: f"{RECIPES[role].model_name}.fmu" for role in contract.ROLES}
+    assert plots.OWN_FMUS == {role: f"{CATALOGUE[role].model_name}.fmu" for role in contract.ROLES}
 
 
 @pytest.mark.parametrize("file", ALL)

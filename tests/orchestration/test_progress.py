@@ -1,7 +1,7 @@
 """The progress bar appears only on runs that take longer than a second."""
 import io
 
-from orchestration import progress as cli
+from orchestration.cosim import progress as cli
 
 
 class Terminal(io.StringIO):

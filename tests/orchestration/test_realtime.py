@@ -12,11 +12,12 @@ import signal
 import numpy as np
 import pytest
 
-from orchestration import interrupts, realtime
-from orchestration.fmu import SimulationError
-from orchestration.master import Master
-from orchestration.realtime import SLICE_NS, SPIN_NS, DeadlineMissed, LatenessHistogram, Pacer, StatusLine
-from orchestration.system import ConfigError
+from orchestration.cosim import interrupts
+from orchestration.cosim import pacing as realtime
+from orchestration.cosim.fmu import SimulationError
+from orchestration.cosim.master import Master
+from orchestration.cosim.pacing import SLICE_NS, SPIN_NS, DeadlineMissed, LatenessHistogram, Pacer, StatusLine
+from orchestration.cosim.system import ConfigError
 
 MS = 1_000_000
 US = 1_000
@@ -380,7 +381,7 @@ FACTOR, STEPS = 20.0, 300          # a budget of 0.5 ms, some 3x what a step of 
 
 @pytest.fixture(scope="module")
 def short_case(fmus):
-    from orchestration.scenarios import paper_case
+    from orchestration.crane.scenarios import paper_case
 
     cfg = paper_case("fast", "III", fmus=fmus)
     cfg.stop_when, cfg.stop_time = None, STEPS * cfg.step_size

@@ -1,4 +1,4 @@
-"""``orchestration.recorder``: the output interval and record patterns (the exact rows and columns
+"""``orchestration.store.recorder``: the output interval and record patterns (the exact rows and columns
 written), their refusals, files left by finish and abandon, the streamed metrics against
 ``metrics.compute`` (exactly), the decimated copy for the figures, and the memory of a long run.
 """
@@ -12,12 +12,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestration import metrics, output
-from orchestration.master import Master, RunInterrupted, Schedule, SimulationError
-from orchestration.metrics import MetricStream, compute
-from orchestration.recorder import Recorder, _Decimated, output_every, parse_record, recorded_columns
-from orchestration.scenarios import paper_case
-from orchestration.system import ConfigError
+from orchestration.analysis import metrics
+from orchestration.analysis.metrics import MetricStream, compute
+from orchestration.cosim.master import Master, RunInterrupted, Schedule, SimulationError
+from orchestration.cosim.system import ConfigError
+from orchestration.crane.scenarios import paper_case
+from orchestration.store import folder as output
+from orchestration.store.recorder import Recorder, _Decimated, output_every, parse_record, recorded_columns
 from tests.orchestration.test_metrics import ESTIMATES, TRUE_STATE, ZONES, G, N, c, record, reference, results
 
 ROOT = Path(__file__).resolve().parents[2]

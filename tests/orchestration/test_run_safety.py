@@ -13,9 +13,10 @@ import time
 
 import pytest
 
-from orchestration import cli, output
-from orchestration.build import ROOT
-from orchestration.output import read_csv
+from orchestration.build.fmus import ROOT
+from orchestration.cli import main as cli
+from orchestration.store import folder as output
+from orchestration.store.folder import read_csv
 from tests.helpers.cli import crane, error_line, fmu_args
 
 
@@ -84,7 +85,7 @@ def assert_interrupted(out, before, capsys, code, expected_code=130, partial=Tru
 
 def test_sigint_during_initialization(fmus, earlier, capsys, monkeypatch):
     out, before = earlier
-    interrupt_at(monkeypatch, "orchestration.master.Master._initialize")
+    interrupt_at(monkeypatch, "orchestration.cosim.master.Master._initialize")
     code = run_in_process(fmus, out)
     assert assert_interrupted(out, before, capsys, code, partial=False).startswith("interrupted at t = 0.00 s")
 
@@ -93,7 +94,7 @@ def test_sigint_during_initialization(fmus, earlier, capsys, monkeypatch):
 def test_signal_during_stepping_stops_between_steps(fmus, earlier, capsys, monkeypatch, signum, code):
     out, before = earlier
     # the progress callback runs once per simulated second, between two steps
-    interrupt_at(monkeypatch, "orchestration.cli.Progress.__call__", signum, when=lambda self, t, h: t >= 2.0)
+    interrupt_at(monkeypatch, "orchestration.cli.main.Progress.__call__", signum, when=lambda self, t, h: t >= 2.0)
     text = assert_interrupted(out, before, capsys, run_in_process(fmus, out), code)
     assert text.startswith("interrupted at t = 2.00 s")
     partial = read_csv(out / output.PARTIAL)
@@ -103,7 +104,7 @@ def test_signal_during_stepping_stops_between_steps(fmus, earlier, capsys, monke
 def test_sigint_while_a_window_of_results_is_streamed(fmus, earlier, capsys, monkeypatch):
     out, before = earlier
     # 10 000 steps stream in windows of 4096: the signal comes while the first one is written
-    interrupt_at(monkeypatch, "orchestration.recorder.Recorder.__call__", when=lambda self, first, c, d: first == 0)
+    interrupt_at(monkeypatch, "orchestration.store.recorder.Recorder.__call__", when=lambda self, first, c, d: first == 0)
     code = cli.main(["run", "--stop-time", "100", "--no-figures", "--out", str(out), *map(str, fmu_args(fmus))])
     text = assert_interrupted(out, before, capsys, code)
     assert text.startswith("interrupted at t = 40.97 s")          # the step after the window
@@ -115,7 +116,7 @@ def test_sigint_while_the_results_are_committed_keeps_them(fmus, earlier, capsys
     """Once the last step is done the results are complete: a signal (or two) while they are
     renamed into place stops the metrics and figures, never the results."""
     out, _ = earlier
-    interrupt_at(monkeypatch, "orchestration.recorder.Recorder.finish", times=times)
+    interrupt_at(monkeypatch, "orchestration.store.recorder.Recorder.finish", times=times)
     assert run_in_process(fmus, out) == 130
     assert capsys.readouterr().err.strip().splitlines() == ["crane: interrupted at t = 3.00 s"]
     assert read_csv(out / output.RESULTS).steps == 300
@@ -124,7 +125,7 @@ def test_sigint_while_the_results_are_committed_keeps_them(fmus, earlier, capsys
     assert (out / output.ERROR).read_text().startswith("interrupted after the run completed")
 
 
-@pytest.mark.parametrize("target", ["orchestration.recorder.Recorder.metrics", "orchestration.plots.figures"])
+@pytest.mark.parametrize("target", ["orchestration.store.recorder.Recorder.metrics", "orchestration.viz.plots.figures"])
 def test_sigint_after_the_run_completed_keeps_its_results(fmus, earlier, capsys, monkeypatch, target):
     out, _ = earlier
     interrupt_at(monkeypatch, target)
@@ -142,7 +143,7 @@ def test_sigint_after_the_run_completed_keeps_its_results(fmus, earlier, capsys,
 
 def test_a_real_sigint_to_a_crane_process(fmus, tmp_path):
     out = tmp_path / "long"
-    proc = subprocess.Popen([sys.executable, "-m", "orchestration.cli", "run", "--stop-time", "600",
+    proc = subprocess.Popen([sys.executable, "-m", "orchestration.cli.main", "run", "--stop-time", "600",
                              "--no-figures", "--out", str(out), *map(str, fmu_args(fmus))],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     lock = out / output.LOCK
@@ -228,7 +229,7 @@ def test_two_concurrent_runs_into_one_folder(fmus, tmp_path, offset):
         if i:
             time.sleep(offset)
         runs.append((stop, subprocess.Popen(
-            [sys.executable, "-m", "orchestration.cli", "run", "--stop-time", stop, "--no-figures", "--out", str(out),
+            [sys.executable, "-m", "orchestration.cli.main", "run", "--stop-time", stop, "--no-figures", "--out", str(out),
              *map(str, fmu_args(fmus))], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
     outcomes = []
     for stop, proc in runs:

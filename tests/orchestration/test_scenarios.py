@@ -1,9 +1,9 @@
 """Scenario files (TOML) and the paper's cases."""
 import pytest
 
-from orchestration.master import Master
-from orchestration.scenarios import PAPER_CASES, load_scenario_file, paper_case
-from orchestration.system import ConfigError
+from orchestration.cosim.master import Master
+from orchestration.cosim.system import ConfigError
+from orchestration.crane.scenarios import PAPER_CASES, load_scenario_file, paper_case
 
 
 def write(tmp_path, text, name="s.toml"):

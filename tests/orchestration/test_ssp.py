@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from fmpy.ssp.ssd import read_ssd
 
-from orchestration.master import Master
-from orchestration.scenarios import paper_case
-from orchestration.ssp import NS, SspSystem, export_ssp
-from orchestration.system import ConfigError
+from orchestration.cosim.master import Master
+from orchestration.cosim.system import ConfigError
+from orchestration.crane.scenarios import paper_case
+from orchestration.interop.ssp import NS, SspSystem, export_ssp
 from tests.helpers.fakes import build_fake_plant
 
 

@@ -1,9 +1,9 @@
 """Start-up validation of the system: connections by name, units, contract, parameters."""
 import pytest
 
-from orchestration.master import Master, Schedule
-from orchestration.scenarios import FREE_INPUTS, paper_case
-from orchestration.system import ConfigError, connect, load_component
+from orchestration.cosim.master import Master, Schedule
+from orchestration.cosim.system import ConfigError, connect, load_component
+from orchestration.crane.scenarios import FREE_INPUTS, paper_case
 from tests.helpers.fakes import build_fake_plant
 
 

@@ -5,7 +5,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from orchestration.fmu import ERROR, OK, WARNING
+from orchestration.cosim.fmu import ERROR, OK, WARNING
 from planner_fmu.model import Planner, PlannerParameters
 from planner_fmu.variables import INPUTS, OUTPUTS, PLAN_OUTPUTS, STEP_OUTPUTS
 

@@ -4,7 +4,7 @@ import pytest
 
 from crane_plant_fmu.variables import VARIABLES
 from cranefmi.variables import defaults
-from orchestration.fmu import FmuInstance
+from orchestration.cosim.fmu import FmuInstance
 from tests.plant.profiles import H, accuracy_profile
 from tests.plant.reference import simulate
 

@@ -9,7 +9,7 @@ from fmpy.validation import validate_fmu
 
 from crane_plant_fmu.model import PlantModel, PlantParameters
 from crane_plant_fmu.variables import VARIABLES
-from orchestration.fmu import ERROR, OK
+from orchestration.cosim.fmu import ERROR, OK
 
 H = 0.01
 CONTRACT_INPUTS = {"u_x", "u_y", "u_l", "f_wind_x", "f_wind_y"}

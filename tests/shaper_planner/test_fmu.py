@@ -4,7 +4,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from orchestration.fmu import ERROR, OK
+from orchestration.cosim.fmu import ERROR, OK
 from shaper_planner_fmu.model import ShaperParameters, ShaperPlanner
 from shaper_planner_fmu.variables import PLAN_OUTPUTS, STEP_OUTPUTS
 

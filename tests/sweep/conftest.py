@@ -2,8 +2,8 @@ import sys
 
 import pytest
 
-from orchestration.build import ROOT
-from orchestration.scenarios import ROLES
+from orchestration.build.fmus import ROOT
+from orchestration.crane.scenarios import ROLES
 from tests.sweep.helpers import write_sweep
 
 

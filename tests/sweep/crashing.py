@@ -10,7 +10,7 @@ import os
 import signal
 from dataclasses import dataclass
 
-from orchestration.sweep import Row, Task, run_one
+from orchestration.studies.sweep import Row, Task, run_one
 
 
 @dataclass(frozen=True)

@@ -5,9 +5,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from orchestration.fmu import SimulationError
-from orchestration.master import Master, Session
-from orchestration.scenarios import paper_case
+from orchestration.cosim.fmu import SimulationError
+from orchestration.cosim.master import Master, Session
+from orchestration.crane.scenarios import paper_case
 
 
 def config(fmus, **plant):
@@ -40,7 +40,7 @@ def test_a_reset_instance_runs_as_a_new_one(fmus):
 
 
 def test_an_fmu_that_refuses_the_reset_gets_a_new_instance(fmus, monkeypatch):
-    from orchestration.fmu import FmuInstance
+    from orchestration.cosim.fmu import FmuInstance
 
     cfg = config(fmus, m=0.9)
     reference = Master(cfg).run()

@@ -1,12 +1,12 @@
-"""The settling time of ``orchestration.metrics.settling``: on hand-made records and on two runs."""
+"""The settling time of ``orchestration.analysis.metrics.settling``: on hand-made records and on two runs."""
 import math
 
 import numpy as np
 import pytest
 
-from orchestration.master import Master, Results
-from orchestration.metrics import ZONE_CONST, ZONE_DECEL, ZONE_REST, settling
-from orchestration.scenarios import paper_case
+from orchestration.analysis.metrics import ZONE_CONST, ZONE_DECEL, ZONE_REST, settling
+from orchestration.cosim.master import Master, Results
+from orchestration.crane.scenarios import paper_case
 
 H = 0.01
 

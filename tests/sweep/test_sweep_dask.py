@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from orchestration.sweep import (
+from orchestration.studies.sweep import (
     SUMMARISED,
     execute,
     load_sweep_file,

@@ -2,9 +2,16 @@
 import numpy as np
 import pytest
 
-from orchestration import cli
-from orchestration.sweep import GUST_TARGETS, draw_samples, load_sweep_file, make_tasks, noise_seed_of, run_config
-from orchestration.system import ConfigError
+from orchestration.cli import main as cli
+from orchestration.cosim.system import ConfigError
+from orchestration.studies.sweep import (
+    GUST_TARGETS,
+    draw_samples,
+    load_sweep_file,
+    make_tasks,
+    noise_seed_of,
+    run_config,
+)
 
 BODY = """
 runs = 5
@@ -172,7 +179,7 @@ def test_noise_seed_of_is_31_bits_and_depends_on_seed_and_index():
 
 
 def test_bounds_judge_complete_runs_only():
-    from orchestration.sweep import Row, judge
+    from orchestration.studies.sweep import Row, judge
 
     bounds = {"end_error_mm": 1.0, "u_V": 24.0}
     ok = Row(0, "complete", max_end_of_transition_error_mm=0.07, max_abs_u_V=19.8)
@@ -186,7 +193,7 @@ def test_bounds_judge_complete_runs_only():
 
 
 def test_tasks_and_rows_are_typed_and_read_like_the_old_dictionaries(sweep_file):
-    from orchestration.sweep import METRICS, Row, Task, crashed_row
+    from orchestration.studies.sweep import METRICS, Row, Task, crashed_row
 
     spec = load_sweep_file(sweep_file("runs = 1\n"))
     task = make_tasks(spec)[0]

@@ -12,10 +12,10 @@ import time
 import psutil
 import pytest
 
-from orchestration import cli
-from orchestration.build import ROOT
-from orchestration.output import RunFolder
-from orchestration.sweep import SweepInterrupted, cluster, reports, run_sweep
+from orchestration.build.fmus import ROOT
+from orchestration.cli import main as cli
+from orchestration.store.folder import RunFolder
+from orchestration.studies.sweep import SweepInterrupted, cluster, reports, run_sweep
 from tests.helpers.cli import error_line
 from tests.sweep.helpers import write_sweep
 
@@ -176,7 +176,7 @@ def test_a_refused_sweep_leaves_the_earlier_one_byte_identical(folder, fmus, tmp
 
 
 def test_the_rows_go_to_the_partial_results_when_an_output_fails(folder, monkeypatch):
-    from orchestration.experiments import PostProcessingError
+    from orchestration.studies.experiments import PostProcessingError
 
     out, before, path = folder
 
@@ -198,7 +198,7 @@ def test_crane_sweep_stops_on_a_signal_and_shuts_its_cluster_down(fmus, tmp_path
     SIGTERM the driver alone."""
     path = write_sweep(tmp_path, fmus, BODY.format(runs=40, stop_time=18.0))
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "orchestration.cli", "sweep", "--config", str(path),
+    proc = subprocess.Popen([sys.executable, "-m", "orchestration.cli.main", "sweep", "--config", str(path),
                              "--workers", "1", "--out", str(out)], cwd=ROOT, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:

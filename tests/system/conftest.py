@@ -1,8 +1,8 @@
 import pytest
 
-from orchestration.master import Master
-from orchestration.metrics import compute
-from orchestration.scenarios import paper_case
+from orchestration.analysis.metrics import compute
+from orchestration.cosim.master import Master
+from orchestration.crane.scenarios import paper_case
 from tests.golden import CASES as GOLDEN_CASES
 
 

@@ -38,9 +38,9 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from orchestration.build import ROOT
-from orchestration.build_examples import EXAMPLES, build_examples
-from orchestration.output import read_csv
+from orchestration.build.examples import EXAMPLES, build_examples
+from orchestration.build.fmus import ROOT
+from orchestration.store.folder import read_csv
 
 #: the moves of every example run: forward to GOAL, back to START, three times
 START, GOAL = (0.05, 0.05), (0.50, 0.50)
@@ -126,7 +126,7 @@ def runs(fmus, example_checkout, tmp_path_factory):
     def run(name: str) -> Run:
         if name not in cache:
             out = tmp_path_factory.mktemp(f"example_{name}") / name
-            proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "run", "--out", str(out),
+            proc = subprocess.run([sys.executable, "-m", "orchestration.cli.main", "run", "--out", str(out),
                                    "--no-figures", *map(str, commands[name])],
                                   cwd=ROOT, capture_output=True, text=True, timeout=300)
             cache[name] = Run(proc, out)
@@ -345,7 +345,7 @@ def test_an_ssp_with_a_strangers_connector_names_runs_end_to_end(runs, fmus, exa
     ``plant.u_x``; the SSP run maps it back to the contract and post-processes it whole."""
     root, _ = example_checkout
     ssp = tmp_path / "renamed.ssp"
-    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "export-ssp", "--out", str(ssp),
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli.main", "export-ssp", "--out", str(ssp),
                            "--config", str(root / "examples" / "renamed_controller" / "scenario.toml"),
                            "--planner", str(fmus["planner"]), "--plant", str(fmus["plant"])],
                           cwd=ROOT, capture_output=True, text=True, timeout=300)
@@ -355,7 +355,7 @@ def test_an_ssp_with_a_strangers_connector_names_runs_end_to_end(runs, fmus, exa
     assert ('startElement="controller" startConnector="voltage_x" endElement="plant" endConnector="u_x"'
             in ssd)
     out = tmp_path / "ssp-run"
-    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "run", "--ssp", str(ssp), "--no-figures",
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli.main", "run", "--ssp", str(ssp), "--no-figures",
                            "--out", str(out)], cwd=ROOT, capture_output=True, text=True, timeout=300)
     run = Run(proc, out)
     check_run(run, PD_TOLERANCE)
@@ -378,7 +378,7 @@ def test_the_readme_quick_start_for_swapping_works_as_written():
     assert [c.split()[1] for c in commands] == ["build", "run", "run", "run", "run"]
     for command in commands:
         argv = command.split()
-        proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *argv[1:]], cwd=ROOT,
+        proc = subprocess.run([sys.executable, "-m", "orchestration.cli.main", *argv[1:]], cwd=ROOT,
                               capture_output=True, text=True, timeout=600)
         assert proc.returncode == 0, (command, proc.stderr)
         if argv[1] == "run":

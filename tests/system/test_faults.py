@@ -1,9 +1,9 @@
 """Faults as scenario inputs, end to end: a gust that forces re-planning, a frozen encoder."""
 import pytest
 
-from orchestration.master import Master, Schedule
-from orchestration.metrics import compute
-from orchestration.scenarios import paper_case
+from orchestration.analysis.metrics import compute
+from orchestration.cosim.master import Master, Schedule
+from orchestration.crane.scenarios import paper_case
 
 BRANCH_VMAX = 1
 

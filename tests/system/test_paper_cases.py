@@ -7,8 +7,8 @@ import pytest
 from controller_fmu.model import ControllerModel, ControllerParameters
 from controller_fmu.variables import INPUTS as CONTROLLER_INPUTS
 from controller_fmu.variables import OUTPUTS as CONTROLLER_OUTPUTS
-from orchestration.master import Master
-from orchestration.scenarios import paper_case
+from orchestration.cosim.master import Master
+from orchestration.crane.scenarios import paper_case
 
 CASES = [(t, s) for t in ("slow", "fast") for s in ("I", "II", "III")]
 

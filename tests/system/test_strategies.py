@@ -13,11 +13,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from orchestration import benchmark
-from orchestration.master import Master
-from orchestration.metrics import find_transitions
-from orchestration.scenarios import paper_case
-from orchestration.system import ConfigError
+from orchestration.analysis.metrics import find_transitions
+from orchestration.cosim.master import Master
+from orchestration.cosim.system import ConfigError
+from orchestration.crane.scenarios import paper_case
+from orchestration.studies import benchmark
 from shaper_planner_fmu.shaper import residual_analytic
 
 L = 0.20
@@ -32,7 +32,7 @@ SHAPERS = {"ZV": 0, "ZVD": 1, "EI": 2}
 
 @pytest.fixture(scope="session")
 def strategy_fmus(build):
-    """{RECIPES key: path} of every FMU the benchmark uses, freshly built."""
+    """{CATALOGUE key: path} of every FMU the benchmark uses, freshly built."""
     return {key: build(key) for key in benchmark.FMU_KEYS}
 
 
@@ -157,7 +157,7 @@ def test_an_interrupted_benchmark_keeps_the_earlier_one(strategy_fmus, tmp_path,
     import signal
     from pathlib import Path
 
-    from orchestration import cli
+    from orchestration.cli import main as cli
 
     out = tmp_path / "bench"
     out.mkdir()

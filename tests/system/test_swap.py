@@ -4,7 +4,7 @@
 small angles, no friction, decoupled axes, swing about the initial rope length, exact
 zero-order-hold steps, unquantized measurements (its derivation is in its ``model`` module).
 It is built into an FMU here and swapped in for the real plant through ``crane run --plant``
-and through :class:`orchestration.master.Master`.  The tests then check that the loop does what
+and through :class:`orchestration.cosim.master.Master`.  The tests then check that the loop does what
 *that* model predicts:
 
 * the recorded plant outputs are an exact ZOH simulation of the linear model driven by the
@@ -42,11 +42,11 @@ from controller_fmu.variables import INPUTS as CONTROLLER_INPUTS
 from controller_fmu.variables import OUTPUTS as CONTROLLER_OUTPUTS
 from controller_fmu.variables import VARIABLES as CONTROLLER_VARIABLES
 from cranefmi.variables import defaults
-from orchestration import plots
-from orchestration.build import FmuRecipe, build_fmu
-from orchestration.master import Master
-from orchestration.output import read_csv
-from orchestration.scenarios import PAPER_CASES, TRAJECTORIES, paper_case
+from orchestration.build.fmus import FmuRecipe, build_fmu
+from orchestration.cosim.master import Master
+from orchestration.crane.scenarios import PAPER_CASES, TRAJECTORIES, paper_case
+from orchestration.store.folder import read_csv
+from orchestration.viz import plots
 from planner_fmu.model import Planner, PlannerParameters
 from planner_fmu.variables import INPUTS as PLANNER_INPUTS
 from planner_fmu.variables import STEP_OUTPUTS as PLANNER_STEP_OUTPUTS

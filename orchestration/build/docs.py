@@ -1,0 +1,185 @@
+"""Generated documentation: tables written from the code that is their single source of truth.
+
+``python -m orchestration.build.docs`` rewrites every generated block of the repository's Markdown
+files in place; ``python -m orchestration.build.docs --check`` exits 1 if one is out of date (a test
+runs the same check).  A block sits between ``<!-- generated: NAME -->`` and
+``<!-- end: NAME -->``.
+
+The blocks (:data:`BLOCKS`):
+
+* ``contract`` in ``README.md`` and in ``docs/contract.md``: the contract of
+  :mod:`cranefmi.contract`, one row per signal;
+* ``roles`` in ``docs/contract.md``: per role, what it must and what it may declare;
+* ``plant-variables``, ``controller-variables``, ``planner-variables`` in ``docs/plant.md``,
+  ``docs/controller.md``, ``docs/planner.md``: the FMU's variable table (``VARIABLES`` of its
+  ``variables`` module), one row per FMI variable.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import re
+import sys
+from pathlib import Path
+from typing import Callable, Iterable, NamedTuple, Optional, Sequence
+
+from cranefmi import contract
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def contract_table() -> str:
+    """The contract as a Markdown table: one row per signal of :mod:`cranefmi.contract`."""
+    lines = ["| signal | unit | type | producer | consumers | required |",
+             "|---|---|---|---|---|---|"]
+    for s in contract.SIGNALS:
+        consumers = ", ".join(s.consumers) if s.consumers else "(recorded)"
+        required = f"required ({', '.join(s.required_by)})" if s.required else "optional"
+        lines.append(f"| `{s.name}` | {s.unit or '-'} | {s.type} | {s.producer} | {consumers} | {required} |")
+    return "\n".join(lines)
+
+
+def roles_table() -> str:
+    """Per role and causality, the contract signals it must declare and those it may declare,
+    with the contract's description of each (the scenario's inputs are listed with the role that
+    consumes them)."""
+    lines = ["| role | declares | signal | required | what it is |",
+             "|---|---|---|---|---|"]
+    for role in contract.ROLES:
+        for causality in ("output", "input"):
+            for s in contract.for_role(role):
+                if s.causality_for(role) != causality:
+                    continue
+                required = "required" if role in s.required_by else "optional"
+                lines.append(f"| {role} | {causality} | `{s.name}` | {required} | {_cell(s.description)} |")
+    return "\n".join(lines)
+
+
+def _cell(text: str) -> str:
+    """``text`` safe inside a Markdown table cell: pipes and emphasis characters escaped."""
+    return text.replace("\\", "\\\\").replace("|", "\\|").replace("*", "\\*").replace("\n", " ")
+
+
+def _start(value) -> str:
+    """A start value as the table shows it: ``true``/``false``, integers as they are, a Real
+    short where that is exact (``0.01``, ``4096``) and in full otherwise."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    short = f"{value:g}"
+    return short if float(short) == value else repr(value)
+
+
+def _range(v) -> str:
+    """The valid range of a variable without its unit (its own column); ``-`` for a Boolean."""
+    if v.type == "Boolean":
+        return "-"
+    text = v.range_text()
+    suffix = f" {v.unit}" if v.unit else ""
+    return text[: len(text) - len(suffix)] if suffix and text.endswith(suffix) else text
+
+
+def variable_table(table: Iterable) -> str:
+    """A variable table (rows of :class:`cranefmi.variables.Variable`) as a Markdown table.
+
+    One row per FMI variable, in the table's order (which is the order of the value
+    references): name, causality, type, unit, start, valid range and description.  The range
+    uses ``[``/``]`` for an inclusive bound (declared as min/max in the model description) and
+    ``(``/``)`` for an excluded or missing one; every Real must also be finite.  The start of
+    an output is the table's (a slave may declare another one, computed from its model).
+    """
+    lines = ["| name | causality | type | unit | start | range | description |",
+             "|---|---|---|---|---|---|---|"]
+    for v in table:
+        lines.append(f"| `{v.name}` | {v.causality} | {v.type} | {v.unit or '-'} | {_start(v.start)} | "
+                     f"{_cell(_range(v))} | {_cell(v.description)} |")
+    return "\n".join(lines)
+
+
+def _variables_of(package: str) -> Callable[[], str]:
+    """Generator of the variable table of the FMU package ``package`` (imported when called)."""
+    def make() -> str:
+        return variable_table(importlib.import_module(f"{package}.variables").VARIABLES)
+    make.__name__ = f"{package}_variables"
+    make.__doc__ = f"The variable table of ``{package}.variables.VARIABLES``."
+    return make
+
+
+class Block(NamedTuple):
+    """One generated block: the Markdown file (relative to the checkout), its name, its generator."""
+
+    file: str
+    name: str
+    make: Callable[[], str]
+
+
+#: every generated block of the repository
+BLOCKS: tuple[Block, ...] = (
+    Block("README.md", "contract", contract_table),
+    Block("docs/contract.md", "contract", contract_table),
+    Block("docs/contract.md", "roles", roles_table),
+    Block("docs/plant.md", "plant-variables", _variables_of("crane_plant_fmu")),
+    Block("docs/controller.md", "controller-variables", _variables_of("controller_fmu")),
+    Block("docs/planner.md", "planner-variables", _variables_of("planner_fmu")),
+)
+
+
+def _pattern(name: str) -> re.Pattern:
+    return re.compile(rf"(<!-- generated: {re.escape(name)} -->\n)(.*?)(<!-- end: {re.escape(name)} -->)", re.S)
+
+
+def render(text: str, name: str, content: str) -> str:
+    """``text`` with the block ``name`` replaced by ``content`` (ValueError if it has no such block)."""
+    pattern = _pattern(name)
+    if not pattern.search(text):
+        raise ValueError(f"no generated block {name!r}")
+    return pattern.sub(lambda m: m.group(1) + content.rstrip("\n") + "\n" + m.group(3), text)
+
+
+def _rendered(root: Path, blocks: Iterable[Block]) -> dict[str, tuple[str, str, list[str]]]:
+    """``{file: (text now, text generated, names of the blocks that differ)}``."""
+    out: dict[str, tuple[str, str, list[str]]] = {}
+    for block in blocks:
+        if block.file not in out:
+            text = (root / block.file).read_text()
+            out[block.file] = (text, text, [])
+        old, new, differ = out[block.file]
+        updated = render(new, block.name, block.make())
+        if render(old, block.name, block.make()) != old:
+            differ.append(block.name)
+        out[block.file] = (old, updated, differ)
+    return out
+
+
+def stale(root: Path = ROOT, blocks: Iterable[Block] = BLOCKS) -> list[str]:
+    """``"file: name"`` of every generated block whose text differs from what the code generates now."""
+    return [f"{file}: {name}" for file, (_, _, differ) in _rendered(root, blocks).items() for name in differ]
+
+
+def write(root: Path = ROOT, blocks: Iterable[Block] = BLOCKS) -> list[str]:
+    """Rewrite every generated block; returns the files changed."""
+    changed = []
+    for file, (old, new, _) in _rendered(root, blocks).items():
+        if new != old:
+            (root / file).write_text(new)
+            changed.append(file)
+    return changed
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m orchestration.build.docs", description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="exit 1 if a generated block is out of date")
+    args = parser.parse_args(argv)
+    if args.check:
+        out = stale()
+        for item in out:
+            print(f"out of date: {item}", file=sys.stderr)
+        return 1 if out else 0
+    for file in write():
+        print(f"rewrote {file}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,83 @@
+"""Build the third-party examples of ``examples/`` into FMUs, the way their authors would.
+
+Each example is one plain pythonfmu script that imports nothing from this project.  It is
+built with pythonfmu's own ``FmuBuilder.build_FMU`` and nothing else: no status shim, no
+model-description extensions, no reproducible-archive post-processing.  So the FMUs are
+what an outsider hands over, and ``crane run`` has to take them as they are.
+"""
+from __future__ import annotations
+
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+# Imported now, while ``pythonfmu`` still resolves to the installed package (see ``build``).
+import pythonfmu
+from pythonfmu import FmuBuilder
+
+from orchestration.build.fmus import ROOT, BuildError
+
+EXAMPLES_DIR = ROOT / "examples"
+EXAMPLE_FMU_DIR = ROOT / "fmus" / "examples"
+
+
+@dataclass(frozen=True)
+class Example:
+    """One example: its folder under ``examples/`` and its pythonfmu script (= model name)."""
+
+    folder: str
+    model_name: str
+
+    @property
+    def script(self) -> Path:
+        return EXAMPLES_DIR / self.folder / f"{self.model_name}.py"
+
+    def project_files(self) -> list[Path]:
+        """Further Python files of the example folder, shipped beside the script (none so far)."""
+        return sorted(p for p in self.script.parent.glob("*.py") if p != self.script)
+
+
+EXAMPLES: tuple[Example, ...] = (
+    Example("pd_controller", "PDController"),
+    Example("zv_planner", "ZVPlanner"),
+    Example("renamed_controller", "RenamedController"),
+)
+
+
+def build_example(example: Example, out_dir: Path = EXAMPLE_FMU_DIR) -> Path:
+    """Build one example into ``out_dir / <model name>.fmu`` and return its path."""
+    if not FmuBuilder.has_binary():
+        raise BuildError(f"pythonfmu at {Path(pythonfmu.__file__).parent} has no binary for this platform")
+    script = example.script
+    if not script.is_file():
+        raise BuildError(f"example script {script} does not exist")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    target = out_dir / f"{example.model_name}.fmu"
+    # pythonfmu imports the script as a top-level module named after it, and leaves its folder
+    # on sys.path: undo both, so that building leaves this process as it found it
+    path_before = list(sys.path)
+    module_before = sys.modules.get(example.model_name)
+    try:
+        with tempfile.TemporaryDirectory(prefix="crane_example_", dir=out_dir) as tmp:
+            built = Path(tmp) / target.name
+            FmuBuilder.build_FMU(script, dest=built, project_files=example.project_files())
+            built.replace(target)
+    finally:
+        sys.path[:] = path_before
+        if module_before is None:
+            sys.modules.pop(example.model_name, None)
+        else:
+            sys.modules[example.model_name] = module_before
+    return target
+
+
+def build_examples(out_dir: Path = EXAMPLE_FMU_DIR) -> list[Path]:
+    """Build every example into ``out_dir`` (default ``fmus/examples/``); returns the FMU paths."""
+    return [build_example(example, out_dir) for example in EXAMPLES]
+
+
+if __name__ == "__main__":  # pragma: no cover - convenience: python -m orchestration.build.examples
+    for path in build_examples(Path(sys.argv[1]) if len(sys.argv) > 1 else EXAMPLE_FMU_DIR):
+        print(path)

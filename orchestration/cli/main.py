@@ -1,0 +1,425 @@
+"""The ``crane`` command line: build the FMUs, run scenarios, compare the paper's cases, plot.
+
+Every failure ends with exit code != 0 and one line on stderr that names what and where.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import replace
+from pathlib import Path
+from typing import Optional, Sequence
+
+from orchestration.cosim.progress import Progress
+from orchestration.cosim.system import ConfigError
+from orchestration.studies.experiments import ENGINES, PostProcessingError, RefusedError, run_case
+
+DEFAULT_OUT = Path("results")
+
+#: exit codes (also in ``crane --help`` and the README)
+EXIT_OK, EXIT_FAILED, EXIT_REFUSED = 0, 1, 2
+EXIT_CODES_HELP = ("exit codes: 0 ok; 1 the simulation (or its post-processing) failed; 2 a refused "
+                   "configuration (file, FMUs, connections, parameters, stop time; found by crane or by an "
+                   "FMU while it initializes) or a busy output folder; 130 interrupted by SIGINT (Ctrl-C), "
+                   "143 by SIGTERM")
+
+
+def _cmd_compare(args) -> int:
+    from orchestration.studies.experiments import compare
+
+    out = Path(args.out) if args.out else DEFAULT_OUT / "compare"
+    for path in compare(out, args.coupling or "gauss-seidel", figures=not args.no_figures):
+        print(f"wrote {path}")
+    return 0
+
+
+# -- commands ---------------------------------------------------------------------------------
+def _cmd_build(args) -> int:
+    from orchestration.crane.fmus import fmu_dir
+
+    out = fmu_dir(args.out)
+    if args.examples:
+        from orchestration.build.examples import build_examples
+
+        paths = build_examples(out / "examples")
+    else:
+        from orchestration.build.fmus import build_all
+
+        paths = build_all(out)
+    for path in paths:
+        print(path)
+    return 0
+
+
+def _parse_set(items) -> dict[str, dict[str, object]]:
+    """``["plant.m=1.2", ...]`` -> ``{"plant": {"m": 1.2}}``; values are TOML values."""
+    import tomllib
+
+    from orchestration.crane.scenarios import ROLES
+
+    out: dict[str, dict[str, object]] = {}
+    for item in items:
+        left, sep, text = str(item).partition("=")
+        role, dot, name = left.strip().partition(".")
+        if not sep or not dot or not name:
+            raise ConfigError(f"--set {item!r}: write ROLE.PARAMETER=VALUE, e.g. plant.m=1.2")
+        if role not in ROLES:
+            raise ConfigError(f"--set {item!r}: unknown role {role!r}; roles are {', '.join(ROLES)}")
+        try:
+            value = tomllib.loads(f"v = {text.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            raise ConfigError(f"--set {item!r}: {text.strip()!r} is not a value (a number, true/false, "
+                              "or a quoted string)") from None
+        out.setdefault(role, {})[name.strip()] = value
+    return out
+
+
+def _config_from_args(args):
+    """(run name, SystemConfig) of the command line; the name says what runs."""
+    from orchestration.crane.scenarios import load_scenario_file, paper_case, parse_rename
+
+    if args.config:
+        name, cfg = load_scenario_file(args.config)
+        if args.trajectory or args.scenario:
+            raise ConfigError("--trajectory/--scenario and --config are exclusive: set them in the file")
+    else:
+        trajectory, scenario = args.trajectory or "fast", args.scenario or "III"
+        cfg = paper_case(trajectory, scenario)
+        name = f"{trajectory}-{scenario}"
+    swaps = {role: Path(getattr(args, role)).resolve() for role in ("planner", "controller", "plant")
+             if getattr(args, role)}
+    if swaps:
+        components = dict(cfg.components)
+        components.update(swaps)
+        cfg = replace(cfg, components=components)
+        name += "".join(f"-{role}-{path.stem}" for role, path in swaps.items())
+    if getattr(args, "set", None):
+        params = {role: dict(v) for role, v in cfg.parameters.items()}
+        for role, values in _parse_set(args.set).items():
+            params.setdefault(role, {}).update(values)
+        cfg = replace(cfg, parameters=params)
+    if getattr(args, "rename", None):
+        renames = {role: dict(v) for role, v in cfg.renames.items()}
+        for role, mapping in parse_rename(args.rename).items():
+            renames.setdefault(role, {}).update(mapping)
+        cfg = replace(cfg, renames=renames)
+    if getattr(args, "stop_time", None) is not None:
+        cfg = replace(cfg, stop_time=args.stop_time, stop_when=None)
+    cfg = _recording(args, cfg)
+    if args.coupling:
+        cfg = replace(cfg, coupling=args.coupling)
+    if cfg.coupling != "gauss-seidel" and not args.config:
+        name += f"-{cfg.coupling}"
+    elif args.coupling and args.config:
+        name += f"-{cfg.coupling}"
+    if getattr(args, "engine", "fmpy") != "fmpy":
+        name += f"-{args.engine}"
+    return name, cfg
+
+
+def _print_metrics(m: dict):
+    from orchestration.analysis.metrics import summary_lines
+
+    for line in summary_lines(m):
+        print(line)
+
+
+def _cmd_run(args) -> int:
+    if args.ssp:
+        return _run_ssp(args)
+    return _run_and_report(args, *_config_from_args(args))
+
+
+def _run_and_report(args, name: str, cfg) -> int:
+    """Run ``cfg`` into its folder (``--out``, default results/<name>) and print what it gives."""
+    pacer = _pacer(args, cfg)       # a bad factor is refused here, before the folder is touched
+    out = Path(args.out) if args.out else DEFAULT_OUT / name
+    _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures, engine=args.engine,
+                                   animate=args.animate, realtime=pacer)
+    _print_metrics(metrics)
+    if pacer is not None:
+        from orchestration.cosim.pacing import summary_line
+
+        print(summary_line(metrics["realtime"]))
+    for path in written:
+        print(f"  wrote {path}")
+    return 0
+
+
+def _run_ssp(args) -> int:
+    from orchestration.interop.ssp import SspSystem
+
+    others = [flag for flag in ("trajectory", "scenario", "config", "plant", "controller", "planner", "rename")
+              if getattr(args, flag)]
+    if others:
+        raise ConfigError(f"--ssp describes the whole system; drop --{others[0]} (edit the SSD instead)")
+    with SspSystem(args.ssp, coupling=args.coupling) as system:
+        cfg, name = system.config, system.name
+        if args.set:
+            params = {role: dict(v) for role, v in cfg.parameters.items()}
+            for role, values in _parse_set(args.set).items():
+                params.setdefault(role, {}).update(values)
+            cfg = replace(cfg, parameters=params)
+        if args.stop_time is not None:
+            cfg = replace(cfg, stop_time=args.stop_time)
+        cfg = _recording(args, cfg)
+        if args.coupling and args.coupling != "gauss-seidel":
+            name += f"-{args.coupling}"
+        if args.engine != "fmpy":
+            name += f"-{args.engine}"
+        return _run_and_report(args, name, cfg)
+
+
+def _cmd_export_ssp(args) -> int:
+    from orchestration.interop.ssp import export_ssp
+
+    name, cfg = _config_from_args(args)
+    path = export_ssp(cfg, Path(args.out), name=name)
+    print(path)
+    return 0
+
+
+def _cmd_export_osp(args) -> int:
+    from orchestration.interop.osp import export_osp
+
+    name, cfg = _config_from_args(args)
+    path = export_osp(cfg, Path(args.out))
+    print(path)
+    return 0
+
+
+def _cmd_sweep(args) -> int:
+    """``crane sweep``: the command's options go to :func:`orchestration.studies.sweep.run_sweep`."""
+    from orchestration.studies.sweep import run_sweep
+
+    return run_sweep(args.config, workers=args.workers, scheduler=args.scheduler, out=args.out)
+
+
+def _cmd_benchmark(args) -> int:
+    from orchestration.studies.benchmark import run_benchmark_command
+
+    return run_benchmark_command(args)
+
+
+def _cmd_env(args) -> int:
+    """What a non-Python FMI tool needs in its environment to load these FMUs."""
+    import sysconfig
+
+    libdir = sysconfig.get_config_var("LIBDIR")
+    soname = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY")
+    libpython = Path(libdir) / soname
+    if not sysconfig.get_config_var("Py_ENABLE_SHARED") or not libpython.exists():
+        raise ConfigError(f"this Python ({sys.executable}) has no shared libpython to preload; "
+                          "FMI tools written in C/C++ need a Python built with --enable-shared")
+    site = sysconfig.get_paths()["purelib"]
+    print(f"export LD_PRELOAD={libpython}")
+    print(f"export PYTHONPATH={site}")
+    return 0
+
+
+def _cmd_plot(args) -> int:
+    """Redraw the figures of a run folder; a failed run's partial results are drawn as such."""
+    from orchestration.store import folder as output
+    from orchestration.viz import plots
+
+    folder = Path(args.dir)
+    complete, partial = folder / output.RESULTS, folder / output.PARTIAL
+    if not complete.exists() and not partial.exists():
+        raise ConfigError(f"{folder} holds no {output.RESULTS} or {output.PARTIAL} (is it the output folder "
+                          "of a crane run?)")
+    use_partial = partial.exists() and (not complete.exists()
+                                        or partial.stat().st_mtime >= complete.stat().st_mtime)
+    with output.RunFolder(folder) as run_folder:
+        results = output.read_csv(partial if use_partial else complete)
+        label = f"({folder.name}, partial: {results.steps} steps)" if use_partial else f"({folder.name})"
+        staged, omitted = plots.figures(results, run_folder.path, title=label, fmus=_components_of(folder))
+        if use_partial:     # beside a complete run's figures, never in their place
+            staged = {final.with_name(output.PARTIAL_FIGURE_PREFIX + final.name): tmp
+                      for final, tmp in staged.items()}
+        for final in run_folder.commit(staged):
+            print(f"wrote {final}")
+    for item in omitted:
+        print(f"crane: note: {item['figure']} not drawn: no {', '.join(item['missing'])}", file=sys.stderr)
+    return 0
+
+
+def _recording(args, cfg):
+    """``--output-interval`` and ``--record`` (checked by the recorder before the run starts)."""
+    from orchestration.store.recorder import parse_record
+
+    if getattr(args, "output_interval", None) is not None:
+        cfg = replace(cfg, output_interval=args.output_interval)
+    if getattr(args, "record", None):
+        cfg = replace(cfg, record=tuple(parse_record(args.record)))
+    return cfg
+
+
+def _pacer(args, cfg):
+    """The Pacer of ``--realtime [FACTOR]`` / ``--realtime-strict`` (alone: factor 1), or None."""
+    if getattr(args, "realtime", None) is None and not getattr(args, "realtime_strict", False):
+        return None
+    from orchestration.cosim.pacing import Pacer, check_factor
+
+    factor = check_factor(args.realtime if args.realtime is not None else 1.0)
+    return Pacer(factor, cfg.step_size, strict=args.realtime_strict, t0=cfg.start_time)
+
+
+def _components_of(folder: Path):
+    """{role: FMU} that ran in a run folder, from its metrics.json (None if it has none)."""
+    try:
+        return json.loads((folder / "metrics.json").read_text()).get("components")
+    except (OSError, ValueError, AttributeError):
+        return None
+
+
+def _cmd_animate(args) -> int:
+    """``crane animate RUN_DIR``: a 3D view of the rig from a run's results, as GIF or MP4."""
+    from orchestration.store import folder as output
+    from orchestration.viz.animate import animate
+
+    folder = Path(args.dir)
+    with output.RunFolder(folder) as run_folder:
+        bar = Progress(f"animate {folder.name}", unit="frames")
+        try:
+            path = animate(run_folder.path, out=args.out, speed=args.speed, fps=args.fps, progress=bar)
+        finally:
+            bar.close()
+    print(f"wrote {path}")
+    return 0
+
+
+def _seconds(text: str) -> float:
+    """A ``--stop-time`` value: a finite number of seconds (the master checks its range)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if value != value or value in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number of seconds")
+    return value
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (the usage is one ``crane -h`` away)."""
+
+    def error(self, message):
+        self.exit(2, f"crane: error: {message}\n")
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="crane", description="3D overhead crane co-simulation "
+                                     "(Khatamianfar & Savkin 2019) with FMI 2.0 FMUs", epilog=EXIT_CODES_HELP)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    b = sub.add_parser("build", help="build the three FMUs into fmus/")
+    b.add_argument("--out", help="output folder (default: fmus/ of the checkout)")
+    b.add_argument("--examples", action="store_true",
+                   help="build the third-party examples of examples/ into <out>/examples instead")
+    b.set_defaults(func=_cmd_build)
+
+    def system_options(p):
+        p.add_argument("--trajectory", choices=("fast", "slow"), help="paper trajectory (default fast)")
+        p.add_argument("--scenario", choices=("I", "II", "III"), help="paper scenario (default III)")
+        p.add_argument("--config", help="TOML scenario file")
+        for role in ("plant", "controller", "planner"):
+            p.add_argument(f"--{role}", metavar="FMU", help=f"use this FMU as the {role}")
+        p.add_argument("--rename", action="append", metavar="ROLE.NAME=CONTRACT",
+                       help="map an FMU's own variable name to the contract's, e.g. controller.voltage_x=u_x "
+                            "(repeatable)")
+        p.add_argument("--set", action="append", metavar="ROLE.PARAMETER=VALUE",
+                       help="set a parameter, e.g. plant.m=1.2 (repeatable; an error if the FMU lacks it)")
+        p.add_argument("--output-interval", type=_seconds, metavar="SECONDS",
+                       help="record every n-th step only (a whole multiple of the 0.01 s step); the metrics "
+                            "still see every step")
+        p.add_argument("--record", metavar="PATTERN[,PATTERN]",
+                       help="record only the columns <component>.<variable> matching these globs, e.g. "
+                            "'plant.*,controller.u_*' (default: all)")
+        p.add_argument("--stop-time", type=_seconds, metavar="SECONDS",
+                       help="end of the run (default: when the planner reports `finished`, else the "
+                            "planner FMU's DefaultExperiment stopTime)")
+
+    def run_options(p):
+        p.add_argument("--out", help="output folder")
+        p.add_argument("--coupling", choices=("gauss-seidel", "jacobi"), help="default gauss-seidel")
+        p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+
+    r = sub.add_parser("run", help="run one scenario")
+    system_options(r)
+    r.add_argument("--ssp", help="run an SSP 1.0 archive (as written by crane export-ssp)")
+    r.add_argument("--engine", choices=ENGINES, default="fmpy",
+                   help="master: fmpy (ours, default) or libcosim (Jacobi)")
+    r.add_argument("--animate", action="store_true", help="also write animation.gif (see crane animate)")
+    r.add_argument("--realtime", nargs="?", const="1", metavar="FACTOR",
+                   help="pace the steps to the wall clock, FACTOR times real time (default 1; from 0.001 to "
+                        "1000); metrics.json reports the late steps, the lateness and the load")
+    r.add_argument("--realtime-strict", action="store_true",
+                   help="end the run with an error (exit 1, partial results kept) at the first step that ends "
+                        "after its slot (implies --realtime 1 unless --realtime is given)")
+    run_options(r)
+    r.set_defaults(func=_cmd_run)
+    c = sub.add_parser("compare", help="run the paper's six cases and tabulate them beside the paper")
+    run_options(c)
+    c.set_defaults(func=_cmd_compare)
+    e = sub.add_parser("export-ssp", help="write the system of a scenario as an SSP 1.0 archive")
+    system_options(e)
+    e.add_argument("--coupling", choices=("gauss-seidel", "jacobi"), help=argparse.SUPPRESS)
+    e.add_argument("--out", default="crane.ssp", help="archive to write (default crane.ssp)")
+    e.set_defaults(func=_cmd_export_ssp)
+    o = sub.add_parser("export-osp", help="write the system as an OspSystemStructure.xml (FMUs referenced)")
+    system_options(o)
+    o.add_argument("--coupling", choices=("gauss-seidel", "jacobi"), help=argparse.SUPPRESS)
+    o.add_argument("--out", default="OspSystemStructure.xml", help="file to write")
+    o.set_defaults(func=_cmd_export_osp)
+    sw = sub.add_parser("sweep", help="Monte Carlo study on Dask: one closed-loop run per sample")
+    sw.add_argument("--config", required=True, help="TOML sweep file (format: docs/sweeps.md)")
+    sw.add_argument("--workers", type=int, default=None, help="local worker processes (default: cores)")
+    sw.add_argument("--scheduler", help="address of an existing Dask scheduler (instead of a local cluster)")
+    sw.add_argument("--out", help="output folder (default results/sweep-<name>)")
+    sw.set_defaults(func=_cmd_sweep)
+    from orchestration.studies.benchmark import add_arguments as benchmark_arguments
+
+    bm = sub.add_parser("benchmark", help="anti-sway strategies (paper I-III, ZV/ZVD/EI fixed and scheduled, "
+                                          "LQR) on one plant: table, figures, robustness curves on Dask")
+    benchmark_arguments(bm)
+    bm.set_defaults(func=_cmd_benchmark)
+    en = sub.add_parser("env", help="print the environment a C/C++ FMI tool needs to load these FMUs")
+    en.set_defaults(func=_cmd_env)
+    pl = sub.add_parser("plot", help="redraw the figures of a run folder")
+    pl.add_argument("dir")
+    pl.set_defaults(func=_cmd_plot)
+    an = sub.add_parser("animate", help="a 3D animation of a run: gantry, trolley, rope, load and its path")
+    an.add_argument("dir", help="run folder (results.csv or results.partial.csv)")
+    an.add_argument("--speed", type=float, default=1.0, help="simulated seconds per second of animation")
+    an.add_argument("--fps", type=float, default=25.0, help="frames per second (default 25; a GIF at most 50)")
+    an.add_argument("--out", help="file.gif or file.mp4 (MP4 needs ffmpeg; default <dir>/animation.gif)")
+    an.set_defaults(func=_cmd_animate)
+    return parser
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    from orchestration.cosim import interrupts
+    from orchestration.cosim.master import RunInterrupted, SimulationError
+
+    parser = make_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (ConfigError, RefusedError) as err:
+        print(f"crane: error: {err}", file=sys.stderr)
+        return EXIT_REFUSED
+    except (SimulationError, PostProcessingError) as err:
+        print(f"crane: error: {err}", file=sys.stderr)
+        return EXIT_FAILED
+    except (RunInterrupted, interrupts.Interrupted) as err:
+        print(f"crane: {err}", file=sys.stderr)
+        return err.exit_code
+    except KeyboardInterrupt:
+        print("crane: interrupted", file=sys.stderr)
+        return 130
+    except Exception as err:  # one readable line, not a trace
+        print(f"crane: error: {type(err).__name__}: {err}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

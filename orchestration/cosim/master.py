@@ -1,0 +1,312 @@
+"""The fmpy-based co-simulation master.
+
+:class:`Master` validates a :class:`~orchestration.cosim.config.SystemConfig` at construction
+(:mod:`orchestration.cosim.validation`: nothing is loaded before every problem has been found),
+then loads, initializes and steps its components (:mod:`orchestration.cosim.stepper`) and returns
+:class:`~orchestration.cosim.results.Results`.
+
+Coupling
+    ``gauss-seidel`` (default): components step one after the other in dataflow order,
+    each reading the outputs its sources produced *in this step* (planner -> controller ->
+    plant reproduces the paper's discrete loop with no added delay).  ``jacobi``: every
+    component steps on the outputs of the previous step (one step of delay on every
+    connection; libcosim's scheme).
+
+Recording
+    Row 0 holds the outputs after initialization at t_0; row k+1 the outputs after the step
+    [t_k, t_k+1], time-stamped t_k+1.  A discrete component's row k+1 is what it holds over
+    that step (its sample-k output); the plant's is its state at t_k+1.
+
+Kept instances
+    ``Master(config).run(session=s)`` runs on the instances a :class:`Session` keeps from one
+    run to the next (``fmi2Reset`` in between, then the run's own parameters) instead of
+    instantiating the FMUs anew: what a sweep worker does, run after run.
+"""
+from __future__ import annotations
+
+import signal
+import threading
+import time as _time
+from pathlib import Path
+from typing import TYPE_CHECKING, Callable, Optional
+
+import numpy as np
+
+from orchestration.cosim import interrupts
+from orchestration.cosim.config import COUPLINGS, MAX_STEPS, Schedule, SystemConfig, check_stop_time, coerce
+from orchestration.cosim.fmu import FATAL, FmuInstance, SimulationError, open_instance
+from orchestration.cosim.interrupts import RunInterrupted
+from orchestration.cosim.results import Results
+from orchestration.cosim.stepper import Component, Stepper
+from orchestration.cosim.system import ComponentInfo, ConfigError
+from orchestration.cosim.validation import System, validate
+
+if TYPE_CHECKING:
+    from orchestration.cosim.pacing import Pacer
+
+__all__ = ["Master", "Session", "SystemConfig", "Schedule", "Results", "SimulationError", "RunInterrupted",
+           "COUPLINGS", "MAX_STEPS", "check_stop_time", "coerce", "Stepper"]
+
+
+class Master:
+    """Validate, load, connect, initialize and step the components of a :class:`SystemConfig`."""
+
+    def __init__(self, config: SystemConfig):
+        self.config = config
+        self.system: System = validate(config)
+        self.startup_time: Optional[float] = None
+
+    # the validated system, as the run and its reports see it
+    infos = property(lambda self: self.system.infos)
+    connections = property(lambda self: self.system.connections)
+    parameters = property(lambda self: self.system.parameters)
+    init_links = property(lambda self: self.system.init_links)
+    skipped = property(lambda self: self.system.skipped)
+    warnings = property(lambda self: self.system.warnings)
+    renames = property(lambda self: self.system.renames)
+    stop_time = property(lambda self: self.system.stop_time)
+    stop_when = property(lambda self: self.system.stop_when)
+    stop_estimate = property(lambda self: self.system.stop_estimate)
+    stop_rule = property(lambda self: self.system.stop_rule)
+
+    def initial_values(self) -> tuple[dict[str, dict[str, object]], Optional[float]]:
+        """Initialize every component once and report what a fixed description needs.
+
+        Returns the parameter values the initial-state links resolve to (``{component:
+        {parameter: value}}``, e.g. the plant's start where the planner's reference starts)
+        and the value of ``stop_estimate`` (None without one).  Every instance is freed.
+        """
+        t0 = self.config.start_time
+        components: list[Component] = []
+        try:
+            self._initialize(components, t0)
+            by_name = {c.name: c for c in components}
+            linked: dict[str, dict[str, object]] = {}
+            for src, out, dst, param in self.init_links:
+                linked.setdefault(dst, {})[param] = by_name[src].instance.read(by_name[src].info.variable(out), t0)
+            stop = None
+            if self.stop_estimate is not None:
+                comp, name = self.stop_estimate
+                stop = float(by_name[comp].instance.read(by_name[comp].info.variable(name), t0))
+            return linked, stop
+        finally:
+            for c in components:
+                c.instance.close()
+
+    # -- run ------------------------------------------------------------------------------
+    def run(self, progress: Optional[Callable[[float, float], None]] = None,
+            sink: Optional[Callable[[int, list[str], np.ndarray], None]] = None,
+            window: int = 4096, session: Optional["Session"] = None, pacer: Optional["Pacer"] = None) -> Results:
+        """Run to the stop time (or until ``stop_when``).
+
+        With ``sink``, a callable ``sink(first_row, columns, data)``, the recorded rows are
+        handed over in blocks of ``window`` steps as the run goes (memory stays constant) and
+        the returned Results hold no rows.  Every instance is freed whatever happens (with
+        ``session``: given back to it, see :class:`Session`).  A
+        component failure raises :class:`SimulationError`, an interrupt (SIGINT, SIGTERM)
+        :class:`RunInterrupted`; both carry the partial results (``err.results``, marked
+        incomplete) and ``err.during_startup`` (True if it came before the first step).
+        ``pacer`` (an :class:`orchestration.cosim.pacing.Pacer`) paces the steps to the wall clock;
+        its report goes into ``results.meta["realtime"]``.
+        """
+        cfg = self.config
+        h, t0 = cfg.step_size, cfg.start_time
+        horizon = self.stop_time if self.stop_time is not None else cfg.max_time
+        n_max = int(round((horizon - t0) / h))
+        if n_max < 1:
+            raise ConfigError(f"stop time {horizon} must be at least one step after the start {t0}")
+        components: list[Component] = []
+        started = _time.perf_counter()
+        self.startup_time = None
+        stepper = None
+        k = 0
+        failure: Optional[BaseException] = None
+        # SIGINT/SIGTERM are recorded, never raised inside an FMU's code; the loop stops
+        # between steps (see orchestration.cosim.interrupts)
+        with interrupts.deferred():
+            try:
+                self._initialize(components, t0, session)
+                interrupts.check()
+                stepper = Stepper(components, self.connections, cfg.coupling, cfg.schedules, t0, h, self.stop_when)
+                stepper.recorder.allocate(window + 1 if sink is not None else n_max + 1)
+                self.startup_time = _time.perf_counter() - started
+                if pacer is not None and pacer.swing is None:
+                    from orchestration.cosim.pacing import swing_reader
+
+                    pacer.swing = swing_reader(stepper)
+                k = stepper.loop(t0, h, n_max, progress, _deduplicated(sink) if sink is not None else None,
+                                 interrupts.pending, pace=pacer.wait if pacer is not None else None,
+                                 paced=pacer.done if pacer is not None else None)
+            except (SimulationError, KeyboardInterrupt, interrupts.Interrupted) as caught:
+                failure = caught
+                k = stepper.steps_done if stepper is not None else 0
+                err: SimulationError | RunInterrupted = (
+                    caught if isinstance(caught, SimulationError)
+                    else RunInterrupted(t0 + k * h, getattr(caught, "signum", signal.SIGINT)))
+                # a refusal before the first step is the configuration's (a parameter out of range);
+                # both kinds carry what was recorded (the CLI keeps it as results.partial.csv)
+                partial = self._results(stepper, t0, h, k, False, _time.perf_counter() - started, str(err))
+                if pacer is not None:
+                    partial.meta["realtime"] = pacer.report()
+                err.during_startup = stepper is None  # type: ignore[union-attr]  # attached for the caller
+                err.results = partial  # type: ignore[union-attr]
+                raise err from None
+            except BaseException as err:
+                failure = err
+                raise
+            finally:
+                if session is None:
+                    for c in components:
+                        c.instance.close()
+                else:
+                    session.give_back(components, failure)
+        results = self._results(stepper, t0, h, k, True, _time.perf_counter() - started, None)
+        if pacer is not None:
+            results.meta["realtime"] = pacer.report()
+        return results
+
+    def _results(self, stepper: Optional[Stepper], t0, h, k, complete, wall, error) -> Results:
+        rec = stepper.recorder if stepper is not None else None
+        if rec is not None and rec.base == 0 and k < rec.real.shape[0]:
+            columns, data = rec.data(k + 1)
+        elif rec is not None:
+            columns = rec.columns + rec.disc_columns
+            data = np.zeros((0, len(columns)))
+        else:
+            columns, data = [], np.zeros((0, 0))
+        keep = _unique_columns(columns)
+        if len(keep) < len(columns):     # else the rows as they are: the metrics read them without a copy
+            data = data[:, keep]
+        return Results(time=t0 + h * np.arange(data.shape[0]), columns=[columns[i] for i in keep],
+                       data=data, complete=complete, wall_time=wall, steps=k, error=error,
+                       meta={"coupling": self.config.coupling, "step_size": h,
+                             "components": {i.name: str(i.path) for i in self.infos},
+                             # unpacking, loading and initializing the FMUs, before the first step
+                             "startup_s": self.startup_time, **self.report()})
+
+    def report(self) -> dict:
+        """What the run records about its system: warnings, skipped presets, name mappings, stop rule."""
+        return {"warnings": list(self.warnings), "presets_skipped": [dict(s) for s in self.skipped],
+                "renames": {c: dict(m) for c, m in self.renames.items()}, "stop": self.stop_rule}
+
+    def _initialize(self, components: list[Component], t0: float, session: Optional["Session"] = None) -> None:
+        """Open and initialize every component in order, appending each to ``components`` (so
+        that the caller frees whatever was opened, whatever fails).  With ``session`` the
+        instances come from it, reset."""
+        for info in self.infos:
+            if session is None:
+                inst = open_instance(info.path, info.name, info.model_description, t0)
+            else:
+                inst = session.take(info, t0)
+            components.append(Component(info, inst))
+        by_name = {c.name: c for c in components}
+        for c in components:
+            inst = c.instance
+            inst.call("fmi2SetupExperiment", t0, 0, 0.0, t0, 0, 0.0)
+            inst.call("fmi2EnterInitializationMode", t0)
+            values = dict(self.parameters.get(c.name, {}))
+            for src, out, dst, param in self.init_links:
+                if dst == c.name and param not in values:
+                    source = by_name[src]
+                    values[param] = source.instance.read(source.info.variable(out), t0)
+            for name, value in values.items():
+                var = c.info.variable(name)
+                inst.write(var, coerce(var, value, f"{c.name}.{name}"), t0)
+            inst.call("fmi2ExitInitializationMode", t0)
+
+
+class Session:
+    """FMU instances kept open from one run to the next: ``Master(config).run(session=s)``.
+
+    A run takes each component's instance from the session: one that an earlier run gave back,
+    with the same instance name and the same FMU (path and GUID), after ``fmi2Reset``; else a
+    new one.  The run then initializes it exactly as a new instance (setup, initialization
+    mode, its own parameters), so it makes the same calls with the same values: fmi2Reset puts
+    an FMU back in the state fmi2Instantiate left it in.  An FMU that refuses the reset gets a
+    new instance instead.
+
+    After the run the instances go back to the session instead of being freed, unless the run
+    may have left one unusable: an ``fmi2Fatal`` from it, or an exception that is neither a
+    :class:`SimulationError` nor an interrupt recorded between two steps.  Such an instance is
+    freed.  :meth:`close` (or the end of a ``with`` block) frees them all.
+
+    An instance is lent to one run at a time (thread-safe); ``opened`` and ``reused`` count the
+    instances instantiated and reset.
+    """
+
+    def __init__(self):
+        self._idle: dict[tuple[str, str, str], list[FmuInstance]] = {}
+        self._lock = threading.Lock()
+        self.opened = 0
+        self.reused = 0
+
+    @staticmethod
+    def _key(name: str, path, model_description) -> tuple[str, str, str]:
+        return name, str(Path(path).resolve()), str(model_description.guid)
+
+    def take(self, info: ComponentInfo, t: float) -> FmuInstance:
+        """A reset instance of component ``info`` (a :class:`~orchestration.cosim.system.ComponentInfo`),
+        or a new one; SimulationError naming it at time ``t`` if it cannot be instantiated."""
+        key = self._key(info.name, info.path, info.model_description)
+        with self._lock:
+            idle = self._idle.get(key)
+            inst = idle.pop() if idle else None
+        if inst is not None:
+            try:
+                inst.reset(t)
+            except SimulationError:
+                inst.close()
+            else:
+                with self._lock:
+                    self.reused += 1
+                return inst
+        inst = open_instance(info.path, info.name, info.model_description, t)
+        with self._lock:
+            self.opened += 1
+        return inst
+
+    def give_back(self, components: list[Component], failure: Optional[BaseException] = None) -> None:
+        """The instances of a run that ended with ``failure`` (None: it completed)."""
+        for c in components:
+            inst = c.instance
+            usable = (failure is None or isinstance(failure, interrupts.Interrupted)
+                      or (isinstance(failure, SimulationError)
+                          and (failure.component != c.name or failure.status < FATAL)))
+            if not usable:
+                inst.close()
+                continue
+            with self._lock:
+                self._idle.setdefault(self._key(inst.name, inst.path, inst.md), []).append(inst)
+
+    def close(self) -> None:
+        """Free every instance the session keeps."""
+        with self._lock:
+            kept = [inst for idle in self._idle.values() for inst in idle]
+            self._idle.clear()
+        for inst in kept:
+            inst.close()
+
+    def __enter__(self) -> "Session":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def _deduplicated(sink):
+    """The sink, handed each column once (an output feeding two components is recorded twice)."""
+    def forward(first, columns, data):
+        keep = _unique_columns(columns)
+        sink(first, [columns[i] for i in keep], data[:, keep])
+    return forward
+
+
+def _unique_columns(columns):
+    seen, keep = set(), []
+    for i, c in enumerate(columns):
+        if c not in seen:
+            seen.add(c)
+            keep.append(i)
+    return keep
+
+

@@ -1,0 +1,261 @@
+"""Experiments: one run into its folder, and the paper's six cases side by side.
+
+:func:`run_case` is what ``crane run`` does (validate, lock the folder, run, commit the
+results, then metrics and figures, without ever losing or mixing files); :func:`compare`
+is ``crane compare``.  Both are plain functions, for scripts as much as for the CLI.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Optional, TextIO
+
+from orchestration.cosim import interrupts
+from orchestration.cosim.config import SystemConfig
+from orchestration.cosim.fmu import SimulationError
+from orchestration.cosim.interrupts import RunInterrupted
+from orchestration.cosim.progress import Progress
+from orchestration.cosim.system import ConfigError
+
+if TYPE_CHECKING:                      # imported when a master is made: libcosim's is optional
+    from orchestration.cosim.master import Master
+    from orchestration.cosim.pacing import Pacer
+    from orchestration.cosim.results import Results
+    from orchestration.interop.libcosim import LibcosimMaster
+
+ENGINES = ("fmpy", "libcosim")
+
+
+def make_master(cfg: SystemConfig, engine: str = "fmpy") -> Master | LibcosimMaster:
+    """The master of an engine: ours (fmpy) or libcosim's (Jacobi only); both are an
+    :class:`orchestration.cosim.engine.Engine`."""
+    if engine == "fmpy":
+        from orchestration.cosim.master import Master
+
+        return Master(cfg)
+    if engine == "libcosim":
+        from orchestration.interop.libcosim import LibcosimMaster
+
+        return LibcosimMaster(cfg)
+    raise ConfigError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
+
+
+class PostProcessingError(Exception):
+    """The run completed and its results are kept, but a metric or a figure failed."""
+
+
+class RefusedError(Exception):
+    """An FMU refused the configuration while it initialized (a parameter out of its range):
+    a refused configuration like a ConfigError, found by the FMU rather than by the CLI."""
+
+
+def report_system(master: Master | LibcosimMaster, stream: Optional[TextIO] = None) -> None:
+    """The warnings of a system and the presets it skipped, on stderr."""
+    stream = stream if stream is not None else sys.stderr
+    report = master.report()
+    for warning in report["warnings"]:
+        print(f"crane: warning: {warning}", file=stream)
+    if report["presets_skipped"]:
+        items = ", ".join(f"{s['preset']} ({s['reason']})" for s in report["presets_skipped"])
+        print(f"crane: note: presets skipped: {items}", file=stream)
+
+
+def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, quiet: bool = False,
+             engine: str = "fmpy", animate: bool = False, realtime: Optional["Pacer"] = None
+             ) -> tuple[Results, dict[str, Any], list[Path]]:
+    """Run one configuration into ``out_dir``; returns (results, metrics, written paths).
+
+    The order makes sure that nothing is lost or mixed (see :mod:`orchestration.store.folder`):
+
+    1. the system is validated, and the recording's options checked against its columns
+       (ConfigError), and the folder locked (ConfigError if busy) before anything in it changes;
+    2. the FMUs initialize: a refusal there (a parameter an FMU finds out of range) is a
+       :class:`RefusedError` and the folder is unchanged;
+    3. the run steps with SIGINT/SIGTERM deferred, its rows streamed to a temporary file (every
+       ``cfg.output_interval``, the columns ``cfg.record`` selects) while the metrics are
+       computed from every step; a failure or an interrupt leaves ``results.partial.csv`` and
+       ``error.txt`` beside the earlier run's files;
+    4. ``results.csv`` is committed as soon as the stepping completed, then the metrics and
+       figures are written: a failure there keeps it, writes ``error.txt`` and raises
+       :class:`PostProcessingError`.
+
+    The returned Results hold the (bounded, possibly decimated) rows the figures are drawn from.
+    """
+    from orchestration.analysis.metrics import compute
+    from orchestration.cosim.master import Master
+    from orchestration.store import folder as output
+    from orchestration.store.recorder import Recorder, recorded_columns
+    from orchestration.viz import plots
+
+    if realtime is not None and engine != "fmpy":
+        raise ConfigError(f"--realtime paces the fmpy engine only, not {engine}")
+    master = make_master(cfg, engine)
+    recorder = None
+    if isinstance(master, Master):        # it streams; libcosim's engine hands its rows over at the end
+        recorder = Recorder(Path(out_dir) / output.RESULTS, cfg.step_size, cfg.start_time,
+                            output_interval=cfg.output_interval, record=cfg.record)
+        recorder.check(recorded_columns(master))
+    with interrupts.deferred(), output.RunFolder(out_dir) as folder:
+        if not quiet:
+            report_system(master)
+        progress: Any = Progress(name) if not quiet else None
+        paced: dict[str, Any] = {}
+        if realtime is not None:
+            from orchestration.cosim.pacing import WINDOW, StatusLine
+
+            # the pacer draws a status line instead of the bar; small windows keep each hand-over
+            # of rows to the recorder well inside one step's slot
+            progress = StatusLine(name) if not quiet else None
+            realtime.display = progress
+            paced = {"pacer": realtime, "window": WINDOW}
+        try:
+            if isinstance(master, Master):
+                results = master.run(progress if realtime is None else None, sink=recorder, **paced)
+            else:
+                results = master.run(progress)
+        except (SimulationError, RunInterrupted) as err:
+            if progress:
+                progress.close()
+            if isinstance(err, SimulationError) and getattr(err, "during_startup", False):
+                if recorder:
+                    recorder.abandon(None)
+                raise RefusedError(str(err)) from None
+            if recorder:
+                kept = recorder.abandon(folder.file(output.PARTIAL)) is not None
+                folder.fail(str(err), keep_partial=kept)
+            else:
+                folder.fail(str(err), partial=getattr(err, "results", None))
+            raise
+        except BaseException:
+            if recorder:
+                recorder.abandon(None)
+            raise
+        if progress:
+            progress.close()
+        signum = interrupts.pending()
+        if signum is not None:                    # the signal came after the last step
+            late = RunInterrupted(float(results.time[-1]) if len(results.time) else cfg.start_time, signum)
+            if recorder:
+                folder.fail(str(late), keep_partial=recorder.abandon(folder.file(output.PARTIAL)) is not None)
+            else:
+                folder.fail(str(late), partial=results)
+            raise late
+        folder.remove_earlier_run()
+        if recorder:
+            final = recorder.finish(folder.file(output.RESULTS))
+        else:
+            final = output.commit_file(output.write_csv(results, folder.file(output.RESULTS)), folder.file(output.RESULTS))
+        written = [final]
+        end = float(results.time[-1]) if len(results.time) else cfg.start_time
+        try:
+            interrupts.check()
+            system = master.report()
+            metrics = {"name": name, "engine": engine, "coupling": results.meta.get("coupling", cfg.coupling),
+                       "components": {k: str(v) for k, v in cfg.components.items()},
+                       "warnings": system["warnings"], "presets_skipped": system["presets_skipped"],
+                       "renames": system["renames"], "stop_rule": system["stop"],
+                       **(recorder.metrics(results) if recorder else compute(results))}
+            if realtime is not None:
+                metrics["realtime"] = realtime.report()
+            shown = recorder.figure_results(results) if recorder else results
+            staged_files = {}
+            if figures:
+                drawn, omitted = plots.figures(shown, folder.path, title=f"({name})", fmus=cfg.components)
+                staged_files.update(drawn)
+                metrics["figures_omitted"] = omitted
+            staged_files[folder.file(output.METRICS)] = output.write_json(metrics, folder.file(output.METRICS))
+            interrupts.check()
+        except interrupts.Interrupted as stop:
+            message = (f"interrupted after the run completed, before its metrics and figures were written; "
+                       f"{final} is complete")
+            folder.fail(message, earlier_note=False)
+            raise RunInterrupted(end, stop.signum) from None
+        except Exception as err:  # the completed run stays; the failure is reported, not hidden
+            message = f"post-processing failed ({type(err).__name__}: {err}); {final} is complete"
+            folder.fail(message, earlier_note=False)
+            raise PostProcessingError(message) from None
+        written = folder.commit(staged_files) + written
+        if animate:
+            from orchestration.viz.animate import animate as draw_animation
+
+            bar = Progress(f"{name} animation", unit="frames") if not quiet else None
+            try:
+                written.append(draw_animation(folder.path, results=shown, fmus=cfg.components,
+                                              title=f"({name})", progress=bar))
+            finally:
+                if bar:
+                    bar.close()
+    return shown, metrics, written
+
+
+#: what the paper reports (section 6.2, Figs 10-13); None where it gives no number
+PAPER = {
+    ("fast", "I"): {"peak_swing_deg": "~5", "end_error_mm": "> 1 (clearly worse)"},
+    ("fast", "II"): {"peak_swing_deg": "~5", "end_error_mm": "< 1"},
+    ("fast", "III"): {"peak_swing_deg": "~2", "end_error_mm": "< 1"},
+    ("slow", "I"): {"peak_swing_deg": "largest of slow (Fig. 11a)", "end_error_mm": "> 1 (worse)"},
+    ("slow", "II"): {"peak_swing_deg": "reduced (Fig. 11b)", "end_error_mm": "< 1"},
+    ("slow", "III"): {"peak_swing_deg": "smallest of slow (Fig. 11c)", "end_error_mm": "< 1"},
+}
+
+
+def compare(out: Path, coupling: str = "gauss-seidel", figures: bool = True) -> list[Path]:
+    """The paper's six cases, each in its own folder under ``out``, and the table beside the
+    paper's numbers (``compare.csv``, ``compare.md``, ``fig11_swing_by_scenario.png``); returns
+    the files written."""
+    import csv
+
+    from orchestration.store import folder as output
+    from orchestration.viz import plots
+
+    with interrupts.deferred():          # a Ctrl-C between two cases stops at the next one's start
+        runs, rows = _paper_cases(out, coupling, figures)
+        with output.RunFolder(out) as folder:
+            header = list(rows[0])
+            tmp_csv = folder.file(".compare.csv.tmp")
+            with open(tmp_csv, "w", newline="") as f:
+                writer = csv.DictWriter(f, fieldnames=header)
+                writer.writeheader()
+                writer.writerows(rows)
+            lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            lines += ["| " + " | ".join(str(r[h]) for h in header) + " |" for r in rows]
+            tmp_md = folder.file(".compare.md.tmp")
+            tmp_md.write_text("\n".join(lines) + "\n")
+            tmp_png = plots.compare_swing(runs, folder.file("fig11_swing_by_scenario.png"))
+            interrupts.check()
+            staged = {folder.file(name): tmp for name, tmp in (("fig11_swing_by_scenario.png", tmp_png),
+                                                              ("compare.md", tmp_md), ("compare.csv", tmp_csv))}
+            return folder.commit(staged)
+
+
+def _paper_cases(out: Path, coupling: str, figures: bool):
+    """Run the six cases into ``out/<case>``; returns ({case: Results}, table rows)."""
+    from orchestration.crane.scenarios import paper_case
+
+    runs, rows = {}, []
+    for trajectory in ("slow", "fast"):
+        for scenario in ("I", "II", "III"):
+            name = f"{trajectory}-{scenario}"
+            cfg = paper_case(trajectory, scenario, coupling=coupling)
+            results, m, _ = run_case(name, cfg, out / name, figures=figures)
+            runs[name] = results
+            paper = PAPER[(trajectory, scenario)]
+            rows.append({
+                "case": name,
+                "paper_peak_swing_deg": paper["peak_swing_deg"],
+                "sim_peak_swing_deg": round(m["peak_swing_deg"], 2),
+                "sim_swing_amplitude_end_constant_deg": round(m["max_swing_amplitude_end_constant_deg"], 2),
+                "paper_end_error_mm": paper["end_error_mm"],
+                "sim_end_error_mm": round(m["max_end_of_transition_error_mm"], 3),
+                "sim_rms_tracking_moving_mm_x": round(m["rms_tracking_error_moving_mm"]["x"], 2),
+                "sim_rms_tracking_moving_mm_y": round(m["rms_tracking_error_moving_mm"]["y"], 2),
+                "paper_max_u_V": "within +-24",
+                "sim_max_u_V": round(max(m["max_abs_u_V"].values()), 1),
+                "paper_observer_error_deg": "+-0.1 (vs encoder)",
+                "sim_observer_error_deg": round(m["max_swing_observer_error_deg"], 3),
+                "sim_observer_error_vs_encoder_deg": round(m["max_swing_observer_error_vs_encoder_deg"], 3),
+                "replanned_zones": m["replan_count"],
+            })
+            print(f"{name}: peak swing {m['peak_swing_deg']:.2f} deg, end error "
+                  f"{m['max_end_of_transition_error_mm']:.3f} mm, max |u| {max(m['max_abs_u_V'].values()):.1f} V")
+    return runs, rows
