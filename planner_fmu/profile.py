@@ -195,6 +195,78 @@ class Plan:
                 self.a_rx, self.a_ry, self.v_lr, abs(self.a_lr))
 
 
+def _check_values(p: PlannerParameters, T_s: float, t_b: float, t_f: float, l_low: float, l_high: float) -> None:
+    """The plan's scalar values: positive times and limits, non-negative gains, a positive rope."""
+    for name, value in (("T_s", T_s), ("t_b", t_b), ("t_f", t_f), ("v_max", p.v_max), ("a_max", p.a_max)):
+        if not (math.isfinite(value) and value > 0.0):
+            raise PlannerError(f"{name} = {value!r} must be a finite number > 0")
+    for name, value in (("dwell", p.dwell), ("k_theta_x", p.k_theta_x), ("k_theta_y", p.k_theta_y)):
+        if not (math.isfinite(value) and value >= 0.0):
+            raise PlannerError(f"{name} = {value!r} must be a finite number >= 0")
+    if p.repetitions < 1:
+        raise PlannerError(f"repetitions = {p.repetitions} must be at least 1")
+    # the triangular hoist profile is monotone between l_low and l_high
+    for name, value in (("l_low", l_low), ("l_high", l_high)):
+        if not math.isfinite(value) or value <= 0.0:
+            raise PlannerError(
+                f"the hoist profile would take the rope to l = {name} = {value!r} m <= 0 (the load "
+                f"would reach or pass the trolley); l_low and l_high must be > 0")
+
+
+def _zone_samples(p: PlannerParameters, T_s: float, t_b: float, t_f: float) -> tuple[int, int, int]:
+    """Samples of t_b, t_f and the dwell: every zone boundary falls on a sample."""
+    n_b = samples("t_b", t_b, T_s, 2, why=": the hoist profile switches at t_b/2, which must fall on a "
+                  "sample like every zone boundary")
+    n_f = samples("t_f", t_f, T_s, why=": every zone boundary must fall on a sample")
+    n_w = samples("dwell", float(p.dwell), T_s, why=": every transition must start on a sample")
+    if n_b < 2:
+        raise PlannerError(f"t_b = {t_b!r} s gives no sample in the accelerating zone (T_s = {T_s!r} s)")
+    if n_f < 2 * n_b:
+        raise PlannerError(f"t_f = {t_f!r} s < 2*t_b = {2 * t_b!r} s: the accelerating and decelerating "
+                           f"zones would overlap")
+    return n_b, n_f, n_w
+
+
+def _trolley_axis(p: PlannerParameters, axis: str, d0: float, d1: float, t_b: float, t_f: float
+                  ) -> tuple[float, float, float]:
+    """(signed blend acceleration, cruise speed v_r, blend acceleration a_r) of one trolley axis,
+    checked against the rig's limits."""
+    for name, value in ((f"{axis}0", d0), (f"{axis}f", d1)):
+        if not math.isfinite(value):
+            raise PlannerError(f"{name} = {value!r} is not a finite position")
+    df = float(d1) - float(d0)
+    v_r = abs(df) / (t_f - t_b)
+    a_r = v_r / t_b
+    if v_r > p.v_max:
+        raise PlannerError(
+            f"{axis}: cruise speed v_r = |{axis}f - {axis}0|/(t_f - t_b) = {abs(df):g}/{t_f - t_b:g} = "
+            f"{v_r:g} m/s exceeds v_max = {p.v_max:g} m/s; lengthen t_f or shorten the move")
+    if a_r > p.a_max:
+        raise PlannerError(
+            f"{axis}: blend acceleration a_r = v_r/t_b = {v_r:g}/{t_b:g} = {a_r:g} m/s^2 exceeds "
+            f"a_max = {p.a_max:g} m/s^2; lengthen t_b or t_f")
+    return (math.copysign(a_r, df) if df != 0.0 else 0.0, v_r, a_r)
+
+
+def _eq43_warnings(p: PlannerParameters, v_lr: float) -> list[str]:
+    """Eq. (43) under load swing control: refused, or warnings when ``enforce_eq43`` is false."""
+    warnings: list[str] = []
+    if not p.swing_control:
+        return warnings
+    bound = EQ43_FACTOR * v_lr
+    for name, k in (("k_theta_x", p.k_theta_x), ("k_theta_y", p.k_theta_y)):
+        if k < bound:
+            message = (f"{name} = {k:g} m/(s.rad) < {EQ43_FACTOR:g}*|l_dot|max = {EQ43_FACTOR:g}*"
+                       f"{v_lr:g} = {bound:g} m/s (eq. 43): with this hoisting speed the swing "
+                       f"dynamics under load swing control are not shown output strictly passive "
+                       f"(no finite-gain L2 stability); raise the gain, hoist more slowly "
+                       f"(|l_dot|max = 2*|l_low - l_high|/t_b) or turn swing_control off")
+            if p.enforce_eq43:
+                raise PlannerError(message)
+            warnings.append(message + "; running anyway because enforce_eq43 is false")
+    return warnings
+
+
 def make_plan(p: PlannerParameters) -> Plan:
     """Resolve the trajectory selector and overrides, check the plan, quantize it.
 
@@ -213,49 +285,10 @@ def make_plan(p: PlannerParameters) -> Plan:
               for name in ("t_b", "t_f", "l_low", "l_high")}
     t_b, t_f, l_low, l_high = chosen["t_b"], chosen["t_f"], chosen["l_low"], chosen["l_high"]
     T_s = float(p.T_s)
-    for name, value in (("T_s", T_s), ("t_b", t_b), ("t_f", t_f), ("v_max", p.v_max), ("a_max", p.a_max)):
-        if not (math.isfinite(value) and value > 0.0):
-            raise PlannerError(f"{name} = {value!r} must be a finite number > 0")
-    for name, value in (("dwell", p.dwell), ("k_theta_x", p.k_theta_x), ("k_theta_y", p.k_theta_y)):
-        if not (math.isfinite(value) and value >= 0.0):
-            raise PlannerError(f"{name} = {value!r} must be a finite number >= 0")
-    if p.repetitions < 1:
-        raise PlannerError(f"repetitions = {p.repetitions} must be at least 1")
-    # -- the rope: the triangular profile is monotone between l_low and l_high ------------------
-    for name, value in (("l_low", l_low), ("l_high", l_high)):
-        if not math.isfinite(value) or value <= 0.0:
-            raise PlannerError(
-                f"the hoist profile would take the rope to l = {name} = {value!r} m <= 0 (the load "
-                f"would reach or pass the trolley); l_low and l_high must be > 0")
-    # -- zone times on samples ----------------------------------------------------------------------
-    n_b = samples("t_b", t_b, T_s, 2, why=": the hoist profile switches at t_b/2, which must fall on a "
-                  "sample like every zone boundary")
-    n_f = samples("t_f", t_f, T_s, why=": every zone boundary must fall on a sample")
-    n_w = samples("dwell", float(p.dwell), T_s, why=": every transition must start on a sample")
-    if n_b < 2:
-        raise PlannerError(f"t_b = {t_b!r} s gives no sample in the accelerating zone (T_s = {T_s!r} s)")
-    if n_f < 2 * n_b:
-        raise PlannerError(f"t_f = {t_f!r} s < 2*t_b = {2 * t_b!r} s: the accelerating and decelerating "
-                           f"zones would overlap")
+    _check_values(p, T_s, t_b, t_f, l_low, l_high)
+    n_b, n_f, n_w = _zone_samples(p, T_s, t_b, t_f)
     t_b, t_f = n_b * T_s, n_f * T_s
-    # -- trolley: cruise speeds and blend accelerations against the rig's limits --------------------
-    axes = {}
-    for axis, d0, d1 in (("x", p.x0, p.xf), ("y", p.y0, p.yf)):
-        for name, value in ((f"{axis}0", d0), (f"{axis}f", d1)):
-            if not math.isfinite(value):
-                raise PlannerError(f"{name} = {value!r} is not a finite position")
-        df = float(d1) - float(d0)
-        v_r = abs(df) / (t_f - t_b)
-        a_r = v_r / t_b
-        if v_r > p.v_max:
-            raise PlannerError(
-                f"{axis}: cruise speed v_r = |{axis}f - {axis}0|/(t_f - t_b) = {abs(df):g}/{t_f - t_b:g} = "
-                f"{v_r:g} m/s exceeds v_max = {p.v_max:g} m/s; lengthen t_f or shorten the move")
-        if a_r > p.a_max:
-            raise PlannerError(
-                f"{axis}: blend acceleration a_r = v_r/t_b = {v_r:g}/{t_b:g} = {a_r:g} m/s^2 exceeds "
-                f"a_max = {p.a_max:g} m/s^2; lengthen t_b or t_f")
-        axes[axis] = (math.copysign(a_r, df) if df != 0.0 else 0.0, v_r, a_r)
+    axes = {axis: _trolley_axis(p, axis, d0, d1, t_b, t_f) for axis, d0, d1 in (("x", p.x0, p.xf), ("y", p.y0, p.yf))}
     # the re-planning's step 4 falls back to the cruise speed; an axis that is not planned to
     # move gets the largest cruise speed a plan with this t_b may have
     v_fallback = min(p.v_max, p.a_max * t_b)
@@ -263,19 +296,7 @@ def make_plan(p: PlannerParameters) -> Plan:
     dl = l_low - l_high
     a_lr = 4.0 * dl / (t_b * t_b)
     v_lr = 2.0 * abs(dl) / t_b
-    warnings = []
-    if p.swing_control:
-        bound = EQ43_FACTOR * v_lr
-        for name, k in (("k_theta_x", p.k_theta_x), ("k_theta_y", p.k_theta_y)):
-            if k < bound:
-                message = (f"{name} = {k:g} m/(s.rad) < {EQ43_FACTOR:g}*|l_dot|max = {EQ43_FACTOR:g}*"
-                           f"{v_lr:g} = {bound:g} m/s (eq. 43): with this hoisting speed the swing "
-                           f"dynamics under load swing control are not shown output strictly passive "
-                           f"(no finite-gain L2 stability); raise the gain, hoist more slowly "
-                           f"(|l_dot|max = 2*|l_low - l_high|/t_b) or turn swing_control off")
-                if p.enforce_eq43:
-                    raise PlannerError(message)
-                warnings.append(message + "; running anyway because enforce_eq43 is false")
+    warnings = _eq43_warnings(p, v_lr)
     return Plan(
         T_s=T_s, n_b=n_b, n_f=n_f, n_c=n_f - 2 * n_b, n_w=n_w, repetitions=int(p.repetitions),
         x0=float(p.x0), y0=float(p.y0), xf=float(p.xf), yf=float(p.yf),
