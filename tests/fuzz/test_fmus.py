@@ -123,7 +123,7 @@ REGRESSIONS = {
     ],
 }
 
-#: issue 10: every declared bound is inclusive (a value exactly at it initializes and steps),
+#: every declared bound is inclusive (a value exactly at it initializes and steps),
 #: and an input is never refused at fmi2Set*: a host's placeholder (0, NaN) before
 #: initialization is stored, the doStep that would use it is refused, a valid value repairs it
 _HALF_PI = math.pi / 2

@@ -38,7 +38,7 @@ def run_fmu_and_reference(path, duration=10.0, **params):
 
 @pytest.mark.parametrize("l_hook", [0.0, 0.3])
 def test_fmu_matches_dop853_at_every_communication_point(build, l_hook):
-    """With the load's centre of mass at the rope's end (the paper) and 0.3 m below it (issue 11)."""
+    """With the load's centre of mass at the rope's end (the paper) and 0.3 m below it (a hook)."""
     fmu, ref = run_fmu_and_reference(build("plant"), l_hook=l_hook)
     err = np.abs(fmu - ref)
     assert err[:, :3].max() <= 1e-6, f"position error {err[:, :3].max():.3e} m"

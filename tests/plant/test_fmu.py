@@ -165,7 +165,7 @@ def test_ships_its_own_package_and_the_status_shim(build):
 
 
 def test_l_hook_through_the_fmu(build, plant):
-    """Issue 11: l_hook is a parameter in metres with the inclusive minimum 0; the load hangs that much
+    """l_hook is a parameter in metres with the inclusive minimum 0; the load hangs that much
     below the rope's end, which the hoist's encoder still counts."""
     by_name = {v.name: v for v in read_model_description(str(build("plant"))).modelVariables}
     hook = by_name["l_hook"]

@@ -1,4 +1,4 @@
-"""Issue 11: the load's centre of mass ``l_hook`` below the rope's end.
+"""The load's centre of mass ``l_hook`` below the rope's end.
 
 The pendulum length is ``L = l + l_hook``; the hoist, its drive and its encoder see the rope
 length ``l`` (``L' = l'``).  See the module docstring of ``crane_plant_fmu.model``.
