@@ -12,16 +12,20 @@ STAMP  := $(VENV)/.installed
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	PYTHONWARNINGS=ignore $(BIN)/python -m pip install --quiet -e ".[test,libcosim,ecos,sweep]"
+	PYTHONWARNINGS=ignore $(BIN)/python -m pip install --quiet -e ".[test,libcosim,ecos,sweep,docs]"
 	touch $(STAMP)
 
 build: $(STAMP)
 	$(BIN)/crane build
 
-# ruff (pyflakes, bugbear, isort) and mypy on the packages, configured in pyproject.toml
+# ruff (pyflakes, bugbear, isort, complexity), mypy, the import layers (import-linter) and the
+# docs site (a broken link or a page missing from the nav fails), all configured in pyproject.toml
+# and mkdocs.yml
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
+	$(BIN)/lint-imports
+	$(BIN)/mkdocs build --strict --quiet --site-dir $(VENV)/site
 
 run: build
 	$(BIN)/crane run
