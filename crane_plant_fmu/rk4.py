@@ -1,16 +1,21 @@
-r"""Generator of the plant's Runge-Kutta step, written out once per mode (``rk4_modes.py``).
+r"""Generator of the plant's fast kernels: the Runge-Kutta step written out once per mode.
 
-One doStep of the plant is one classical RK4 step: four evaluations of the accelerations that
-:meth:`crane_plant_fmu.model.PlantModel._accelerations` states.  In CPython each floating-point
-operation is an interpreted instruction with a new float object, so the step costs what its
-operations cost, and the only way to make it cheaper without changing a single result is to
-execute fewer of them.  The step is therefore straight-line code, one function per *mode*:
+The readable statement of the plant's laws is :mod:`crane_plant_fmu.dynamics`:
+:func:`~crane_plant_fmu.dynamics.accelerations` and
+:func:`~crane_plant_fmu.dynamics.breakaway`.  One doStep of the plant is one classical RK4 step
+over them: four evaluations of the accelerations.  In CPython each floating-point operation
+is an interpreted instruction with a new float object, so the step costs what its operations
+cost, and the only way to make it cheaper without changing a single result is to execute
+fewer of them.  The step that runs is therefore straight-line code, one *kernel* per mode,
+written into ``rk4_modes.py`` by this module:
 
 * wind or none on the load, and each of the three drives sliding or stuck (16 modes);
-* the mode's constants (``PlantModel._mode``) read into local variables once per step, the
-  four stages unrolled, the sines and cosines evaluated once per stage (at the start of the
-  step, those the outputs of the previous step computed);
-* every operation of ``_accelerations`` in the same order, except the terms that are exact
+* the fields of the mode record (:class:`~crane_plant_fmu.dynamics.Mode`) that the mode uses
+  read into local variables once per step, and its drive forces
+  (``Mode.drive_forces``) worked out from the voltages, the four stages unrolled, the sines and cosines
+  evaluated once per stage (at the start of the step, those the outputs of the previous step
+  computed, passed in as ``trig``);
+* every operation of ``accelerations`` in the same order, except the terms that are exact
   zeros in the mode, which are left out:
 
   - no wind (both forces +0.0): :math:`m T + w_1 \cdot 0 + S_y \cdot 0 = m T` exactly
@@ -24,15 +29,18 @@ execute fewer of them.  The step is therefore straight-line code, one function p
     unchanged, as the full formula gives them.
 
   A signed zero can only end in the sign of a result that is itself zero, never in a value,
-  and the state (every velocity of a stuck drive +0.0) comes out bit for bit the same:
-  ``tests/plant/test_rk4.py`` checks every mode against RK4 over ``_accelerations``.
+  and the state (every velocity of a stuck drive +0.0) comes out bit for bit the same;
+* with ``release``, the breakaway rule of ``breakaway`` on the tension of the first stage
+  (the state the step starts from): a kernel does not change the mode itself, it returns the
+  decision, and the model applies it and asks the kernel of the new mode.
 
-The functions are generated from the template below into ``rk4_modes.py``, a plain module
-(nothing is compiled at run time); ``python -m crane_plant_fmu.rk4`` rewrites it after a change
-here, and a test fails while it is out of date.  The model picks the function of its mode in
-``_set_mode`` (``rk4_modes.STEPS``); with ``release``, a function returns None when a stuck
-drive breaks away at the start of the step (the mode has changed: the caller repeats the step
-in the new one).
+A kernel is ``kernel(mode, u, fw, s, h, trig, release=False) -> (state, None)`` or, when a
+stuck drive breaks away, ``(None, Breakaway(axis, sign))``: ``u`` the voltages [V], ``fw`` the
+wind [N], ``s`` the state, ``h`` the step [s].  ``tests/plant/test_rk4.py`` checks every
+kernel against RK4 over ``accelerations`` and against ``breakaway``, float for float, signs of
+zero included.  ``rk4_modes.py`` is a plain module (nothing is compiled at run time);
+``python -m crane_plant_fmu.rk4`` rewrites it after a change here, and a test fails while it is
+out of date.  The model picks the kernel of its mode from ``rk4_modes.KERNELS``.
 """
 from __future__ import annotations
 
@@ -46,7 +54,7 @@ def _stage(k: int, wind: bool, sliding: tuple, release: bool) -> list[str]:
     sx, sy, sl = sliding
     if k == 1:
         L, tx, ty, vx, vy, vl, wx, wy = "L", "tx", "ty", "vx", "vy", "vl", "wx", "wy"
-        out = ["trig_of, Sx, Cx, Sy, Cy = model._trig",
+        out = ["trig_of, Sx, Cx, Sy, Cy = trig",
                "if trig_of is not s:",
                "    Sx = sin(tx)", "    Cx = cos(tx)", "    Sy = sin(ty)", "    Cy = cos(ty)"]
     else:
@@ -68,11 +76,11 @@ def _stage(k: int, wind: bool, sliding: tuple, release: bool) -> list[str]:
                 f"Sx = sin({tx})", f"Cx = cos({tx})", f"Sy = sin({ty})", f"Cy = cos({ty})"]
     out.append("w1 = Sx * Cy")
     if sx:
-        out += [f"ex = ix * (fx - Bx * {vx})", "q1 = ix * w1"]
+        out += [f"ex = ix * (fx - bx * {vx})", "q1 = ix * w1"]
     if sy:
-        out += [f"ey = iy * (fy - By * {vy})", "q2 = iy * Sy"]
+        out += [f"ey = iy * (fy - by * {vy})", "q2 = iy * Sy"]
     if sl:
-        out.append(f"el = il * (fl - Bl * {vl})")
+        out.append(f"el = il * (fl - bl * {vl})")
     out.append("gCx = g * Cx")
     out.append(f"mT = m * ({L} * (Cy * Cy * {wx} * {wx} + {wy} * {wy}) + gCx * Cy)")
     numerator = "(mT + w1 * fwx + Sy * fwy)" if wind else "mT"
@@ -111,37 +119,41 @@ def _stage(k: int, wind: bool, sliding: tuple, release: bool) -> list[str]:
 
 
 def _breakaway(sliding: tuple) -> list[str]:
-    """Lines releasing the stuck drive furthest past its breakaway level (x, y, l on a tie).
+    """Lines of ``dynamics.breakaway``: the stuck drive furthest past its level, returned.
 
     The friction torque stuck drive i needs to stay still (velocity 0, no sliding friction in
     its drive term) is r_i (K_ei u_i / r_i + lambda w_i) with w = (Sx Cy, Sy, 1): the motor
-    plus the rope's pull.  A release changes the mode (and what the others have to hold).
+    plus the rope's pull.  The kernel returns the decision (x, y, l on a tie) without taking
+    the step: the model changes the mode and asks the kernel of the new one.
     """
     out = ["if release:",
-           "    rx, ry, rl, a1x, a1y, a1l, a2x, a2y, a2l = model._breakaway",
+           "    st = mode.stiction",
            "    best, excess, sign = -1, 0.0, 0"]
     for i, (axis, w) in enumerate(zip(_AXES, ("lam * w1", "lam * Sy", "lam"))):
         if sliding[i]:
             continue
-        out += [f"    hold = r{axis} * (f{axis} + {w})",
-                f"    if hold - a1{axis} > excess:",
-                f"        best, excess, sign = {i}, hold - a1{axis}, 1",
-                f"    elif -a2{axis} - hold > excess:",
-                f"        best, excess, sign = {i}, -a2{axis} - hold, -1"]
+        out += [f"    hold = st.r{axis} * (mode.k{axis} * u{axis} - mode.c{axis} + {w})",
+                f"    if hold - st.a1{axis} > excess:",
+                f"        best, excess, sign = {i}, hold - st.a1{axis}, 1",
+                f"    elif -st.a2{axis} - hold > excess:",
+                f"        best, excess, sign = {i}, -st.a2{axis} - hold, -1"]
     out += ["    if best >= 0:",
-            "        model.direction[best] = sign",
-            "        model._set_mode()",
-            "        return None"]
+            "        return None, Breakaway(best, sign)"]
     return out
 
 
 def source(wind: bool, sliding: tuple) -> str:
     """Python source of the RK4 step of one mode: ``wind``, ``sliding`` = (x, y, l) drives."""
     sx, sy, sl = sliding
-    body = ["m, g, fwx, fwy, fx, fy, fl, Bx, By, Bl, ix, iy, il, _ = model._mode",
-            "x, y, l, tx, ty, vx, vy, vl, wx, wy = s",
-            "L = l + model.l_hook",
-            "h2 = 0.5 * h"]
+    # the fields of the mode record that the mode reads, by name; the drive forces of the voltages
+    body = ["m = mode.m", "g = mode.g", "ux, uy, ul = u"] + (["fwx, fwy = fw"] if wind else [])
+    for axis, on in zip(_AXES, sliding):
+        if on:
+            body += [f"f{axis} = mode.k{axis} * u{axis} - mode.c{axis}", f"b{axis} = mode.b{axis}",
+                     f"i{axis} = mode.i{axis}"]
+    body += ["x, y, l, tx, ty, vx, vy, vl, wx, wy = s",
+             "L = l + mode.l_hook",
+             "h2 = 0.5 * h"]
     for k in range(1, 5):
         body.append(f"# -- stage {k}")
         body += _stage(k, wind, sliding, release=(k == 1))
@@ -160,9 +172,10 @@ def source(wind: bool, sliding: tuple) -> str:
            rk("l", names("vl")) if sl else "l", rk("tx", names("wx")), rk("ty", names("wy")),
            rk("vx", accs("ax")) if sx else "vx", rk("vy", accs("ay")) if sy else "vy",
            rk("vl", accs("al")) if sl else "vl", rk("wx", accs("atx")), rk("wy", accs("aty"))]
-    body.append("return (" + ",\n        ".join(new) + ")")
+    body.append("return (" + ",\n        ".join(new) + "), None")
     name = _name(wind, sliding)
-    return (f"def {name}(model: PlantModel, s: tuple, h: float, release: bool = False) -> tuple | None:\n"
+    return (f"def {name}(mode: Mode, u: tuple, fw: tuple, s: tuple, h: float, trig: tuple,\n"
+            f"{' ' * (len(name) + 5)}release: bool = False) -> tuple[tuple | None, Breakaway | None]:\n"
             + "".join(f"    {line}\n" for line in body))
 
 
@@ -176,19 +189,24 @@ MODES = tuple((w, x, y, l) for w in (False, True) for x in (True, False) for y i
 TARGET = Path(__file__).with_name("rk4_modes.py")
 
 
+#: the first line of ``rk4_modes.py``
+GENERATED = "# GENERATED by python -m crane_plant_fmu.rk4 \u2014 do not edit"
+
+
 def module_source() -> str:
-    """The text of ``rk4_modes.py``: the 16 step functions and ``STEPS``, their table."""
-    head = ('"""The plant\'s Runge-Kutta step for each stick/slip and wind mode.  GENERATED by\n'
-            "``python -m crane_plant_fmu.rk4`` from the template in ``crane_plant_fmu/rk4.py``, which says\n"
+    """The text of ``rk4_modes.py``: the 16 kernels and ``KERNELS``, their table."""
+    head = (f"{GENERATED}\n"
+            '"""Fast kernels: the plant\'s Runge-Kutta step for each stick/slip and wind mode.\n\n'
+            "They replace RK4 over the readable statement of the laws, ``crane_plant_fmu.dynamics``\n"
+            "(``accelerations``, ``breakaway``), operation for operation; ``tests/plant/test_rk4.py`` checks\n"
+            "them bit for bit against it.  Written by the template of ``crane_plant_fmu/rk4.py``, which says\n"
             'what they are: do not edit, regenerate.\n"""\n'
             "from __future__ import annotations\n\n"
-            "from math import cos, sin\n"
-            "from typing import TYPE_CHECKING\n\n"
-            "if TYPE_CHECKING:\n"
-            "    from .model import PlantModel\n")
+            "from math import cos, sin\n\n"
+            "from .dynamics import Breakaway, Mode\n")
     functions = [source(mode[0], mode[1:]) for mode in MODES]
-    table = ("\n#: (wind, x sliding, y sliding, l sliding) -> the step function of that mode\n"
-             "STEPS = {\n" + "".join(f"    {mode!r}: {_name(mode[0], mode[1:])},\n" for mode in MODES) + "}\n")
+    table = ("\n#: (wind, x sliding, y sliding, l sliding) -> the kernel of that mode\n"
+             "KERNELS = {\n" + "".join(f"    {mode!r}: {_name(mode[0], mode[1:])},\n" for mode in MODES) + "}\n")
     return head + "".join(f"\n\n{f}" for f in functions) + "\n" + table
 
 
