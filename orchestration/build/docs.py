@@ -7,17 +7,22 @@ runs the same check).  A block sits between ``<!-- generated: NAME -->`` and
 
 The blocks (:data:`BLOCKS`):
 
-* ``contract`` in ``README.md`` and in ``docs/contract.md``: the contract of
-  :mod:`cranefmi.contract`, one row per signal;
+* ``contract`` in ``docs/contract.md``: the contract of :mod:`cranefmi.contract`, one row per
+  signal;
 * ``roles`` in ``docs/contract.md``: per role, what it must and what it may declare;
-* ``plant-variables``, ``controller-variables``, ``planner-variables`` in ``docs/plant.md``,
-  ``docs/controller.md``, ``docs/planner.md``: the FMU's variable table (``VARIABLES`` of its
-  ``variables`` module), one row per FMI variable.
+* ``<page>-variables`` in the page of each FMU (``docs/plant.md``, ``docs/controller.md``,
+  ``docs/planner.md``, ``docs/shaper-planner.md``, ``docs/lqr-controller.md``): the FMU's
+  variable table (``VARIABLES`` of its ``variables`` module), one row per FMI variable;
+* ``results`` and ``coupling`` in ``docs/results.md``: the metrics of the paper's six cases and
+  of fast III under both couplings, from the golden results of ``tests/golden`` (which ``make
+  golden`` writes and ``tests/system/test_golden.py`` pins), so that no simulated number in
+  the docs is typed by hand.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
+import json
 import re
 import sys
 from pathlib import Path
@@ -26,6 +31,10 @@ from typing import Callable, Iterable, NamedTuple, Optional, Sequence
 from cranefmi import contract
 
 ROOT = Path(__file__).resolve().parents[2]
+#: the golden results the results tables are generated from
+GOLDEN = ROOT / "tests" / "golden"
+#: the paper's six cases, in the order of ``crane compare``
+PAPER_CASES = tuple(f"{t}-{s}" for t in ("slow", "fast") for s in ("I", "II", "III"))
 
 
 def contract_table() -> str:
@@ -106,6 +115,48 @@ def _variables_of(package: str) -> Callable[[], str]:
     return make
 
 
+def _golden_metrics(case: str, golden: Path) -> dict:
+    """The metrics of the golden file of ``case`` (``fast-III``, ``fast-III-jacobi``, ...)."""
+    return json.loads((Path(golden) / f"{case}.json").read_text())["metrics"]
+
+
+def _tracking(m: dict) -> str:
+    rms = m["rms_tracking_error_moving_mm"]
+    return f"{rms['x']:.2f} / {rms['y']:.2f}"
+
+
+def results_table(golden: Path = GOLDEN) -> str:
+    """The paper's six cases as ``crane compare`` tabulates them, from their golden metrics.
+
+    Per case: peak swing [deg], the largest swing amplitude at the end of a constant-velocity
+    zone [deg], the largest end-of-transition error [mm], the RMS tracking error while moving in
+    X and Y [mm], the largest voltage of any drive [V], the swing observer's largest angle error
+    against the true angle and against the encoder [deg], and the re-planned decelerating zones.
+    """
+    lines = ["| case | peak swing [°] | amplitude at the end of the constant zones [°] | end error [mm] | "
+             "RMS tracking while moving x / y [mm] | max \\|u\\| [V] | observer error vs true / vs encoder [°] | "
+             "re-planned |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for case in PAPER_CASES:
+        m = _golden_metrics(case, golden)
+        lines.append(f"| {case} | {m['peak_swing_deg']:.2f} | {m['max_swing_amplitude_end_constant_deg']:.2f} | "
+                     f"{m['max_end_of_transition_error_mm']:.3f} | {_tracking(m)} | "
+                     f"{max(m['max_abs_u_V'].values()):.1f} | {m['max_swing_observer_error_deg']:.3f} / "
+                     f"{m['max_swing_observer_error_vs_encoder_deg']:.3f} | {m['replan_count']} |")
+    return "\n".join(lines)
+
+
+def coupling_table(golden: Path = GOLDEN) -> str:
+    """Fast III under Gauss-Seidel and under Jacobi coupling, from their golden metrics."""
+    lines = ["| coupling | peak swing [°] | end error [mm] | RMS tracking while moving x / y [mm] |",
+             "|---|---:|---:|---:|"]
+    for coupling, case in (("Gauss–Seidel", "fast-III"), ("Jacobi", "fast-III-jacobi")):
+        m = _golden_metrics(case, golden)
+        lines.append(f"| {coupling} | {m['peak_swing_deg']:.2f} | {m['max_end_of_transition_error_mm']:.3f} | "
+                     f"{_tracking(m)} |")
+    return "\n".join(lines)
+
+
 class Block(NamedTuple):
     """One generated block: the Markdown file (relative to the checkout), its name, its generator."""
 
@@ -116,12 +167,15 @@ class Block(NamedTuple):
 
 #: every generated block of the repository
 BLOCKS: tuple[Block, ...] = (
-    Block("README.md", "contract", contract_table),
     Block("docs/contract.md", "contract", contract_table),
     Block("docs/contract.md", "roles", roles_table),
     Block("docs/plant.md", "plant-variables", _variables_of("crane_plant_fmu")),
     Block("docs/controller.md", "controller-variables", _variables_of("controller_fmu")),
     Block("docs/planner.md", "planner-variables", _variables_of("planner_fmu")),
+    Block("docs/shaper-planner.md", "shaper-planner-variables", _variables_of("shaper_planner_fmu")),
+    Block("docs/lqr-controller.md", "lqr-controller-variables", _variables_of("lqr_controller_fmu")),
+    Block("docs/results.md", "results", results_table),
+    Block("docs/results.md", "coupling", coupling_table),
 )
 
 

@@ -1,5 +1,6 @@
 """Generated documentation stays in step with the code it is generated from, and the equation
 map of ``docs/equations.md`` names every equation of the paper and only code that exists."""
+import json
 import re
 from pathlib import Path
 
@@ -32,9 +33,11 @@ def test_every_block_is_in_its_file_once():
 
 def test_each_fmu_page_carries_its_variable_table():
     pages = {(b.file, b.name) for b in docs.BLOCKS}
-    for role in ("plant", "controller", "planner"):
-        assert (f"docs/{role}.md", f"{role}-variables") in pages
-    assert ("docs/contract.md", "contract") in pages and ("README.md", "contract") in pages
+    for page in ("plant", "controller", "planner", "shaper-planner", "lqr-controller"):
+        assert (f"docs/{page}.md", f"{page}-variables") in pages
+    assert ("docs/contract.md", "contract") in pages and ("docs/results.md", "results") in pages
+    # the README is the front door: the contract table lives in the docs only
+    assert not any(b.file == "README.md" for b in docs.BLOCKS)
 
 
 def test_contract_table_has_one_row_per_signal_in_order():
@@ -57,7 +60,9 @@ def test_roles_table_lists_what_each_role_declares():
 
 @pytest.mark.parametrize("package, block", [("crane_plant_fmu", "plant-variables"),
                                             ("controller_fmu", "controller-variables"),
-                                            ("planner_fmu", "planner-variables")])
+                                            ("planner_fmu", "planner-variables"),
+                                            ("shaper_planner_fmu", "shaper-planner-variables"),
+                                            ("lqr_controller_fmu", "lqr-controller-variables")])
 def test_variable_table_has_one_row_per_variable_in_order(package, block):
     import importlib
 
@@ -90,14 +95,16 @@ def test_variable_rows_show_start_and_range():
 
 
 def test_a_stale_block_is_found_and_rewritten(tmp_path):
-    readme = tmp_path / "README.md"
-    readme.write_text("intro\n<!-- generated: contract -->\nold\n<!-- end: contract -->\nrest\n")
-    blocks = [b for b in docs.BLOCKS if b.file == "README.md"]
-    assert docs.stale(tmp_path, blocks) == ["README.md: contract"]
-    assert docs.write(tmp_path, blocks) == ["README.md"]
-    text = readme.read_text()
-    assert "old" not in text and text.startswith("intro\n<!-- generated: contract -->\n| signal |")
-    assert text.endswith("<!-- end: contract -->\nrest\n") and docs.stale(tmp_path, blocks) == []
+    (tmp_path / "docs").mkdir()
+    page = tmp_path / "docs" / "lqr-controller.md"
+    page.write_text("intro\n<!-- generated: lqr-controller-variables -->\nold\n"
+                    "<!-- end: lqr-controller-variables -->\nrest\n")
+    blocks = [b for b in docs.BLOCKS if b.file == "docs/lqr-controller.md"]
+    assert docs.stale(tmp_path, blocks) == ["docs/lqr-controller.md: lqr-controller-variables"]
+    assert docs.write(tmp_path, blocks) == ["docs/lqr-controller.md"]
+    text = page.read_text()
+    assert "old" not in text and text.startswith("intro\n<!-- generated: lqr-controller-variables -->\n| name |")
+    assert text.endswith("<!-- end: lqr-controller-variables -->\nrest\n") and docs.stale(tmp_path, blocks) == []
 
 
 def test_two_blocks_of_one_file_are_both_rewritten(tmp_path):
@@ -119,9 +126,43 @@ def test_a_file_without_the_block_is_an_error():
 
 
 def test_check_exits_1_on_a_stale_block(monkeypatch, capsys):
-    monkeypatch.setattr(docs, "stale", lambda: ["README.md: contract"])
+    monkeypatch.setattr(docs, "stale", lambda: ["docs/contract.md: contract"])
     assert docs.main(["--check"]) == 1
-    assert "out of date: README.md: contract" in capsys.readouterr().err
+    assert "out of date: docs/contract.md: contract" in capsys.readouterr().err
+
+
+# -- the results tables ---------------------------------------------------------------------------
+def _golden_copy(tmp_path: Path) -> Path:
+    """A copy of tests/golden to edit: the tables must come from these files, not from elsewhere."""
+    folder = tmp_path / "golden"
+    folder.mkdir()
+    for case in (*docs.PAPER_CASES, "fast-III-jacobi"):
+        (folder / f"{case}.json").write_text((docs.GOLDEN / f"{case}.json").read_text())
+    return folder
+
+
+def test_results_table_has_the_six_cases_from_their_golden_metrics():
+    rows = [r.split(" | ") for r in docs.results_table().splitlines()[2:]]
+    assert [r[0].removeprefix("| ") for r in rows] == ["slow-I", "slow-II", "slow-III", "fast-I", "fast-II", "fast-III"]
+    for row, case in zip(rows, docs.PAPER_CASES):
+        m = json.loads((docs.GOLDEN / f"{case}.json").read_text())["metrics"]
+        assert row[1] == f"{m['peak_swing_deg']:.2f}"
+        assert row[3] == f"{m['max_end_of_transition_error_mm']:.3f}"
+        assert row[5] == f"{max(m['max_abs_u_V'].values()):.1f}"
+        assert row[7] == f"{m['replan_count']} |"
+
+
+def test_results_tables_follow_the_golden_files(tmp_path):
+    golden = _golden_copy(tmp_path)
+    assert docs.results_table(golden) == docs.results_table()
+    data = json.loads((golden / "fast-III-jacobi.json").read_text())
+    data["metrics"]["rms_tracking_error_moving_mm"]["x"] = 12.345
+    data["metrics"]["peak_swing_deg"] = 7.0
+    (golden / "fast-III-jacobi.json").write_text(json.dumps(data))
+    rows = docs.coupling_table(golden).splitlines()
+    assert rows[2].startswith("| Gauss–Seidel | ") and rows[3].startswith("| Jacobi | 7.00 | ")
+    assert "| 12.35 / " in rows[3] and docs.coupling_table(golden) != docs.coupling_table()
+    assert docs.results_table(golden) == docs.results_table()      # the Jacobi run is not a paper case
 
 
 # -- the equation map -----------------------------------------------------------------------------
