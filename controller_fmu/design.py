@@ -2,12 +2,11 @@ r"""Design of the controller, computed once from its parameters (paper eqs. 16-3
 
 Per drive axis :math:`i \in \{x, y, l\}` the controller assumes the drive
 :math:`J_e \ddot d + B_e \dot d = K_e u - f_d` (motor side, eqs. 7-9).  Its zero-order-hold
-discretization at :math:`T_s` (eqs. 16-21), with state :math:`s = [d, v]^T`, is
+discretization at :math:`T_s` (eqs. 16-21; :math:`a_1, b_1, b_{d1}` of
+:func:`cranefmi.drive.zoh`, which the LQR controller shares), with state :math:`s = [d, v]^T`, is
 
 .. math::
     s(k+1) = A\,s(k) + B\,u(k) + W_d\,f_d(k),\qquad d(k) = C\,s(k)
-
-    a_1 = e^{-B_e T_s/J_e},\quad b_1 = \frac{K_e}{B_e}(1 - a_1),\quad b_{d1} = \frac{1 - a_1}{B_e}
 
     A = \begin{bmatrix}1 & T_s\\ 0 & a_1\end{bmatrix},\ B = \begin{bmatrix}0\\ b_1\end{bmatrix},\
     W_d = \begin{bmatrix}0\\ -b_{d1}\end{bmatrix},\ C = [1\ 0]
@@ -36,10 +35,10 @@ numpy is imported by the checks only: nothing here runs per sample.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from cranefmi.drive import zoh
 from cranefmi.errors import ModelError
 from cranefmi.rig import RigParameters
 from cranefmi.variables import TableParameters
@@ -55,9 +54,6 @@ SWING_AXES: tuple[str, ...] = ("x", "y")
 
 #: a matrix as a tuple of rows
 Matrix = tuple[tuple[float, ...], ...]
-
-_exp, _expm1 = math.exp, math.expm1
-
 
 class ControllerError(ModelError):
     """The controller refuses a parameter set, a step size or an input; the message says why."""
@@ -132,16 +128,19 @@ class AxisDesign:
     @classmethod
     def from_physical(cls, J_e: float, B_e: float, K_e: float, T_s: float,
                       k1: float, k2: float, l1: float, l2: float) -> AxisDesign:
-        r"""ZOH of the drive (eqs. 16-21) with the gains attached.
+        r"""ZOH of the drive (eqs. 16-21, :func:`cranefmi.drive.zoh`) with the gains attached.
 
-        :math:`1 - a_1 = -\mathrm{expm1}(-B_e T_s/J_e)` keeps full precision for small
-        :math:`B_e T_s/J_e`, and :math:`(1 - a_1)/B_e \to T_s/J_e` covers :math:`B_e = 0`.
+        Parameters
+        ----------
+        J_e, B_e, K_e : float
+            Assumed drive [kg.m, kg.m/s, N.m/V].
+        T_s : float
+            Sampling time [s].
+        k1, k2, l1, l2 : float
+            Feedback and observer gains [V/m, V.s/m, -, 1/s].
         """
-        x = B_e * T_s / J_e
-        one_minus_a1 = -_expm1(-x)
-        # (1 - a1)/B_e = (T_s/J_e) * (1 - e^-x)/x, which tends to T_s/J_e as B_e -> 0
-        bd1 = one_minus_a1 / B_e if B_e > 0.0 else T_s / J_e
-        return cls(T_s=T_s, a1=_exp(-x), b1=K_e * bd1, bd1=bd1, k1=k1, k2=k2, l1=l1, l2=l2)
+        z = zoh(J_e, B_e, K_e, T_s)
+        return cls(T_s=T_s, a1=z.a1, b1=z.b1, bd1=z.bd1, k1=k1, k2=k2, l1=l1, l2=l2)
 
     # -- the paper's matrices, for the stability checks ----------------------------------------------
     @property

@@ -9,7 +9,8 @@ The load acts on drive :math:`i` through the rope as :math:`r_i F_i`, with
                             0 & v_{ref,i} = 0\end{cases}                           \quad (15)
 
 where :math:`F_x, F_y, F_l` are the load forces (12)-(14) with the swing accelerations
-eliminated through the swing equations (:func:`load_forces`).  The controller evaluates them
+eliminated through the swing equations (:func:`load_forces`), and :math:`f_{cf,i}` is
+:func:`cranefmi.drive.coulomb`, which the LQR controller shares.  The controller evaluates them
 at sample :math:`k` with the measured angles and rope length, the swing observer's rates
 :math:`\hat{\dot\theta}(k)`, the commanded accelerations :math:`u_c(k)` for
 :math:`\ddot x, \ddot y, \ddot l`, and the sign of the reference velocity :math:`v_{ref}(k)`
@@ -20,6 +21,8 @@ Plain float arithmetic: this runs every sample.
 from __future__ import annotations
 
 import math
+
+from cranefmi.drive import coulomb
 
 from .design import AXES, ControllerParameters
 
@@ -69,23 +72,6 @@ def load_forces(theta_x: float, theta_y: float, omega_x: float, omega_y: float, 
               - l * Sy * Cy2 * wx2 - l * Sy * wy2 - g * Cy * Cx * Sy)
     Fl = m * (acc_l + SxCy * acc_x + Sy * acc_y - l * Cy2 * wx2 - l * wy2 - g * Cx * Cy)
     return Fx, Fy, Fl
-
-
-def coulomb(v_ref: float, alpha1: float, alpha2: float) -> float:
-    r"""Friction term :math:`f_{cf}` [N.m] of (15) with the sign of the reference velocity; 0 at :math:`v_{ref} = 0`.
-
-    Parameters
-    ----------
-    v_ref : float
-        Reference velocity [m/s].
-    alpha1, alpha2 : float
-        Coulomb friction moving positive and negative [N.m], both >= 0.
-    """
-    if v_ref > 0.0:
-        return alpha1
-    if v_ref < 0.0:
-        return -alpha2
-    return 0.0
 
 
 class LoadDisturbance:

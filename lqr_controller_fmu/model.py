@@ -30,7 +30,9 @@ Per trolley axis :math:`i \in \{x, y\}`, at every sample k:
    with only the Coulomb friction as its disturbance (the rope's pull is in the LQR's model),
 
    .. math::  u_{ff} = \frac{(1 - a_1)\,v_{ref} + T_s u_c + b_{d1} f_{cf}}{b_1},\qquad
-              f_{cf} = \alpha_1, -\alpha_2\ \text{by the sign of}\ v_{ref} .
+              f_{cf} = \alpha_1, -\alpha_2\ \text{by the sign of}\ v_{ref}
+
+   (:func:`cranefmi.drive.coulomb`).
 
    At rest (:math:`v_{ref} = 0`) the reference gives no sign, and a stuck trolley cannot damp
    the swing that the end of a move leaves: there, while the swing amplitude estimate
@@ -47,7 +49,7 @@ Per trolley axis :math:`i \in \{x, y\}`, at every sample k:
               \hat f = f_{cf} - r m g\,\theta_{meas}
 
    (the paper's ZOH drive model :math:`A = [[1, T_s], [0, a_1]]`, :math:`B = [0, b_1]^T`,
-   :math:`W_d = [0, -b_{d1}]^T` and its Table 3 gains :math:`L`).
+   :math:`W_d = [0, -b_{d1}]^T`, :func:`cranefmi.drive.zoh`, and its Table 3 gains :math:`L`).
 
 The design checks the closed loop of the linearized axis with the LQR *and these observers*
 (``design.observer_loop``), not only :math:`\Phi - \Gamma K`: the observers are not a full-order
@@ -65,6 +67,7 @@ import math
 from dataclasses import dataclass
 from typing import Sequence
 
+from cranefmi.drive import coulomb, zoh
 from cranefmi.errors import ModelError
 from cranefmi.rig import RigParameters
 from cranefmi.sampling import samples_in
@@ -75,7 +78,7 @@ from cranefmi.variables import TableParameters
 from .design import DesignError, Drive, gain_table, interpolate, weight_matrices
 from .variables import INPUTS, VARIABLES
 
-_sin, _cos, _exp, _expm1, _isfinite = math.sin, math.cos, math.exp, math.expm1, math.isfinite
+_sin, _cos, _isfinite = math.sin, math.cos, math.isfinite
 
 AXES = ("x", "y", "l")
 TROLLEY_AXES = ("x", "y")
@@ -122,30 +125,6 @@ class LqrParameters(RigParameters, TableParameters):
         return getattr(self, f"{name}{axis}" if name in ("J_e", "B_e", "K_e", "r_g", "R_p") else f"{name}_{axis}")
 
 
-@dataclass(frozen=True)
-class Zoh:
-    """The paper's ZOH drive model of one axis: a1, b1, bd1 (eqs. 16-21)."""
-
-    a1: float
-    b1: float
-    bd1: float
-
-    @classmethod
-    def of(cls, J_e: float, B_e: float, K_e: float, T_s: float) -> "Zoh":
-        x = B_e * T_s / J_e
-        bd1 = -_expm1(-x) / B_e if B_e > 0.0 else T_s / J_e
-        return cls(a1=_exp(-x), b1=K_e * bd1, bd1=bd1)
-
-
-def coulomb(v_ref: float, alpha1: float, alpha2: float) -> float:
-    """f_cf [N.m] of (15) with the sign of the reference velocity; 0 at v_ref = 0."""
-    if v_ref > 0.0:
-        return alpha1
-    if v_ref < 0.0:
-        return -alpha2
-    return 0.0
-
-
 def swing_gains(pole: float, T_s: float) -> tuple:
     """(m_theta, m_omega) of the swing observer with the double pole ``pole``."""
     return 1.0 - pole * pole, (1.0 - pole) ** 2 / T_s
@@ -190,7 +169,7 @@ class _Axis:
                  "d_hat", "v_hat", "theta_hat", "omega_hat", "u", "u_ff", "k")
 
     def __init__(self, p: LqrParameters, axis: str, table, T: float):
-        z = Zoh.of(p.drive(axis, "J_e"), p.drive(axis, "B_e"), p.drive(axis, "K_e"), T)
+        z = zoh(p.drive(axis, "J_e"), p.drive(axis, "B_e"), p.drive(axis, "K_e"), T)
         self.T, self.a1, self.b1, self.bd1 = T, z.a1, z.b1, z.bd1
         self.alpha1, self.alpha2 = p.drive(axis, "alpha1"), p.drive(axis, "alpha2")
         self.rmg = p.drive(axis, "r_g") * p.drive(axis, "R_p") * p.m * p.g
@@ -223,16 +202,11 @@ class _Axis:
         d_hat, v_hat = self.d_hat, self.v_hat
         theta_ref = -uc * self.inv_g if self.quasi_static else 0.0
         u_fb = -(k_d * (d_hat - d_ref) + k_v * (v_hat - v_ref) + k_t * (theta - theta_ref) + k_w * omega)
-        # 3. feedforward with the friction of the reference's direction, at rest of the feedback's
-        if v_ref > 0.0:
-            f_cf = self.alpha1
-        elif v_ref < 0.0:
-            f_cf = -self.alpha2
-        elif self.band > 0.0 and theta * theta + omega * omega * l_meas * self.inv_g >= self.rest_swing2:
+        # 3. feedforward with the friction of the reference's direction (15), at rest of the feedback's
+        f_cf = coulomb(v_ref, self.alpha1, self.alpha2)
+        if v_ref == 0.0 and self.band > 0.0 and theta * theta + omega * omega * l_meas * self.inv_g >= self.rest_swing2:
             rho = u_fb / self.band
             f_cf = (rho if rho < 1.0 else 1.0) * self.alpha1 if rho > 0.0 else (rho if rho > -1.0 else -1.0) * self.alpha2
-        else:
-            f_cf = 0.0
         u_ff = ((1.0 - self.a1) * v_ref + T * uc + self.bd1 * f_cf) / self.b1 if self.feedforward else 0.0
         u = u_ff + u_fb
         um = self.u_max
@@ -251,7 +225,7 @@ class _Hoist:
                  "feedforward", "u_max", "d_hat", "v_hat", "u", "u_ff")
 
     def __init__(self, p: LqrParameters, T: float):
-        z = Zoh.of(p.J_el, p.B_el, p.K_el, T)
+        z = zoh(p.J_el, p.B_el, p.K_el, T)
         self.T, self.a1, self.b1, self.bd1 = T, z.a1, z.b1, z.bd1
         self.alpha1, self.alpha2 = p.alpha1_l, p.alpha2_l
         self.r, self.m, self.g = p.r_gl * p.R_pl, float(p.m), float(p.g)

@@ -4,8 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from controller_fmu.disturbance import LoadDisturbance, coulomb, load_forces
-from controller_fmu.model import ControllerError, ControllerModel, ControllerParameters
+from controller_fmu.design import ControllerError, ControllerParameters
+from controller_fmu.disturbance import LoadDisturbance, load_forces
+from controller_fmu.model import ControllerModel
 from controller_fmu.variables import INPUTS, OUTPUTS
 
 from . import spec
@@ -82,13 +83,6 @@ def test_spec_closed_form_equals_the_unsimplified_equations():
         expected = [spec.r(a) * F[i] + spec.friction(a, vref[i]) for i, a in enumerate(AXES)]
         np.testing.assert_allclose(spec.f_hat_closed_form(tx, ty, wx, wy, l, ax, ay, al, vref), expected,
                                    rtol=0, atol=1e-15)
-
-
-def test_friction_term_follows_the_sign_of_the_reference_velocity():
-    assert coulomb(0.2, 23e-4, 21e-4) == 23e-4
-    assert coulomb(-1e-12, 23e-4, 21e-4) == -21e-4
-    assert coulomb(0.0, 23e-4, 21e-4) == 0.0
-    assert coulomb(-0.0, 23e-4, 21e-4) == 0.0
 
 
 def test_load_disturbance_of_the_parameters_is_the_spec_closed_form():

@@ -3,8 +3,9 @@ import math
 
 import pytest
 
+from cranefmi.drive import zoh
 from lqr_controller_fmu.design import interpolate
-from lqr_controller_fmu.model import LqrController, LqrError, LqrParameters, Zoh
+from lqr_controller_fmu.model import LqrController, LqrError, LqrParameters
 from lqr_controller_fmu.variables import INPUTS, OUTPUTS
 
 T = 0.01
@@ -95,7 +96,7 @@ def test_the_quasi_static_lean_is_not_a_swing_to_damp(controller_params):
         for _ in range(30):
             c.sample(*inputs(theta_x_meas=lean, a_x_cmd=a))
     ff = out(with_ref)["u_ff_x"]
-    assert ff == pytest.approx(T * a / Zoh.of(75e-4, 96.3e-3, 14e-4, T).b1, rel=1e-9)
+    assert ff == pytest.approx(T * a / zoh(75e-4, 96.3e-3, 14e-4, T).b1, rel=1e-9)
     assert abs(out(with_ref)["u_x"] - ff) < 0.5
     assert out(without)["u_x"] - ff < -1.0          # pushed backwards to bring the load upright
 
