@@ -103,7 +103,8 @@ def child(path, trivial, n):
         raise SystemExit(f"the controller refused a step: {errors[0]}")
     # the core alone, called as the slave calls it: the FMU's own controller_fmu (its resources
     # are on sys.path now); a core that takes ``checked`` is told the inputs are checked
-    from controller_fmu.model import ControllerModel, ControllerParameters
+    from controller_fmu.design import ControllerParameters
+    from controller_fmu.model import ControllerModel
     model = ControllerModel(ControllerParameters.paper())
     step = model.step
     checked = "checked" in inspect.signature(step).parameters

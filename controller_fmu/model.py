@@ -14,15 +14,22 @@ r"""Discrete-time crane controller of Khatamianfar & Savkin (2019), pure core: t
 A communication step :math:`h = n\,T_s` runs :math:`n` samples with the inputs held
 (:func:`cranefmi.sampling.samples_in`).
 
-One sample, written out
------------------------
-The parts above are the readable reference, each tested against the paper's equations.  A
-sample runs every 10 ms of simulated time, so ``ControllerModel.step`` does not call them: it
-is one function that runs the same arithmetic written out on local variables, the design's
-numbers being its closure's (``_written_out``).  Every floating-point operation is the parts'
-own, in their order, so the results are bit for bit those of the parts
-(``tests/controller/test_fused_sample.py`` checks it at random states and inputs, saturated
-or not, with and without feedforward, over steps of one and of several samples).
+The fused kernel
+----------------
+The parts above are the readable statement of the law, each tested against the paper's
+equations.  They do not run in the FMU: a sample runs every 10 ms of simulated time, so
+``ControllerModel.step`` is a *fused kernel*, ``_written_out``, one function that runs the
+samples of a communication step with the parts' arithmetic written out on local variables
+and the design's numbers in its closure.  It replaces, per sample,
+``LoadDisturbance.compute`` (with ``disturbance.load_forces`` and ``cranefmi.drive.coulomb``),
+then ``AxisController.update`` of the axes x, y, l and ``SwingObserver.update`` of the swing
+axes x, y.  Each value is computed with the parts' floating-point operations in the parts'
+order; what the held inputs make the same in every sample of a step (the sines and cosines of
+the measured angles, the Coulomb terms of the signs of :math:`v_{ref}`, the rope length's
+products with them) is computed once per step.  So its outputs are bit for bit those of the
+parts composed plainly: ``tests/controller/test_fused_sample.py`` checks it at random states
+and inputs, saturated or not, with reference velocities of either sign and 0, with and
+without feedforward, over steps of one and of several samples.
 """
 from __future__ import annotations
 
@@ -31,25 +38,12 @@ from typing import Callable, Optional, Sequence
 
 from cranefmi.sampling import samples_in
 
-from .design import (
-    AXES,
-    SWING_AXES,
-    AxisDesign,
-    ControllerError,
-    ControllerParameters,
-    axis_designs,
-    stability_problems,
-    stable_axis_designs,
-)
-from .disturbance import LoadDisturbance, coulomb, load_forces
+from .design import AXES, SWING_AXES, ControllerError, ControllerParameters, stable_axis_designs
+from .disturbance import LoadDisturbance
 from .law import AxisController, SwingObserver
 from .variables import INPUTS
 
-# ``ControllerModel``, its parameters and its error, and the names that lived here before the
-# core was split (re-exported for existing imports)
-__all__ = ["ControllerModel", "ControllerParameters", "ControllerError",
-           "AXES", "SWING_AXES", "AxisDesign", "axis_designs", "stability_problems",
-           "LoadDisturbance", "load_forces", "coulomb", "AxisController", "SwingObserver"]
+__all__ = ["ControllerModel"]
 
 _isfinite = math.isfinite
 _sin, _cos = math.sin, math.cos
@@ -66,12 +60,13 @@ def _check_inputs(inputs: Sequence[float]) -> None:
 
 
 def _written_out(model: ControllerModel, constants: tuple, friction: tuple, feedforward: bool) -> Callable:
-    """``model.step``: the function ``step(h, inputs, checked=False) -> outputs``.
+    """The fused kernel ``model.step``: the function ``step(h, inputs, checked=False) -> outputs``.
 
-    It runs the samples of a step with the parts' arithmetic written out (see the module
-    docstring); the design's numbers are its closure's, so a sample reads them as cheaply as
-    its own variables.  The state stays on ``model`` (which refers back to the function: the
-    garbage collector frees both).
+    It runs the samples of a step as ``LoadDisturbance.compute``, ``AxisController.update``
+    and ``SwingObserver.update`` would, written out (see the module docstring; bit for bit,
+    ``tests/controller/test_fused_sample.py``); the design's numbers are its closure's, so a
+    sample reads them as cheaply as its own variables.  The state stays on ``model`` (which
+    refers back to the function: the garbage collector frees both).
     """
     (m, g, rx, ry, rl,
      Tx, a1x, b1x, bd1x, k1x, k2x, l1x, l2x, ffvx, ffax, fffx,
@@ -126,6 +121,7 @@ def _written_out(model: ControllerModel, constants: tuple, friction: tuple, feed
             thx, omx, thy, omy = tx_m, 0.0, ty_m, 0.0
             model.started = True
         # (12)-(15): the angles' sines and cosines, and the Coulomb terms by the signs of v_ref
+        # (cranefmi.drive.coulomb, written out), the same in every sample of the step
         Sx = _sin(tx_m)
         Cx = _cos(tx_m)
         Sy = _sin(ty_m)
@@ -155,20 +151,11 @@ def _written_out(model: ControllerModel, constants: tuple, friction: tuple, feed
             else:
                 uffx = uffy = uffl = 0.0
             ux = k1x * (x_r - dx) + k2x * (vx_r - vx) + uffx
-            if ux > u_max:
-                ux = u_max
-            elif ux < neg_u_max:
-                ux = neg_u_max
+            ux = u_max if ux > u_max else (neg_u_max if ux < neg_u_max else ux)
             uy = k1y * (y_r - dy) + k2y * (vy_r - vy) + uffy
-            if uy > u_max:
-                uy = u_max
-            elif uy < neg_u_max:
-                uy = neg_u_max
+            uy = u_max if uy > u_max else (neg_u_max if uy < neg_u_max else uy)
             ul = k1l * (l_r - dl) + k2l * (vl_r - vl) + uffl
-            if ul > u_max:
-                ul = u_max
-            elif ul < neg_u_max:
-                ul = neg_u_max
+            ul = u_max if ul > u_max else (neg_u_max if ul < neg_u_max else ul)
             ix, iy, il = x_m - dx, y_m - dy, l_m - dl
             dx, vx = dx + Tx * vx + l1x * ix, a1x * vx + b1x * ux - bd1x * fx + l2x * ix
             dy, vy = dy + Ty * vy + l1y * iy, a1y * vy + b1y * uy - bd1y * fy + l2y * iy
@@ -209,7 +196,7 @@ class ControllerModel:
     ----------
     step : callable
         ``step(h, inputs, checked=False) -> outputs``: a communication step h = n T_s, n
-        samples with the inputs held (see ``_written_out`` for the parameters).
+        samples with the inputs held; the fused kernel (see ``_written_out`` for the parameters).
     designs : dict of AxisDesign
         The drive designs, by axis x, y, l.
     disturbance : LoadDisturbance

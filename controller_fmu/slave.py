@@ -3,7 +3,8 @@ from typing import Optional
 
 from cranefmi.slave import TableSlave
 
-from .model import ControllerModel, ControllerParameters
+from .design import ControllerParameters
+from .model import ControllerModel
 from .variables import INPUTS, OUTPUTS, VARIABLES
 
 

@@ -6,7 +6,8 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from controller_fmu.model import ControllerModel, ControllerParameters
+from controller_fmu.design import ControllerParameters
+from controller_fmu.model import ControllerModel
 from controller_fmu.variables import INPUTS, L_MEAS_START, OUTPUTS
 from orchestration.cosim.fmu import ERROR, OK, WARNING
 

@@ -12,10 +12,10 @@ import struct
 import numpy as np
 import pytest
 
-from controller_fmu.design import AXES, SWING_AXES, stable_axis_designs
+from controller_fmu.design import AXES, SWING_AXES, ControllerParameters, stable_axis_designs
 from controller_fmu.disturbance import LoadDisturbance
 from controller_fmu.law import AxisController, SwingObserver
-from controller_fmu.model import ControllerModel, ControllerParameters
+from controller_fmu.model import ControllerModel
 from controller_fmu.variables import INPUTS
 
 

@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from controller_fmu.model import ControllerModel, ControllerParameters
+from controller_fmu.design import ControllerParameters
+from controller_fmu.model import ControllerModel
 from controller_fmu.variables import INPUTS, OUTPUTS
 
 from . import spec

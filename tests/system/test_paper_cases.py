@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from controller_fmu.model import ControllerModel, ControllerParameters
+from controller_fmu.design import ControllerParameters
+from controller_fmu.model import ControllerModel
 from controller_fmu.variables import INPUTS as CONTROLLER_INPUTS
 from controller_fmu.variables import OUTPUTS as CONTROLLER_OUTPUTS
 from orchestration.cosim.master import Master

@@ -37,7 +37,8 @@ from fmpy.validation import validate_fmu
 from scipy.integrate import solve_ivp
 from scipy.signal import cont2discrete
 
-from controller_fmu.model import ControllerModel, ControllerParameters
+from controller_fmu.design import ControllerParameters
+from controller_fmu.model import ControllerModel
 from controller_fmu.variables import INPUTS as CONTROLLER_INPUTS
 from controller_fmu.variables import OUTPUTS as CONTROLLER_OUTPUTS
 from controller_fmu.variables import VARIABLES as CONTROLLER_VARIABLES
