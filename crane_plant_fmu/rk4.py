@@ -49,31 +49,52 @@ from pathlib import Path
 _AXES = ("x", "y", "l")
 
 
+def _stage_state(k: int, sliding: tuple) -> tuple[tuple[str, ...], list[str]]:
+    """Names of stage ``k``'s (L, tx, ty, vx, vy, vl, wx, wy), and the lines computing them and the trig."""
+    sx, sy, sl = sliding
+    if k == 1:
+        return (("L", "tx", "ty", "vx", "vy", "vl", "wx", "wy"),
+                ["trig_of, Sx, Cx, Sy, Cy = trig",
+                 "if trig_of is not s:",
+                 "    Sx = sin(tx)", "    Cx = cos(tx)", "    Sy = sin(ty)", "    Cy = cos(ty)"])
+    p, c = k - 1, ("h2" if k < 4 else "h")
+    pv = (lambda n: n) if p == 1 else (lambda n: f"{n}{p}")
+    L = f"L{k}" if sl else "L"
+    tx, ty, vx, vy, vl, wx, wy = (f"{n}{k}" for n in ("tx", "ty", "vx", "vy", "vl", "wx", "wy"))
+    out = [line for line, on in ((f"{vx} = vx + {c} * ax{p}", sx), (f"{vy} = vy + {c} * ay{p}", sy),
+                                 (f"{vl} = vl + {c} * al{p}", sl)) if on]
+    out += [f"{wx} = wx + {c} * atx{p}", f"{wy} = wy + {c} * aty{p}"]
+    if sl:
+        out.append(f"{L} = L + {c} * {pv('vl')}")
+    out += [f"{tx} = tx + {c} * {pv('wx')}", f"{ty} = ty + {c} * {pv('wy')}",
+            f"Sx = sin({tx})", f"Cx = cos({tx})", f"Sy = sin({ty})", f"Cy = cos({ty})"]
+    return (L, tx, ty, vx, vy, vl, wx, wy), out
+
+
+def _swing(k: int, wind: bool, sliding: tuple, L: str, vl: str, wx: str, wy: str) -> list[str]:
+    """Lines of the swing equations (4), (5) solved for stage ``k``'s ``atx{k}``, ``aty{k}``."""
+    sx, sy, sl = sliding
+    out = ["SxSy = Sx * Sy"] if wind or sx else []
+    out.append(f"LCy = {L} * Cy")
+    # swing equations (4), (5):  L.Cy.tx'' + Cx.x'' = rho_x ;  L.ty'' + Cy.y'' - Sx.Sy.x'' = rho_y
+    if sl:
+        coriolis_x = f"2.0 * Cy * {vl} * {wx} - 2.0 * {L} * Sy * {wx} * {wy} + g * Sx"
+        coriolis_y = f"2.0 * {vl} * {wy} + LCy * Sy * {wx} * {wx} + gCx * Sy"
+    else:               # (+-0 - a) + b == b - a and +-0 + a == a: the l' terms are zeros
+        coriolis_x = f"g * Sx - 2.0 * {L} * Sy * {wx} * {wy}"
+        coriolis_y = f"LCy * Sy * {wx} * {wx} + gCx * Sy"
+    wind_x = "Cx * fwx / m" if wind else "0.0"
+    wind_y = "(Cy * fwy - SxSy * fwx) / m" if wind else "0.0"
+    out.append(f"atx{k} = ({wind_x} - ({coriolis_x})" + (f" - Cx * ax{k}" if sx else "") + ") / LCy")
+    out.append(f"aty{k} = ({wind_y} - ({coriolis_y})" + (f" - Cy * ay{k}" if sy else "")
+               + (f" + SxSy * ax{k}" if sx else "") + f") / {L}")
+    return out
+
+
 def _stage(k: int, wind: bool, sliding: tuple, release: bool) -> list[str]:
     """Lines of stage ``k`` (1-4): its state, its accelerations ``ax{k} ... aty{k}``."""
     sx, sy, sl = sliding
-    if k == 1:
-        L, tx, ty, vx, vy, vl, wx, wy = "L", "tx", "ty", "vx", "vy", "vl", "wx", "wy"
-        out = ["trig_of, Sx, Cx, Sy, Cy = trig",
-               "if trig_of is not s:",
-               "    Sx = sin(tx)", "    Cx = cos(tx)", "    Sy = sin(ty)", "    Cy = cos(ty)"]
-    else:
-        p, c = k - 1, ("h2" if k < 4 else "h")
-        pv = (lambda n: n) if p == 1 else (lambda n: f"{n}{p}")
-        L = f"L{k}" if sl else "L"
-        tx, ty, vx, vy, vl, wx, wy = (f"{n}{k}" for n in ("tx", "ty", "vx", "vy", "vl", "wx", "wy"))
-        out = []
-        if sx:
-            out.append(f"{vx} = vx + {c} * ax{p}")
-        if sy:
-            out.append(f"{vy} = vy + {c} * ay{p}")
-        if sl:
-            out.append(f"{vl} = vl + {c} * al{p}")
-        out += [f"{wx} = wx + {c} * atx{p}", f"{wy} = wy + {c} * aty{p}"]
-        if sl:
-            out.append(f"{L} = L + {c} * {pv('vl')}")
-        out += [f"{tx} = tx + {c} * {pv('wx')}", f"{ty} = ty + {c} * {pv('wy')}",
-                f"Sx = sin({tx})", f"Cx = cos({tx})", f"Sy = sin({ty})", f"Cy = cos({ty})"]
+    (L, _, _, vx, vy, vl, wx, wy), out = _stage_state(k, sliding)
     out.append("w1 = Sx * Cy")
     if sx:
         out += [f"ex = ix * (fx - bx * {vx})", "q1 = ix * w1"]
@@ -94,28 +115,9 @@ def _stage(k: int, wind: bool, sliding: tuple, release: bool) -> list[str]:
         out.append(f"lam = {numerator}")
     if release and not all(sliding):
         out += _breakaway(sliding)
-    if sx:
-        out.append(f"ax{k} = ex + lam * q1")
-    if sy:
-        out.append(f"ay{k} = ey + lam * q2")
-    if sl:
-        out.append(f"al{k} = el + lam * il")
-    if wind or sx:
-        out.append("SxSy = Sx * Sy")
-    out.append(f"LCy = {L} * Cy")
-    # swing equations (4), (5):  L.Cy.tx'' + Cx.x'' = rho_x ;  L.ty'' + Cy.y'' - Sx.Sy.x'' = rho_y
-    if sl:
-        coriolis_x = f"2.0 * Cy * {vl} * {wx} - 2.0 * {L} * Sy * {wx} * {wy} + g * Sx"
-        coriolis_y = f"2.0 * {vl} * {wy} + LCy * Sy * {wx} * {wx} + gCx * Sy"
-    else:               # (+-0 - a) + b == b - a and +-0 + a == a: the l' terms are zeros
-        coriolis_x = f"g * Sx - 2.0 * {L} * Sy * {wx} * {wy}"
-        coriolis_y = f"LCy * Sy * {wx} * {wx} + gCx * Sy"
-    wind_x = "Cx * fwx / m" if wind else "0.0"
-    wind_y = "(Cy * fwy - SxSy * fwx) / m" if wind else "0.0"
-    out.append(f"atx{k} = ({wind_x} - ({coriolis_x})" + (f" - Cx * ax{k}" if sx else "") + ") / LCy")
-    out.append(f"aty{k} = ({wind_y} - ({coriolis_y})" + (f" - Cy * ay{k}" if sy else "")
-               + (f" + SxSy * ax{k}" if sx else "") + f") / {L}")
-    return out
+    out += [f"{a}{k} = {e} + lam * {q}" for a, e, q, on in (("ax", "ex", "q1", sx), ("ay", "ey", "q2", sy),
+                                                           ("al", "el", "il", sl)) if on]
+    return out + _swing(k, wind, sliding, L, vl, wx, wy)
 
 
 def _breakaway(sliding: tuple) -> list[str]:
