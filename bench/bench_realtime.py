@@ -20,7 +20,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from orchestration.cosim.master import Master, SimulationError  # noqa: E402
+from orchestration.cosim.errors import SimulationError  # noqa: E402
+from orchestration.cosim.master import Master  # noqa: E402
 from orchestration.cosim.pacing import WINDOW, Pacer  # noqa: E402
 from orchestration.crane.scenarios import paper_case  # noqa: E402
 from orchestration.store.recorder import Recorder  # noqa: E402

@@ -11,8 +11,8 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Optional, Sequence
 
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.progress import Progress
-from orchestration.cosim.system import ConfigError
 from orchestration.studies.experiments import ENGINES, PostProcessingError, RefusedError, run_case
 
 DEFAULT_OUT = Path("results")
@@ -398,7 +398,7 @@ def make_parser() -> argparse.ArgumentParser:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     from orchestration.cosim import interrupts
-    from orchestration.cosim.master import RunInterrupted, SimulationError
+    from orchestration.cosim.errors import RunInterrupted, SimulationError
 
     parser = make_parser()
     args = parser.parse_args(argv)

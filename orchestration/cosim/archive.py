@@ -7,7 +7,7 @@ import zipfile
 from pathlib import Path, PurePosixPath
 from typing import Optional
 
-from orchestration.cosim.system import ConfigError
+from orchestration.cosim.errors import ConfigError
 
 
 def check_member(name: str, archive: Path) -> PurePosixPath:

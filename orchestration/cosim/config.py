@@ -13,7 +13,8 @@ from typing import TYPE_CHECKING, Optional, Union
 
 import numpy as np
 
-from orchestration.cosim.system import ConfigError
+from orchestration.cosim.errors import ConfigError
+from orchestration.cosim.rules import NO_RULES, Rules
 
 if TYPE_CHECKING:
     from fmpy.model_description import ScalarVariable
@@ -50,7 +51,7 @@ class SystemConfig:
     skipped.  ``init_links`` copy an output of an initialized component into a parameter of a
     later one before it initializes, e.g. the plant starts where the planner's reference
     starts; they are soft like presets.  ``renames`` map, per component, an FMU's own variable
-    names to system (contract) names.
+    names to system (domain) names.
     """
 
     components: dict[str, Path]
@@ -59,8 +60,8 @@ class SystemConfig:
     renames: dict[str, dict[str, str]] = field(default_factory=dict)
     free_inputs: tuple[str, ...] = ()
     init_links: tuple[tuple[str, str, str, str], ...] = ()
-    #: check the components that fill a role against the contract (cranefmi.contract)
-    use_contract: bool = True
+    #: the domain's rules (the roles, what each must declare, ...); the default knows none
+    rules: Rules = NO_RULES
     schedules: list[Schedule] = field(default_factory=list)
     coupling: str = "gauss-seidel"
     step_size: float = 0.01

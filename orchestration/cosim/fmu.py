@@ -31,20 +31,11 @@ from fmpy.fmi2 import (
 )
 
 from orchestration.cosim.archive import safe_extract
+from orchestration.cosim.errors import SimulationError
 
 #: FMI 2.0 status codes
 OK, WARNING, DISCARD, ERROR, FATAL = range(5)
-_LABELS = {DISCARD: "discard", ERROR: "error", FATAL: "fatal"}
 _C_TYPES: dict[str, Any] = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int, "Enumeration": ctypes.c_int}
-
-
-class SimulationError(Exception):
-    """A component failed during the run; carries component, time and its log message."""
-
-    def __init__(self, component: str, time: float, function: str, status: int, message: str):
-        self.component, self.time, self.function, self.status, self.log = component, time, function, status, message
-        label = _LABELS.get(status, str(status))
-        super().__init__(f"{component} failed at t = {time:.2f} s ({function} -> {label}): {message}")
 
 
 class FmuInstance:

@@ -17,21 +17,10 @@ import signal
 import threading
 from typing import Optional
 
-#: the signals deferred, and the exit code the shell convention gives each (128 + number)
+from orchestration.cosim.errors import EXIT_CODES, Interrupted, RunInterrupted
+
+#: the signals deferred
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
-EXIT_CODES: dict[int, int] = {signal.SIGINT: 130, signal.SIGTERM: 143}
-
-
-class Interrupted(Exception):
-    """A deferred signal arrived; ``signum`` says which."""
-
-    def __init__(self, signum: int):
-        self.signum = signum
-        super().__init__(f"interrupted ({signal.Signals(signum).name})")
-
-    @property
-    def exit_code(self) -> int:
-        return EXIT_CODES.get(self.signum, 130)
 
 
 class _State:
@@ -79,16 +68,4 @@ def check() -> None:
         raise Interrupted(_State.pending)
 
 
-class RunInterrupted(Exception):
-    """A run was interrupted (SIGINT or SIGTERM) between two steps, at ``time`` [s].
-
-    Raised by a master; it carries the partial results as ``results``.
-    """
-
-    def __init__(self, time: float, signum: int = signal.SIGINT):
-        self.time, self.signum = time, signum
-        super().__init__(f"interrupted at t = {time:.2f} s")
-
-    @property
-    def exit_code(self) -> int:
-        return EXIT_CODES.get(self.signum, 130)
+__all__ = ["SIGNALS", "EXIT_CODES", "Interrupted", "RunInterrupted", "deferred", "pending", "check"]

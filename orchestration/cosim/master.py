@@ -34,11 +34,11 @@ import numpy as np
 
 from orchestration.cosim import interrupts
 from orchestration.cosim.config import COUPLINGS, MAX_STEPS, Schedule, SystemConfig, check_stop_time, coerce
-from orchestration.cosim.fmu import FATAL, FmuInstance, SimulationError, open_instance
-from orchestration.cosim.interrupts import RunInterrupted
+from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
+from orchestration.cosim.fmu import FATAL, FmuInstance, open_instance
 from orchestration.cosim.results import Results
 from orchestration.cosim.stepper import Component, Stepper
-from orchestration.cosim.system import ComponentInfo, ConfigError
+from orchestration.cosim.system import ComponentInfo
 from orchestration.cosim.validation import System, validate
 
 if TYPE_CHECKING:
@@ -148,9 +148,7 @@ class Master:
                 partial = self._results(stepper, t0, h, k, False, _time.perf_counter() - started, str(err))
                 if pacer is not None:
                     partial.meta["realtime"] = pacer.report()
-                err.during_startup = stepper is None  # type: ignore[union-attr]  # attached for the caller
-                err.results = partial  # type: ignore[union-attr]
-                raise err from None
+                raise err.carrying(partial, during_startup=stepper is None) from None
             except BaseException as err:
                 failure = err
                 raise

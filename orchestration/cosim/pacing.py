@@ -54,8 +54,7 @@ from itertools import accumulate
 from typing import TYPE_CHECKING, Callable, Optional
 
 from orchestration.cosim import interrupts
-from orchestration.cosim.fmu import ERROR, SimulationError
-from orchestration.cosim.system import ConfigError
+from orchestration.cosim.errors import ConfigError, DeadlineMissed
 
 if TYPE_CHECKING:
     from orchestration.cosim.stepper import Stepper
@@ -95,24 +94,6 @@ def check_factor(value: str | float, option: str = "--realtime") -> float:
     if not math.isfinite(factor) or not MIN_FACTOR <= factor <= MAX_FACTOR:
         raise ConfigError(problem)
     return factor
-
-
-class DeadlineMissed(SimulationError):
-    """A step of a ``--realtime-strict`` run ended after its slot (see :mod:`orchestration.cosim.pacing`).
-
-    A :class:`SimulationError` of the component ``realtime``, so that a master keeps the partial
-    results and the CLI exits with code 1; ``step``, ``overrun_ns`` and ``budget_ns`` say which
-    step and by how much.
-    """
-
-    def __init__(self, step: int, time_s: float, overrun_ns: int, budget_ns: float, factor: float):
-        message = (f"real-time deadline missed at t = {time_s:.2f} s: step {step} ended "
-                   f"{overrun_ns / 1e6:.3f} ms after the end of its {budget_ns / 1e6:.3f} ms slot "
-                   f"(--realtime {factor:g} --realtime-strict stops at the first late step)")
-        # SimulationError's attributes, with a message of its own
-        self.component, self.time, self.function, self.status, self.log = "realtime", time_s, "deadline", ERROR, message
-        self.step, self.overrun_ns, self.budget_ns, self.factor = step, overrun_ns, budget_ns, factor
-        Exception.__init__(self, message)
 
 
 class LatenessHistogram:

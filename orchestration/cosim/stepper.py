@@ -25,8 +25,9 @@ import numpy as np
 
 from orchestration.cosim import interrupts
 from orchestration.cosim.config import Schedule
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.fmu import FmuInstance
-from orchestration.cosim.system import ComponentInfo, ConfigError, Connection
+from orchestration.cosim.system import ComponentInfo, Connection
 
 # ctypes prototypes of the calls in the step loop, with plain addresses for every array: a
 # Python int is the cheapest argument ctypes converts, and it lets the FMUs write their

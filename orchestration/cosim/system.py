@@ -1,17 +1,19 @@
 """The co-simulation system as data: components, connections, and the rules of an FMI importer.
 
 A connection joins an output and an input that carry the same *system name*: an FMU's own
-variable name, or the contract name it is mapped to (``renames``: ``voltage_x = "u_x"``).  The
+variable name, or the domain name it is mapped to (``renames``: ``voltage_x = "u_x"``).  The
 connection table is computed from the model descriptions (or read from an SSD), never typed.
-Validation runs before the first step and follows the rules of :mod:`cranefmi.contract`:
+Validation runs before the first step and follows the rules of an FMI importer:
 
-* a required signal missing from the role that must declare it is an error naming the role,
-  the FMU and the signal;
 * an input that no other component feeds keeps its start value, with a warning (unless a
   schedule of the scenario drives it); an output that nothing consumes is simply recorded;
 * an input fed by two outputs, a type mismatch, and declared units that differ are errors; a
   missing unit on either side is compatible, with a warning;
 * every problem of a system is reported at once, in one :class:`ConfigError`.
+
+A domain adds its own rules as data (:class:`~orchestration.cosim.rules.Rules`: the roles its
+components fill, what each role must declare, the unfed inputs that need no warning, the names
+an explicit connection implies); the core knows no domain.
 """
 from __future__ import annotations
 
@@ -23,29 +25,14 @@ from typing import TYPE_CHECKING, Iterable, Mapping, Optional
 
 from fmpy import read_model_description
 
-from cranefmi import contract
+from orchestration.cosim.errors import ConfigError
+from orchestration.cosim.rules import NO_RULES, Rules
 
 if TYPE_CHECKING:
     from fmpy.model_description import ModelDescription, ScalarVariable
 
 #: an explicit connection (an SSD's): (source component, its output, target component, its input)
 ExplicitConnection = tuple[str, str, str, str]
-
-
-class ConfigError(Exception):
-    """A system, scenario or FMU that cannot run; the message is one readable line.
-
-    ``problems`` lists every problem found (the message joins them).
-    """
-
-    def __init__(self, problems: str | Iterable[str]):
-        self.problems = [problems] if isinstance(problems, str) else list(problems)
-        if len(self.problems) == 1:
-            text = self.problems[0]
-        else:
-            text = (f"{len(self.problems)} problems: "
-                    + "; ".join(f"({i}) {p}" for i, p in enumerate(self.problems, 1)))
-        super().__init__(text)
 
 
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
@@ -73,7 +60,7 @@ class Port:
     """One variable of one component.
 
     ``name`` is the FMU's own variable name (what its value reference belongs to), ``key`` the
-    name it has in the system: the contract name it is mapped to, or its own.
+    name it has in the system: the domain name it is mapped to, or its own.
     """
 
     component: str
@@ -103,8 +90,9 @@ class Connection:
 class ComponentInfo:
     """A component: its name, FMU file, model description, role and name mapping.
 
-    ``role`` is the contract role it fills (None: not a role of the contract); ``renames``
-    maps the FMU's own variable names to system names.
+    ``role`` is the role it fills in its domain (None: none, see
+    :meth:`~orchestration.cosim.rules.Rules.role_of`); ``renames`` maps the FMU's own variable
+    names to system names.
     """
 
     name: str
@@ -114,8 +102,6 @@ class ComponentInfo:
     renames: dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self):
-        if self.role is None and self.name in contract.ROLES:
-            self.role = self.name
         self._by_key = {self.renames.get(v.name, v.name): v for v in self.model_description.modelVariables}
         # connect() asks for the ports of each causality many times: build them once
         self._ports: dict[str, dict[str, Port]] = {}
@@ -224,32 +210,6 @@ class Wiring:
     unfed: list[str] = field(default_factory=list)
 
 
-def _role_problems(info: ComponentInfo, connected: set[Port]) -> list[str]:
-    """What the contract asks of a role and ``info`` does not give (connected ports aside)."""
-    problems: list[str] = []
-    if info.role is None:
-        return problems
-    for sig in contract.for_role(info.role):
-        causality = sig.causality_for(info.role)
-        assert causality is not None            # for_role gives the signals the role produces or consumes
-        port = info.ports(causality).get(sig.name)
-        if port is None:
-            var = info.variable(sig.name)
-            if var is not None:
-                problems.append(f"{info.label}: {info.name}.{sig.name} is a {var.causality}; the contract "
-                                f"needs an {causality}")
-            elif info.role in sig.required_by:
-                problems.append(f"{info.label} lacks required {causality} {sig.name!r} of the contract "
-                                f"(role {info.role})")
-            continue
-        if port.type != sig.type:
-            problems.append(f"type mismatch: {port} is {port.type}, the contract's {sig.name} is {sig.type}")
-        elif port not in connected and port.unit and sig.unit and port.unit != sig.unit:
-            problems.append(f"unit mismatch: {port} {unit_text(port.unit)}, the contract's {sig.name} is "
-                            f"{unit_text(sig.unit)} ({info.path.name})")
-    return problems
-
-
 def _pair_checks(src: Port, dst: Port, by_name: Mapping[str, ComponentInfo], problems: list[str],
                  unchecked: list[Connection]) -> None:
     """Type and unit rules of one connection; unit-less Real pairs go to ``unchecked``."""
@@ -300,7 +260,7 @@ def _check_free(components: list[ComponentInfo], free: set[str], problems: list[
         problems.append(f"free input {item} does not exist (no such component input)")
 
 
-def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), use_contract: bool = True) -> Wiring:
+def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), rules: Rules = NO_RULES) -> Wiring:
     """The connection table of ``components`` by shared system names, validated.
 
     Parameters
@@ -309,8 +269,8 @@ def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), us
         In dataflow order; their ``renames`` already applied.
     free_inputs : iterable of "component.input"
         Inputs driven by the scenario (schedules) or deliberately left at their start value.
-    use_contract : bool
-        Check every component that fills a role against :mod:`cranefmi.contract`.
+    rules : Rules
+        The domain's rules: what each role must declare, the unfed inputs that need no warning.
 
     Raises
     ------
@@ -328,7 +288,6 @@ def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), us
     for comp in components:
         for port in comp.ports("output").values():
             outputs.setdefault(port.key, []).append(port)
-    scenario = {s.name for s in contract.scenario_inputs()}
     connections: list[Connection] = []
     unfed: list[Port] = []
     quiet_unfed: list[Port] = []
@@ -345,20 +304,20 @@ def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), us
                 problems.append(f"input {port} is fed twice: by {sources[0]} and {sources[1]}")
                 continue
             if not sources:
-                # a scenario input (wind) without a schedule is the normal case: no warning
-                (quiet_unfed if comp.role and port.key in scenario else unfed).append(port)
+                (quiet_unfed if rules.quiet(comp, port) else unfed).append(port)
                 continue
             _pair_checks(sources[0], port, by_name, problems, unchecked)
             connections.append(Connection(sources[0], port))
-    return _wiring(components, connections, problems, unchecked, unfed, quiet_unfed, use_contract)
+    return _wiring(components, connections, problems, unchecked, unfed, quiet_unfed, rules)
 
 
-def infer_renames(components: list[ComponentInfo], connections: Iterable[ExplicitConnection]
-                  ) -> dict[str, dict[str, str]]:
-    """Name mappings implied by explicit connections (an SSD's) whose one end has a contract name.
+def infer_renames(components: list[ComponentInfo], connections: Iterable[ExplicitConnection],
+                  rules: Rules = NO_RULES) -> dict[str, dict[str, str]]:
+    """Name mappings implied by explicit connections (an SSD's), as ``rules`` read them.
 
-    A connection ``controller.voltage_x -> plant.u_x`` tells that the controller's
-    ``voltage_x`` is the contract's ``u_x``: post-processing then finds it under that name.
+    With the crane's rules, a connection ``controller.voltage_x -> plant.u_x`` tells that the
+    controller's ``voltage_x`` is the contract's ``u_x``: post-processing then finds it under
+    that name (:meth:`~orchestration.cosim.rules.Rules.system_name`).
     """
     by_name = {c.name: c for c in components}
     out: dict[str, dict[str, str]] = {}
@@ -367,23 +326,20 @@ def infer_renames(components: list[ComponentInfo], connections: Iterable[Explici
         if src is None or dst is None or output == input_:
             continue
         for here, own, there, theirs in ((src, output, dst, input_), (dst, input_, src, output)):
-            if here.role is None or not contract.is_signal(theirs) or contract.is_signal(own):
-                continue
-            sig = contract.signal(theirs)
-            if sig.causality_for(here.role) and sig.causality_for(there.role or ""):
-                out.setdefault(here.name, {})[own] = theirs
+            name = rules.system_name(here, own, there, theirs)
+            if name is not None:
+                out.setdefault(here.name, {})[own] = name
     return out
 
 
 def connect_explicit(components: list[ComponentInfo], connections: Iterable[ExplicitConnection],
-                     free_inputs: Iterable[str] = (),
-                     use_contract: bool = True) -> Wiring:
+                     free_inputs: Iterable[str] = (), rules: Rules = NO_RULES) -> Wiring:
     """Validate a given connection list ``(source, output, target, input)`` (an SSD's), by own names.
 
     Every named component and variable must exist with the right causality, type and unit;
     no input may be fed twice.  Inputs that no connection feeds keep their start values
-    (or follow a schedule, ``free_inputs``).  Components that fill a role are checked against
-    the contract under their system names (``renames``, e.g. from :func:`infer_renames`).
+    (or follow a schedule, ``free_inputs``).  Components that fill a role are checked by
+    ``rules`` under their system names (``renames``, e.g. from :func:`infer_renames`).
     """
     by_name = {c.name: c for c in components}
     scheduled = set(free_inputs)
@@ -417,22 +373,20 @@ def connect_explicit(components: list[ComponentInfo], connections: Iterable[Expl
         out.append(Connection(src, dst))
     unfed: list[Port] = []
     quiet_unfed: list[Port] = []
-    scenario = {s.name for s in contract.scenario_inputs()}
     for comp in components:
         for port in comp.ports("input").values():
             label = f"{comp.name}.{port.key}"
             if label not in fed and label not in scheduled:
-                (quiet_unfed if comp.role and port.key in scenario else unfed).append(port)
-    return _wiring(components, out, problems, unchecked, unfed, quiet_unfed, use_contract)
+                (quiet_unfed if rules.quiet(comp, port) else unfed).append(port)
+    return _wiring(components, out, problems, unchecked, unfed, quiet_unfed, rules)
 
 
 def _wiring(components: list[ComponentInfo], connections: list[Connection], problems: list[str],
-            unchecked: list[Connection], unfed: list[Port], quiet_unfed: list[Port], use_contract: bool) -> Wiring:
-    """The end of both ways to connect: the contract's checks, every problem at once, the warnings."""
-    if use_contract:
-        connected = {c.source for c in connections} | {c.target for c in connections}
-        for comp in components:
-            problems += _role_problems(comp, connected)
+            unchecked: list[Connection], unfed: list[Port], quiet_unfed: list[Port], rules: Rules) -> Wiring:
+    """The end of both ways to connect: the domain's checks, every problem at once, the warnings."""
+    connected = {c.source for c in connections} | {c.target for c in connections}
+    for comp in components:
+        problems += rules.problems(comp, connected)
     if problems:
         raise ConfigError(_ordered(problems))
     by_name = {c.name: c for c in components}

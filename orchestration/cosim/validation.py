@@ -13,9 +13,9 @@ from typing import Optional
 import numpy as np
 
 from orchestration.cosim.config import COUPLINGS, SystemConfig, check_stop_time, coerce
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.system import (
     ComponentInfo,
-    ConfigError,
     Connection,
     apply_renames,
     connect,
@@ -51,10 +51,11 @@ class System:
         if not config.step_size > 0:
             raise ConfigError(f"step size must be positive, got {config.step_size}")
         self.config = config
-        infos = [load_component(name, path) for name, path in config.components.items()]
+        rules = config.rules
+        infos = [load_component(name, path, rules.role_of(name)) for name, path in config.components.items()]
         renames = {comp: dict(m) for comp, m in config.renames.items()}
         if config.connections is not None:
-            for comp, mapping in infer_renames(infos, config.connections).items():
+            for comp, mapping in infer_renames(infos, config.connections, rules).items():
                 renames.setdefault(comp, {}).update(mapping)
         self.infos, problems = apply_renames(infos, renames)
         self.renames = {c.name: dict(c.renames) for c in self.infos if c.renames}
@@ -62,9 +63,9 @@ class System:
         free = set(config.free_inputs) | set(schedule_targets)
         try:
             if config.connections is None:
-                wiring = connect(self.infos, free, config.use_contract)
+                wiring = connect(self.infos, free, rules)
             else:
-                wiring = connect_explicit(self.infos, config.connections, free, config.use_contract)
+                wiring = connect_explicit(self.infos, config.connections, free, rules)
         except ConfigError as err:
             problems += err.problems
             wiring = None

@@ -20,9 +20,11 @@ from pathlib import Path
 from typing import Iterable, Mapping, Optional
 
 from cranefmi import contract
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import COUPLINGS, Schedule, SystemConfig
-from orchestration.cosim.system import ConfigError, safe_name
+from orchestration.cosim.system import safe_name
 from orchestration.crane.fmus import fmu_paths
+from orchestration.crane.rules import CRANE_RULES
 
 #: roles in dataflow (Gauss-Seidel) order: planner -> controller -> plant
 ROLES = contract.ROLES
@@ -68,7 +70,7 @@ def paper_case(trajectory: str = "fast", scenario: str = "III", fmus: Optional[M
     components.update(fmus or {})
     return SystemConfig(components=components, presets=presets, free_inputs=FREE_INPUTS,
                         init_links=INIT_LINKS, coupling=coupling,
-                        stop_when=STOP_WHEN, stop_estimate=STOP_ESTIMATE)
+                        stop_when=STOP_WHEN, stop_estimate=STOP_ESTIMATE, rules=CRANE_RULES)
 
 
 def parse_rename(items: Iterable[str], where: str = "--rename") -> dict[str, dict[str, str]]:

@@ -43,8 +43,8 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from orchestration.cosim.master import Master, Results, RunInterrupted, SimulationError, SystemConfig
-from orchestration.cosim.system import ConfigError
+from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
+from orchestration.cosim.master import Master, Results, SystemConfig
 
 NANOSECONDS = 1_000_000_000
 SOURCES = ("ssp", "osp")
@@ -283,8 +283,7 @@ class LibcosimMaster:
                                     "source": self.source,
                                     "components": {name: str(p) for name, p in cfg.components.items()}})
             if error is not None:
-                error.results = results
-                raise error
+                raise error.carrying(results)
             return results
         finally:
             # on the way out by an error: the execution first (it frees the FMU instances)

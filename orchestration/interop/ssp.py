@@ -20,8 +20,10 @@ from xml.etree import ElementTree as ET
 
 from cranefmi import contract
 from orchestration.cosim.archive import safe_extract
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master, SystemConfig
-from orchestration.cosim.system import ConfigError, safe_name
+from orchestration.cosim.system import safe_name
+from orchestration.crane.rules import CRANE_RULES
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -244,7 +246,7 @@ class SspSystem:
             raise ConfigError(f"{self.path.name}: the DefaultExperiment needs a stopTime")
         cfg = SystemConfig(components=components, parameters=params, connections=connections,
                            start_time=start, stop_time=stop, step_size=step,
-                           coupling=coupling or "gauss-seidel")
+                           coupling=coupling or "gauss-seidel", rules=CRANE_RULES)
         return safe_name(root.get("name") or self.path.stem, "SSP system name"), cfg
 
     def _connection(self, node: ET.Element) -> tuple[str, str, str, str]:

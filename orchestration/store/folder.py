@@ -22,8 +22,8 @@ from typing import Any, Optional, Sequence, TextIO
 
 import numpy as np
 
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Results
-from orchestration.cosim.system import ConfigError
 
 RESULTS = "results.csv"
 METRICS = "metrics.json"

@@ -41,8 +41,8 @@ from typing import Optional, Sequence, TextIO
 import numpy as np
 
 from orchestration.analysis.metrics import MetricStream
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master, Results
-from orchestration.cosim.system import ConfigError
 
 #: at most this many rows in the copy kept for the figures
 MAX_FIGURE_ROWS = 20_000

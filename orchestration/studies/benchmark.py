@@ -90,9 +90,8 @@ import numpy as np
 
 from orchestration.analysis.metrics import compute, find_transitions, pendulum_lengths
 from orchestration.cosim import interrupts
-from orchestration.cosim.interrupts import RunInterrupted
-from orchestration.cosim.master import Master, Results, SimulationError, SystemConfig
-from orchestration.cosim.system import ConfigError
+from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
+from orchestration.cosim.master import Master, Results, SystemConfig
 from orchestration.crane.fmus import fmu_paths
 from orchestration.crane.scenarios import TRAJECTORIES, paper_case
 from orchestration.store.folder import RunFolder

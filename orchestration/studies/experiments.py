@@ -12,10 +12,8 @@ from typing import TYPE_CHECKING, Any, Optional, TextIO
 
 from orchestration.cosim import interrupts
 from orchestration.cosim.config import SystemConfig
-from orchestration.cosim.fmu import SimulationError
-from orchestration.cosim.interrupts import RunInterrupted
+from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
 from orchestration.cosim.progress import Progress
-from orchestration.cosim.system import ConfigError
 
 if TYPE_CHECKING:                      # imported when a master is made: libcosim's is optional
     from orchestration.cosim.master import Master

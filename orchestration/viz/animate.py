@@ -49,8 +49,8 @@ import numpy.typing as npt
 from matplotlib.animation import AbstractMovieWriter, FFMpegWriter
 
 from cranefmi import contract
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Results
-from orchestration.cosim.system import ConfigError
 from orchestration.store import folder as output
 
 if TYPE_CHECKING:

@@ -5,8 +5,9 @@ import zipfile
 import pytest
 
 from orchestration.build.fmus import ROOT
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
-from orchestration.cosim.system import ConfigError, safe_name
+from orchestration.cosim.system import safe_name
 from orchestration.crane.scenarios import load_scenario_file, paper_case
 
 PACKAGES = ("cranefmi", "crane_plant_fmu", "controller_fmu", "planner_fmu", "orchestration")

@@ -32,8 +32,8 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from orchestration.cosim.master import Master, Schedule, SimulationError
-from orchestration.cosim.system import ConfigError
+from orchestration.cosim.errors import ConfigError, SimulationError
+from orchestration.cosim.master import Master, Schedule
 from orchestration.crane.scenarios import paper_case
 from orchestration.interop.libcosim import LibcosimMaster
 from orchestration.interop.osp import OSP_NS, export_osp

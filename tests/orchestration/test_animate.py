@@ -13,8 +13,8 @@ import pytest
 from PIL import Image
 
 from cranefmi import contract
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Results
-from orchestration.cosim.system import ConfigError
 from orchestration.store import folder as output
 from orchestration.viz import animate as anim
 

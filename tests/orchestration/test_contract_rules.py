@@ -9,8 +9,11 @@ from dataclasses import replace
 import pytest
 
 from cranefmi import contract
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
-from orchestration.cosim.system import ConfigError, connect, load_component
+from orchestration.cosim.rules import NO_RULES
+from orchestration.cosim.system import connect, load_component
+from orchestration.crane.rules import CRANE_RULES, CraneRules
 from orchestration.crane.scenarios import FREE_INPUTS, paper_case
 from tests.helpers.descriptions import description_fmu
 
@@ -33,7 +36,7 @@ def problems(cfg) -> list[str]:
 
 def test_our_system_connects_every_contract_signal_once(ours):
     infos = [load_component(role, path) for role, path in ours.items()]
-    wiring = connect(infos, FREE_INPUTS)
+    wiring = connect(infos, FREE_INPUTS, CRANE_RULES)
     pairs = sorted((str(c.source), str(c.target)) for c in wiring.connections)
     expected = sorted((f"{s.producer}.{s.name}", f"{consumer}.{s.name}") for s in contract.SIGNALS
                       if s.producer in contract.ROLES for consumer in s.consumers)
@@ -71,6 +74,23 @@ def test_a_missing_required_signal_names_the_role_the_fmu_and_the_signal(ours, t
     plant = description_fmu(tmp_path, "NoUy", "plant", drop={"u_y"})
     assert problems(paper_case(fmus={**ours, "plant": plant})) == [
         "plant FMU NoUy.fmu lacks required input 'u_y' of the contract (role plant)"]
+
+
+def test_the_contract_is_the_crane_rules_and_the_core_alone_knows_none(ours, tmp_path):
+    pd = description_fmu(tmp_path, "PD", "controller", keep=set(PD_ROWS) - {"u_y"})
+    crane = paper_case(fmus={**ours, "controller": pd})
+    assert crane.rules == CraneRules() and problems(crane) == [
+        "controller FMU PD.fmu lacks required output 'u_y' of the contract (role controller)"]
+    # the same system under an FMI importer's rules only: no role, so nothing is required; the
+    # plant's u_y, fed by nothing, keeps its start value with a warning, and so does the wind
+    plain = Master(replace(crane, rules=NO_RULES, free_inputs=()))
+    assert all(info.role is None for info in plain.infos)
+    assert plain.warnings[-1] == ("no producer, kept at the start value: plant.u_y = 0.0, plant.f_wind_x = 0.0, "
+                                  "plant.f_wind_y = 0.0 (OurPlant.fmu)")
+    # under the crane's rules an unscheduled wind is the normal case: no warning
+    assert Master(replace(paper_case(fmus=ours), free_inputs=())).warnings == []
+    # the crane's rules give each component its role by name
+    assert [info.role for info in Master(paper_case(fmus=ours)).infos] == list(contract.ROLES)
 
 
 def test_declared_units_that_differ_are_refused(ours, tmp_path):

@@ -14,10 +14,9 @@ import pytest
 
 from orchestration.cosim import interrupts
 from orchestration.cosim import pacing as realtime
-from orchestration.cosim.fmu import SimulationError
+from orchestration.cosim.errors import ConfigError, DeadlineMissed, SimulationError
 from orchestration.cosim.master import Master
-from orchestration.cosim.pacing import SLICE_NS, SPIN_NS, DeadlineMissed, LatenessHistogram, Pacer, StatusLine
-from orchestration.cosim.system import ConfigError
+from orchestration.cosim.pacing import SLICE_NS, SPIN_NS, LatenessHistogram, Pacer, StatusLine
 
 MS = 1_000_000
 US = 1_000

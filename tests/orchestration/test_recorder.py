@@ -14,8 +14,8 @@ import pytest
 
 from orchestration.analysis import metrics
 from orchestration.analysis.metrics import MetricStream, compute
-from orchestration.cosim.master import Master, RunInterrupted, Schedule, SimulationError
-from orchestration.cosim.system import ConfigError
+from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
+from orchestration.cosim.master import Master, Schedule
 from orchestration.crane.scenarios import paper_case
 from orchestration.store import folder as output
 from orchestration.store.recorder import Recorder, _Decimated, output_every, parse_record, recorded_columns

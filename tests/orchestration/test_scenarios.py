@@ -1,8 +1,8 @@
 """Scenario files (TOML) and the paper's cases."""
 import pytest
 
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
-from orchestration.cosim.system import ConfigError
 from orchestration.crane.scenarios import PAPER_CASES, load_scenario_file, paper_case
 
 

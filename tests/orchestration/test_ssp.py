@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from fmpy.ssp.ssd import read_ssd
 
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
-from orchestration.cosim.system import ConfigError
 from orchestration.crane.scenarios import paper_case
 from orchestration.interop.ssp import NS, SspSystem, export_ssp
 from tests.helpers.fakes import build_fake_plant

@@ -1,15 +1,17 @@
 """Start-up validation of the system: connections by name, units, contract, parameters."""
 import pytest
 
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master, Schedule
-from orchestration.cosim.system import ConfigError, connect, load_component
+from orchestration.cosim.system import connect, load_component
+from orchestration.crane.rules import CRANE_RULES
 from orchestration.crane.scenarios import FREE_INPUTS, paper_case
 from tests.helpers.fakes import build_fake_plant
 
 
 def test_reference_system_connects_every_input_once(fmus):
     infos = [load_component(role, path) for role, path in fmus.items()]
-    conns = connect(infos, FREE_INPUTS).connections
+    conns = connect(infos, FREE_INPUTS, CRANE_RULES).connections
     targets = [str(c.target) for c in conns]
     assert len(targets) == len(set(targets))
     fed = set(targets) | set(FREE_INPUTS)

@@ -5,7 +5,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from orchestration.cosim.fmu import SimulationError
+from orchestration.cosim.errors import SimulationError
 from orchestration.cosim.master import Master, Session
 from orchestration.crane.scenarios import paper_case
 

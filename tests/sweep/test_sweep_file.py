@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from orchestration.cli import main as cli
-from orchestration.cosim.system import ConfigError
+from orchestration.cosim.errors import ConfigError
 from orchestration.studies.sweep import (
     GUST_TARGETS,
     draw_samples,

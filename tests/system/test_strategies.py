@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from orchestration.analysis.metrics import find_transitions
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
-from orchestration.cosim.system import ConfigError
 from orchestration.crane.scenarios import paper_case
 from orchestration.studies import benchmark
 from shaper_planner_fmu.shaper import residual_analytic

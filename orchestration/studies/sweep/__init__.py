@@ -13,7 +13,7 @@ folder rules and the cluster's settings are in ``docs/sweeps.md``.  One job per 
 * :mod:`.command`: the command as a function (:func:`run_sweep`) and its options.
 """
 from orchestration.cosim.config import Schedule, SystemConfig
-from orchestration.cosim.system import ConfigError
+from orchestration.cosim.errors import ConfigError
 from orchestration.studies.sweep.cluster import DASK_SETTINGS, SweepRun, check_cluster_args, execute
 from orchestration.studies.sweep.command import SweepInterrupted, default_out, run_sweep
 from orchestration.studies.sweep.reports import (

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import Any, Callable, Iterable, Mapping, Optional, TextIO, Union
 
 from orchestration.cosim import interrupts
-from orchestration.cosim.system import ConfigError
+from orchestration.cosim.errors import ConfigError
 from orchestration.studies.sweep.worker import Row, Task, WorkerFunction, crashed_row, run_one
 
 #: seconds to reach an existing scheduler, and to wait for its first worker

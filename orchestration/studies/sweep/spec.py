@@ -16,7 +16,8 @@ from typing import Any, Optional
 import numpy as np
 
 from orchestration.cosim.config import SystemConfig
-from orchestration.cosim.system import ConfigError, load_component, safe_name
+from orchestration.cosim.errors import ConfigError
+from orchestration.cosim.system import load_component, safe_name
 from orchestration.crane.scenarios import ROLES, load_scenario_file, paper_case, read_toml
 
 #: distribution kinds of ``[distributions]`` and of ``[gust]`` entries

@@ -19,9 +19,8 @@ from typing import Any, Callable, Iterable, Mapping, Optional, Union
 
 from orchestration.analysis.metrics import compute, settling
 from orchestration.cosim.config import SystemConfig
-from orchestration.cosim.fmu import SimulationError
+from orchestration.cosim.errors import ConfigError, SimulationError
 from orchestration.cosim.master import Master, Session
-from orchestration.cosim.system import ConfigError
 
 #: metric columns of runs.csv, in order (the fields of :class:`Row` after its parameters)
 METRICS = ("peak_swing_deg", "max_end_of_transition_error_mm", "max_abs_u_V", "settling_time_s",
