@@ -24,6 +24,10 @@ import numpy as np
 
 from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Results
+from orchestration.store.files import commit, commit_all, remove_temporaries, stage_text, staged_path
+
+__all__ = ["RESULTS", "METRICS", "PARTIAL", "ERROR", "LOCK", "PARTIAL_FIGURE_PREFIX", "RunFolder", "commit_file",
+           "write_csv", "write_json", "read_csv", "CsvSink"]
 
 RESULTS = "results.csv"
 METRICS = "metrics.json"
@@ -66,8 +70,7 @@ class RunFolder:
             self._lock = None
 
     def _clean_temporaries(self) -> None:
-        for tmp in self.path.glob(".*.tmp"):
-            tmp.unlink(missing_ok=True)
+        remove_temporaries(self.path)
 
     def file(self, name: str) -> Path:
         return self.path / name
@@ -93,9 +96,7 @@ class RunFolder:
 
     def commit(self, staged: dict[Path, Path]) -> list[Path]:
         """Rename every staged temporary file to its final name."""
-        for final, tmp in staged.items():
-            os.replace(tmp, final)
-        return list(staged)
+        return commit_all(staged)
 
     def fail(self, message: str, partial: Optional[Results] = None, keep_partial: bool = False,
              earlier_note: bool = True) -> list[Path]:
@@ -110,35 +111,27 @@ class RunFolder:
         if keep_partial:
             written.append(final)
         elif partial is not None and partial.data.shape[0]:
-            os.replace(write_csv(partial, final), final)
+            commit(write_csv(partial, final), final)
             written.append(final)
         else:
             final.unlink(missing_ok=True)
         note = (f"\n{RESULTS} and the other files beside it are those of the previous complete run"
                 if earlier_note and self.earlier_complete_run() else "")
-        tmp = _tmp(self.path / ERROR)
-        tmp.write_text(message + note + "\n")
-        os.replace(tmp, self.path / ERROR)
-        written.append(self.path / ERROR)
+        written.append(commit(stage_text(self.path / ERROR, message + note + "\n"), self.path / ERROR))
         self._clean_temporaries()
         return written
 
 
 def commit_file(staged: Path, final: Path) -> Path:
     """Rename a staged temporary file to its final name; returns the final name."""
-    os.replace(staged, final)
-    return final
-
-
-def _tmp(path: Path) -> Path:
-    return path.with_name(f".{path.name}.tmp")
+    return commit(staged, final)
 
 
 def write_csv(results: Results, path: Path) -> Path:
     """``time`` plus every recorded output as ``<component>.<variable>``, full precision."""
     path = Path(path)
     data = np.column_stack([results.time, results.data])
-    tmp = _tmp(path)
+    tmp = staged_path(path)
     with open(tmp, "w") as f:
         f.write(",".join(["time"] + results.columns) + "\n")
         np.savetxt(f, data, delimiter=",", fmt="%.17g")
@@ -146,9 +139,8 @@ def write_csv(results: Results, path: Path) -> Path:
 
 
 def write_json(obj: Any, path: Path) -> Path:
-    tmp = _tmp(Path(path))
-    tmp.write_text(json.dumps(obj, indent=2, sort_keys=False) + "\n")
-    return tmp
+    """``obj`` as indented JSON in the staged file of ``path``; returns the staged file."""
+    return stage_text(path, json.dumps(obj, indent=2, sort_keys=False) + "\n")
 
 
 def read_csv(path: Path) -> Results:
@@ -171,7 +163,7 @@ class CsvSink:
 
     def __init__(self, path: str | Path, step_size: float, start_time: float = 0.0):
         self.path = Path(path)
-        self.tmp = _tmp(self.path)
+        self.tmp = staged_path(self.path)
         self.h, self.t0 = step_size, start_time
         self.file: Optional[TextIO] = None
         self.rows = 0
@@ -188,8 +180,7 @@ class CsvSink:
         if self.file is None:
             raise ValueError("no row was streamed")
         self.file.close()
-        os.replace(self.tmp, self.path)
-        return self.path
+        return commit(self.tmp, self.path)
 
     def abandon(self) -> None:
         if self.file is not None:
