@@ -13,17 +13,11 @@ from pathlib import Path
 from typing import Optional
 from xml.etree import ElementTree as ET
 
-from orchestration.cosim.master import Master, SystemConfig
+from orchestration.cosim.config import SystemConfig
+from orchestration.cosim.master import Master
+from orchestration.interop.ssp import resolved_parameters, value_text
 
 OSP_NS = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
-
-
-def _value(kind: str, value) -> str:
-    if kind == "Boolean":
-        return "true" if value else "false"
-    if kind == "Integer":
-        return str(int(value))
-    return repr(float(value))
 
 
 def system_structure(cfg: SystemConfig, resolved: Optional[tuple[dict, float]] = None) -> ET.Element:
@@ -41,8 +35,6 @@ def system_structure(cfg: SystemConfig, resolved: Optional[tuple[dict, float]] =
     -------
     xml.etree.ElementTree.Element
     """
-    from orchestration.interop.ssp import resolved_parameters
-
     master = Master(cfg)
     params, stop = resolved if resolved is not None else resolved_parameters(cfg, master)
     q = str   # unqualified tags in the default namespace, as in libcosim's own examples
@@ -59,7 +51,7 @@ def system_structure(cfg: SystemConfig, resolved: Optional[tuple[dict, float]] =
         for name, value in params.get(info.name, {}).items():
             var = info.variable(name)
             node = ET.SubElement(initial, q("InitialValue"), {"variable": var.name})   # the FMU's own name
-            ET.SubElement(node, q(var.type), {"value": _value(var.type, value)})
+            ET.SubElement(node, q(var.type), {"value": value_text(var.type, value)})
     connections = ET.SubElement(root, q("Connections"))
     for c in master.connections:
         conn = ET.SubElement(connections, q("VariableConnection"))

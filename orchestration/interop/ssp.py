@@ -15,13 +15,16 @@ import os
 import shutil
 import zipfile
 from pathlib import Path
-from typing import Optional
+from typing import Any, Optional
 from xml.etree import ElementTree as ET
+
+from fmpy.ssp.ssd import read_ssd
 
 from cranefmi import contract
 from orchestration.cosim.archive import safe_extract
+from orchestration.cosim.config import SystemConfig
 from orchestration.cosim.errors import ConfigError
-from orchestration.cosim.master import Master, SystemConfig
+from orchestration.cosim.master import Master
 from orchestration.cosim.system import safe_name
 from orchestration.crane.rules import CRANE_RULES
 
@@ -41,7 +44,8 @@ def _q(prefix: str, tag: str) -> str:
     return f"{{{NS[prefix]}}}{tag}"
 
 
-def _value_text(kind: str, value) -> str:
+def value_text(kind: str, value: Any) -> str:
+    """A parameter value as SSP and OSP write it: ``true``/``false``, an integer, or a float's repr."""
     if kind == "Boolean":
         return "true" if value else "false"
     if kind == "Integer":
@@ -115,7 +119,7 @@ def system_description(cfg: SystemConfig, name: str, sources: dict[str, str],
             for pname, value in mine.items():
                 var = info.variable(pname)      # bound under the FMU's own name
                 p = ET.SubElement(plist, _q("ssv", "Parameter"), {"name": var.name})
-                attrs = {"value": _value_text(var.type, value)}
+                attrs = {"value": value_text(var.type, value)}
                 if var.type == "Real" and var.unit:
                     attrs["unit"] = var.unit
                 ET.SubElement(p, _q("ssv", var.type), attrs)
@@ -190,8 +194,6 @@ class SspSystem:
         if not self.path.exists():
             raise ConfigError(f"SSP file {self.path} does not exist")
         if validate:
-            from fmpy.ssp.ssd import read_ssd
-
             try:
                 read_ssd(str(self.path), validate=True)
             except Exception as err:
