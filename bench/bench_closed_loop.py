@@ -9,7 +9,7 @@ medians come from the same stretch of time on a shared machine.
 
 Printed per step, as medians:
 
-* the figures of the README's Speed table: the run's wall time (unpacking, loading and
+* the figures of bench/README.md: the run's wall time (unpacking, loading and
   initializing the FMUs included, as ``Results.wall_time``) over its steps, for ours and the
   floor, and their ratio; also the stepping loop alone (wall time minus start-up);
 * the split of one more run of each: the time spent inside each FMU's Python callbacks

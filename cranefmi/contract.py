@@ -3,7 +3,7 @@
 This module is the single source of truth for what connects the crane system.  The variable
 tables of the three FMUs declare their contract rows from it, the master connects and checks
 systems with it, the metrics and figures know which signals they need from it, the SSP export
-orders its components by it, and the README's contract table is generated from it.
+orders its components by it, and the contract table of docs/contract.md is generated from it.
 
 The contract is a minimum, not a mould:
 

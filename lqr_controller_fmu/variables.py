@@ -5,7 +5,7 @@ measurements and the planner's references in, the three voltages and the swing e
 out.  The drive parameters are the rig's (``cranefmi.rig``, the same names and start values
 as the paper controller's, so a master can give both the same values); they are the model the
 LQR is designed on.  The LQR weights are this FMU's own; their start values were chosen by
-simulation on the paper's experiments (``design``, README of the benchmark).
+simulation on the paper's experiments (``design``, docs/lqr-controller.md).
 """
 import math
 

@@ -7,17 +7,24 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import tomllib
 from dataclasses import replace
 from pathlib import Path
 from typing import Optional, Sequence
 
-from orchestration.cosim.errors import ConfigError
+from orchestration.analysis import summary_lines
+from orchestration.cosim import interrupts
+from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
+from orchestration.cosim.pacing import Pacer, check_factor, summary_line
 from orchestration.cosim.progress import Progress
+from orchestration.crane.scenarios import ROLES, load_scenario_file, paper_case, parse_rename
+from orchestration.interop.ssp import SspSystem
+from orchestration.store.recorder import parse_record
 from orchestration.studies.experiments import ENGINES, PostProcessingError, RefusedError, run_case
 
 DEFAULT_OUT = Path("results")
 
-#: exit codes (also in ``crane --help`` and the README)
+#: exit codes (also in ``crane --help`` and docs/cli.md)
 EXIT_OK, EXIT_FAILED, EXIT_REFUSED = 0, 1, 2
 EXIT_CODES_HELP = ("exit codes: 0 ok; 1 the simulation (or its post-processing) failed; 2 a refused "
                    "configuration (file, FMUs, connections, parameters, stop time; found by crane or by an "
@@ -54,10 +61,6 @@ def _cmd_build(args) -> int:
 
 def _parse_set(items) -> dict[str, dict[str, object]]:
     """``["plant.m=1.2", ...]`` -> ``{"plant": {"m": 1.2}}``; values are TOML values."""
-    import tomllib
-
-    from orchestration.crane.scenarios import ROLES
-
     out: dict[str, dict[str, object]] = {}
     for item in items:
         left, sep, text = str(item).partition("=")
@@ -77,8 +80,6 @@ def _parse_set(items) -> dict[str, dict[str, object]]:
 
 def _config_from_args(args):
     """(run name, SystemConfig) of the command line; the name says what runs."""
-    from orchestration.crane.scenarios import load_scenario_file, paper_case, parse_rename
-
     if args.config:
         name, cfg = load_scenario_file(args.config)
         if args.trajectory or args.scenario:
@@ -119,8 +120,6 @@ def _config_from_args(args):
 
 
 def _print_metrics(m: dict):
-    from orchestration.analysis.metrics import summary_lines
-
     for line in summary_lines(m):
         print(line)
 
@@ -139,8 +138,6 @@ def _run_and_report(args, name: str, cfg) -> int:
                                    animate=args.animate, realtime=pacer)
     _print_metrics(metrics)
     if pacer is not None:
-        from orchestration.cosim.pacing import summary_line
-
         print(summary_line(metrics["realtime"]))
     for path in written:
         print(f"  wrote {path}")
@@ -148,8 +145,6 @@ def _run_and_report(args, name: str, cfg) -> int:
 
 
 def _run_ssp(args) -> int:
-    from orchestration.interop.ssp import SspSystem
-
     others = [flag for flag in ("trajectory", "scenario", "config", "plant", "controller", "planner", "rename")
               if getattr(args, flag)]
     if others:
@@ -246,8 +241,6 @@ def _cmd_plot(args) -> int:
 
 def _recording(args, cfg):
     """``--output-interval`` and ``--record`` (checked by the recorder before the run starts)."""
-    from orchestration.store.recorder import parse_record
-
     if getattr(args, "output_interval", None) is not None:
         cfg = replace(cfg, output_interval=args.output_interval)
     if getattr(args, "record", None):
@@ -259,8 +252,6 @@ def _pacer(args, cfg):
     """The Pacer of ``--realtime [FACTOR]`` / ``--realtime-strict`` (alone: factor 1), or None."""
     if getattr(args, "realtime", None) is None and not getattr(args, "realtime_strict", False):
         return None
-    from orchestration.cosim.pacing import Pacer, check_factor
-
     factor = check_factor(args.realtime if args.realtime is not None else 1.0)
     return Pacer(factor, cfg.step_size, strict=args.realtime_strict, t0=cfg.start_time)
 
@@ -397,9 +388,6 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    from orchestration.cosim import interrupts
-    from orchestration.cosim.errors import RunInterrupted, SimulationError
-
     parser = make_parser()
     args = parser.parse_args(argv)
     try:
