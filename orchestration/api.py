@@ -22,7 +22,7 @@ from typing import Any, Mapping, Optional, Sequence
 import numpy as np
 
 from cranefmi import contract
-from orchestration.analysis.metrics import compute
+from orchestration.analysis import compute
 from orchestration.cosim.config import SystemConfig
 from orchestration.cosim.master import Master
 from orchestration.cosim.results import Results

@@ -11,15 +11,25 @@ import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Optional
 
 # Imported now, while ``pythonfmu`` still resolves to the installed package (see ``build``).
 import pythonfmu
 from pythonfmu import FmuBuilder
 
-from orchestration.build.fmus import ROOT, BuildError
+from orchestration.build.fmus import BuildError
+from orchestration.crane.fmus import fmu_dir
+from orchestration.store.files import commit
 
-EXAMPLES_DIR = ROOT / "examples"
-EXAMPLE_FMU_DIR = ROOT / "fmus" / "examples"
+__all__ = ["EXAMPLES_DIR", "Example", "EXAMPLES", "example_fmu_dir", "build_example", "build_examples"]
+
+#: the examples' folder of the checkout (the examples are built at development time only)
+EXAMPLES_DIR = Path(__file__).resolve().parents[2] / "examples"
+
+
+def example_fmu_dir() -> Path:
+    """Where the example FMUs go by default: ``examples/`` of :func:`~orchestration.crane.fmus.fmu_dir`."""
+    return fmu_dir() / "examples"
 
 
 @dataclass(frozen=True)
@@ -45,14 +55,15 @@ EXAMPLES: tuple[Example, ...] = (
 )
 
 
-def build_example(example: Example, out_dir: Path = EXAMPLE_FMU_DIR) -> Path:
-    """Build one example into ``out_dir / <model name>.fmu`` and return its path."""
+def build_example(example: Example, out_dir: Optional[Path] = None) -> Path:
+    """Build one example into ``out_dir / <model name>.fmu`` (default :func:`example_fmu_dir`) and
+    return its path."""
     if not FmuBuilder.has_binary():
         raise BuildError(f"pythonfmu at {Path(pythonfmu.__file__).parent} has no binary for this platform")
     script = example.script
     if not script.is_file():
         raise BuildError(f"example script {script} does not exist")
-    out_dir = Path(out_dir)
+    out_dir = Path(out_dir) if out_dir is not None else example_fmu_dir()
     out_dir.mkdir(parents=True, exist_ok=True)
     target = out_dir / f"{example.model_name}.fmu"
     # pythonfmu imports the script as a top-level module named after it, and leaves its folder
@@ -63,7 +74,7 @@ def build_example(example: Example, out_dir: Path = EXAMPLE_FMU_DIR) -> Path:
         with tempfile.TemporaryDirectory(prefix="crane_example_", dir=out_dir) as tmp:
             built = Path(tmp) / target.name
             FmuBuilder.build_FMU(script, dest=built, project_files=example.project_files())
-            built.replace(target)
+            commit(built, target)
     finally:
         sys.path[:] = path_before
         if module_before is None:
@@ -73,11 +84,11 @@ def build_example(example: Example, out_dir: Path = EXAMPLE_FMU_DIR) -> Path:
     return target
 
 
-def build_examples(out_dir: Path = EXAMPLE_FMU_DIR) -> list[Path]:
-    """Build every example into ``out_dir`` (default ``fmus/examples/``); returns the FMU paths."""
+def build_examples(out_dir: Optional[Path] = None) -> list[Path]:
+    """Build every example into ``out_dir`` (default :func:`example_fmu_dir`); returns the FMU paths."""
     return [build_example(example, out_dir) for example in EXAMPLES]
 
 
 if __name__ == "__main__":  # pragma: no cover - convenience: python -m orchestration.build.examples
-    for path in build_examples(Path(sys.argv[1]) if len(sys.argv) > 1 else EXAMPLE_FMU_DIR):
+    for path in build_examples(Path(sys.argv[1]) if len(sys.argv) > 1 else None):
         print(path)

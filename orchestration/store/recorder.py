@@ -40,7 +40,7 @@ from typing import Optional, Sequence, TextIO
 
 import numpy as np
 
-from orchestration.analysis.metrics import MetricStream
+from orchestration.analysis import MetricStream
 from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master, Results
 

@@ -88,10 +88,12 @@ from typing import Any, Optional, Sequence, TextIO
 
 import numpy as np
 
-from orchestration.analysis.metrics import compute, find_transitions, pendulum_lengths
+from orchestration.analysis import compute, find_transitions, pendulum_lengths
 from orchestration.cosim import interrupts
+from orchestration.cosim.config import SystemConfig
 from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
-from orchestration.cosim.master import Master, Results, SystemConfig
+from orchestration.cosim.master import Master
+from orchestration.cosim.results import Results
 from orchestration.crane.fmus import fmu_paths
 from orchestration.crane.scenarios import TRAJECTORIES, paper_case
 from orchestration.store.folder import RunFolder

@@ -17,7 +17,7 @@ Every figure follows the same rules:
 
 * **Zones** are shaded lightly on every plot over time: the planner's accelerating,
   constant-velocity and decelerating zones when ``planner.zone`` is recorded, else the
-  transitions found from the reference motion (:func:`orchestration.analysis.metrics.find_transitions`).
+  transitions found from the reference motion (:func:`orchestration.analysis.find_transitions`).
 * **Legends** sit outside the axes, in one figure legend below them, so they never cover data.
 * **Units** are in every axis label, as ``[unit]``.
 * **Titles** name the run, and the FMUs that ran when they are not the project's own
@@ -34,8 +34,8 @@ from typing import TYPE_CHECKING, Callable, Mapping, Optional, Union
 import numpy as np
 
 from cranefmi import contract
-from orchestration.analysis.metrics import pendulum_lengths
-from orchestration.cosim.master import Results
+from orchestration.analysis import find_transitions, pendulum_lengths
+from orchestration.cosim.results import Results
 
 if TYPE_CHECKING:                       # matplotlib is imported when a figure is drawn
     from matplotlib.figure import Figure
@@ -172,8 +172,6 @@ class _Signals:
     def spans(self):
         """[(t_start, t_end, label, colour)] of the zones to shade (see the module's docstring)."""
         if self._spans is None:
-            from orchestration.analysis.metrics import find_transitions
-
             r, t = self.r, self.r.time
             self._spans = []
             if r.has(_c("zone")) and len(t) > 1:
@@ -431,8 +429,6 @@ def goals(r: Results) -> list[tuple[int, float, float, float]]:
     sample at rest, for transitions found from the motion); the last sample's for a transition
     the run did not finish.  Without any transition, the end of the run.
     """
-    from orchestration.analysis.metrics import find_transitions
-
     n = r.data.shape[0] - 1
     refs = [r[_c(f"{a}_ref")] for a in "xyl"]
     transitions, _ = find_transitions(r)

@@ -67,7 +67,7 @@ def load(case: str) -> dict:
 
 def write_all(fmus=None) -> list[Path]:
     """Run the seven cases (on ``fmus``, default ``fmus/``) and write their golden files."""
-    from orchestration.analysis.metrics import compute
+    from orchestration.analysis import compute
     from orchestration.cosim.master import Master
     from orchestration.crane.scenarios import paper_case
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import orchestration as crane
-from orchestration.analysis.metrics import compute
+from orchestration.analysis import compute
 from orchestration.cosim.master import Master
 from orchestration.cosim.system import ConfigError
 from orchestration.crane.scenarios import paper_case

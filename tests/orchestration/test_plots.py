@@ -1,8 +1,8 @@
 """``orchestration.viz.plots``: each figure is drawn from the columns it needs, or skipped and named;
 its labels, units, legend, title, zones and line styles.
 
-The records are those of ``test_metrics`` (two transitions, every signal but the load's position),
-with columns removed.
+The records are the hand-made ones of :mod:`tests.helpers.results` (two transitions, every signal
+but the load's position), with columns removed.
 """
 import re
 from pathlib import Path
@@ -12,8 +12,8 @@ import pytest
 
 from cranefmi import contract
 from orchestration.viz import plots
-from tests.orchestration.test_metrics import ESTIMATES, PLANNED, TRUE_STATE, H, N, record, results
-from tests.orchestration.test_metrics import ZONES as ZONES_COLUMNS
+from tests.helpers.results import ESTIMATES, PLANNED, TRUE_STATE, H, N, record, results
+from tests.helpers.results import ZONES as ZONES_COLUMNS
 
 ALL = ["fig08_trajectories.png", "fig09_voltages.png", "fig10_observer_errors.png", "fig11_swing.png",
        "fig12_references.png", "fig13_tracking_error.png", "fig_load_path_xy.png", "fig_load_path_3d.png",

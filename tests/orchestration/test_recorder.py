@@ -12,14 +12,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestration.analysis import metrics
-from orchestration.analysis.metrics import MetricStream, compute
+from cranefmi import contract
+from orchestration.analysis import ExactSum, MetricStream, compute
 from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
 from orchestration.cosim.master import Master, Schedule
 from orchestration.crane.scenarios import paper_case
 from orchestration.store import folder as output
 from orchestration.store.recorder import Recorder, _Decimated, output_every, parse_record, recorded_columns
-from tests.orchestration.test_metrics import ESTIMATES, TRUE_STATE, ZONES, G, N, c, record, reference, results
+from tests.helpers.results import ESTIMATES, TRUE_STATE, ZONES, G, N, c, record, reference, results
 
 ROOT = Path(__file__).resolve().parents[2]
 H = 0.01
@@ -205,8 +205,8 @@ def test_finish_to_another_name(tmp_path):
 # -- streamed metrics = batch metrics ---------------------------------------------------------------
 DROPS = {"full": [], "no zones": ZONES, "no true state": TRUE_STATE, "no estimates": ESTIMATES,
          "no zones, no v_x_ref": ZONES + [c("v_x_ref")],
-         "required only": [k for k in record() if k not in {metrics.contract.column(s.name)
-                                                            for s in metrics.contract.SIGNALS if s.required}]}
+         "required only": [k for k in record() if k not in {contract.column(s.name)
+                                                            for s in contract.SIGNALS if s.required}]}
 
 
 @pytest.mark.parametrize("drop", list(DROPS))
@@ -260,15 +260,15 @@ def test_a_transition_number_that_comes_back():
 def test_the_exact_sum_does_not_depend_on_the_grouping():
     rng = np.random.default_rng(3)
     values = rng.normal(0, 1, 10_000) * 10.0 ** rng.integers(-300, 300, 10_000)
-    whole = metrics.ExactSum()
+    whole = ExactSum()
     whole.add(values)
-    parts = metrics.ExactSum()
+    parts = ExactSum()
     for chunk in np.array_split(values[::-1], 37):
         parts.add(chunk)
     assert whole.total == parts.total
     from fractions import Fraction
     assert whole.mean(values.size) == float(sum(Fraction(v) for v in values.tolist()) / values.size)
-    special = metrics.ExactSum()
+    special = ExactSum()
     special.add([1.0, np.inf])
     assert special.mean(2) == np.inf
     special.add([-np.inf])

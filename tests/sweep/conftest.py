@@ -2,8 +2,8 @@ import sys
 
 import pytest
 
-from orchestration.build.fmus import ROOT
 from orchestration.crane.scenarios import ROLES
+from tests.helpers.repo import ROOT
 from tests.sweep.helpers import write_sweep
 
 

@@ -1,11 +1,12 @@
-"""The settling time of ``orchestration.analysis.metrics.settling``: on hand-made records and on two runs."""
+"""The settling time of ``orchestration.analysis.settling``: on hand-made records and on two runs."""
 import math
 
 import numpy as np
 import pytest
 
-from orchestration.analysis.metrics import ZONE_CONST, ZONE_DECEL, ZONE_REST, settling
-from orchestration.cosim.master import Master, Results
+from orchestration.analysis import ZONE_CONST, ZONE_DECEL, ZONE_REST, settling
+from orchestration.cosim.master import Master
+from orchestration.cosim.results import Results
 from orchestration.crane.scenarios import paper_case
 
 H = 0.01

@@ -12,11 +12,11 @@ import time
 import psutil
 import pytest
 
-from orchestration.build.fmus import ROOT
 from orchestration.cli import main as cli
 from orchestration.store.folder import RunFolder
 from orchestration.studies.sweep import SweepInterrupted, cluster, reports, run_sweep
 from tests.helpers.cli import error_line
+from tests.helpers.repo import ROOT
 from tests.sweep.helpers import write_sweep
 
 #: short runs (1 s simulated): the folder is what these tests are about

@@ -1,6 +1,6 @@
 import pytest
 
-from orchestration.analysis.metrics import compute
+from orchestration.analysis import compute
 from orchestration.cosim.master import Master
 from orchestration.crane.scenarios import paper_case
 from tests.golden import CASES as GOLDEN_CASES

@@ -1,7 +1,7 @@
 """Faults as scenario inputs, end to end: a gust that forces re-planning, a frozen encoder."""
 import pytest
 
-from orchestration.analysis.metrics import compute
+from orchestration.analysis import compute
 from orchestration.cosim.master import Master, Schedule
 from orchestration.crane.scenarios import paper_case
 

@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from orchestration.analysis.metrics import find_transitions
+from orchestration.analysis import find_transitions
 from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
 from orchestration.crane.scenarios import paper_case

@@ -17,7 +17,7 @@ import threading
 from dataclasses import dataclass, field, fields, replace
 from typing import Any, Callable, Iterable, Mapping, Optional, Union
 
-from orchestration.analysis.metrics import compute, settling
+from orchestration.analysis import compute, settling
 from orchestration.cosim.config import SystemConfig
 from orchestration.cosim.errors import ConfigError, SimulationError
 from orchestration.cosim.master import Master, Session
@@ -40,7 +40,7 @@ class Task:
     config: SystemConfig
     #: the drawn values {column: value} (what runs.csv shows of the run)
     parameters: dict[str, Any] = field(default_factory=dict)
-    #: keyword arguments of :func:`orchestration.analysis.metrics.settling` (position_mm, swing_deg)
+    #: keyword arguments of :func:`orchestration.analysis.settling` (position_mm, swing_deg)
     settling: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
