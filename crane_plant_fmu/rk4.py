@@ -11,10 +11,10 @@ written into ``rk4_modes.py`` by this module:
 
 * wind or none on the load, and each of the three drives sliding or stuck (16 modes);
 * the fields of the mode record (:class:`~crane_plant_fmu.dynamics.Mode`) that the mode uses
-  read into local variables once per step, and its drive forces
-  (``Mode.drive_forces``) worked out from the voltages, the four stages unrolled, the sines and cosines
-  evaluated once per stage (at the start of the step, those the outputs of the previous step
-  computed, passed in as ``trig``);
+  read into local variables once per step, and its drive forces (``Mode.drive_forces``)
+  worked out from the voltages; the four stages unrolled, the sines and cosines evaluated
+  once per stage (at the start of the step, those the outputs of the previous step computed,
+  passed in as ``trig``);
 * every operation of ``accelerations`` in the same order, except the terms that are exact
   zeros in the mode, which are left out:
 

@@ -1,7 +1,7 @@
-"""The written-out sample of ``ControllerModel`` is bit for bit the composition of the parts.
+"""The fused kernel of ``ControllerModel`` is bit for bit the composition of the parts.
 
-``ControllerModel`` runs each sample as one function (see the docstring of
-``controller_fmu.model``).  Here the parts it writes out -- ``LoadDisturbance`` (12)-(15),
+``ControllerModel.step`` runs the samples of a step as one function, ``_written_out`` (see the
+docstring of ``controller_fmu.model``).  Here the parts it writes out -- ``LoadDisturbance`` (12)-(15),
 ``AxisController`` (22)-(23), (27) and ``SwingObserver`` (29)-(30), each tested against the
 paper on its own -- are composed the plain way, and both must give the same bits in every
 output after every sample: at random states and inputs, saturated and not, with reference
