@@ -1,6 +1,6 @@
 """The controller of the paper (eqs. 16-30, Tables 1 and 3), stated again for cross-checks.
 
-Numbers are typed from the spec, matrices built with numpy; nothing here is imported from
+Numbers are typed from the paper (Tables 1 and 3), matrices built with numpy; nothing here is imported from
 ``controller_fmu`` so a wrong value or sign in the core cannot hide in a shared helper.
 """
 import math

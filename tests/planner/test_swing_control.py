@@ -77,6 +77,21 @@ def test_planner_applies_it_in_the_accelerating_and_constant_zones_only():
         assert abs(x - goal[0]) <= 1e-9 and abs(y - goal[1]) <= 1e-9, transition
 
 
+def test_the_planners_written_out_correction_is_swing_correction_bit_for_bit():
+    """``Planner.sample`` inlines K_theta H_theta^-1 theta_dot for speed: the same floats as
+    :func:`swing_correction`, the readable statement, at every sample of a whole experiment."""
+    planner = Planner(PlannerParameters.paper(k_theta_x=0.2, k_theta_y=0.31))
+    compared = 0
+    for tx, wx, ty, wy in _random_inputs(5400, max_angle=0.15):
+        wx, wy = 0.02 * wx, 0.02 * wy
+        zone = planner.zone
+        a_x_corr, a_y_corr = planner.step(1, tx, wx, ty, wy)[11:13]
+        if zone in (ZONE_ACCELERATING, ZONE_CONSTANT):
+            assert (a_x_corr, a_y_corr) == swing_correction(0.2, 0.31, tx, wx, ty, wy)
+            compared += 1
+    assert compared > 1000
+
+
 def test_switch_off_means_no_correction():
     _, rows = run_core(swing_control=False, rates=lambda p: (0.4, -0.3), theta=lambda p: (0.1, 0.05))
     assert all(r["a_x_corr"] == 0.0 and r["a_y_corr"] == 0.0 for r in rows)
