@@ -1,4 +1,4 @@
-"""One sample of the controller core against the spec evaluated by hand in the test."""
+"""One sample of the controller core against the paper evaluated by hand in the test."""
 import math
 
 import numpy as np
@@ -9,7 +9,7 @@ from controller_fmu.disturbance import LoadDisturbance, load_forces
 from controller_fmu.model import ControllerModel
 from controller_fmu.variables import INPUTS, OUTPUTS
 
-from . import spec
+from . import paper
 
 AXES = ("x", "y", "l")
 
@@ -35,7 +35,7 @@ def sample(model, inputs):
 
 
 # -- f_d_hat ------------------------------------------------------------------------------------
-def unsimplified_F(tx, ty, wx, wy, l, vl, ax, ay, al, m=spec.M_LOAD, g=spec.G):
+def unsimplified_F(tx, ty, wx, wy, l, vl, ax, ay, al, m=paper.M_LOAD, g=paper.G):
     """F_x, F_y, F_l of eqs. (12)-(14) with theta'' taken from the swing equations (4), (5).
 
     (4): l Cy tx'' + Cx x'' + 2 Cy l' tx' - 2 l Sy tx' ty' + g Sx = 0
@@ -72,7 +72,7 @@ def test_load_forces_equal_the_unsimplified_equations_at_random_states():
         np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12 * scale)
 
 
-def test_spec_closed_form_equals_the_unsimplified_equations():
+def test_the_closed_form_equals_the_unsimplified_equations():
     """The test's own typing of (12)-(15) (used for the hand-computed steps) is right too."""
     rng = np.random.default_rng(4)
     for _ in range(200):
@@ -80,12 +80,12 @@ def test_spec_closed_form_equals_the_unsimplified_equations():
         l, vl, ax, ay, al = rng.uniform(0.1, 1), rng.normal(), rng.normal(), rng.normal(), rng.normal()
         vref = rng.normal(size=3)
         F = unsimplified_F(tx, ty, wx, wy, l, vl, ax, ay, al)
-        expected = [spec.r(a) * F[i] + spec.friction(a, vref[i]) for i, a in enumerate(AXES)]
-        np.testing.assert_allclose(spec.f_hat_closed_form(tx, ty, wx, wy, l, ax, ay, al, vref), expected,
+        expected = [paper.r(a) * F[i] + paper.friction(a, vref[i]) for i, a in enumerate(AXES)]
+        np.testing.assert_allclose(paper.f_hat_closed_form(tx, ty, wx, wy, l, ax, ay, al, vref), expected,
                                    rtol=0, atol=1e-15)
 
 
-def test_load_disturbance_of_the_parameters_is_the_spec_closed_form():
+def test_load_disturbance_of_the_parameters_is_the_closed_form():
     """f_d_hat = r F + f_cf of (12)-(15) with the paper's r_i, alpha_i, m and g, at random states."""
     f_hat = LoadDisturbance.from_parameters(ControllerParameters.paper())
     rng = np.random.default_rng(9)
@@ -94,7 +94,7 @@ def test_load_disturbance_of_the_parameters_is_the_spec_closed_form():
         ax, ay, al = rng.normal(size=3)
         vref = rng.normal(size=3) * (rng.uniform(size=3) > 0.3)        # some exactly 0: no friction
         np.testing.assert_allclose(f_hat.compute(tx, ty, wx, wy, l, ax, ay, al, *vref),
-                                   spec.f_hat_closed_form(tx, ty, wx, wy, l, ax, ay, al, vref),
+                                   paper.f_hat_closed_form(tx, ty, wx, wy, l, ax, ay, al, vref),
                                    rtol=1e-12, atol=1e-15)
 
 
@@ -105,9 +105,9 @@ def test_holding_the_load_takes_about_minus_one_volt():
     inputs.update(l_meas=0.4, l_ref=0.4)
     sample(model, inputs)
     out = outputs(model)
-    expected_f = -spec.r("l") * spec.M_LOAD * spec.G
+    expected_f = -paper.r("l") * paper.M_LOAD * paper.G
     assert out["f_d_hat_l"] == pytest.approx(expected_f, rel=1e-14)
-    assert out["u_l"] == pytest.approx(expected_f / spec.TABLE_1["l"]["K_e"], rel=1e-12)
+    assert out["u_l"] == pytest.approx(expected_f / paper.TABLE_1["l"]["K_e"], rel=1e-12)
     assert -1.0 < out["u_l"] < -0.95
     assert out["u_x"] == 0.0 and out["u_y"] == 0.0
 
@@ -132,32 +132,32 @@ def test_sample_equals_22_plus_27_by_hand(feedforward):
     meas = {"x": inp["x_meas"], "y": inp["y_meas"], "l": inp["l_meas"]}
     ref = {a: (inp[f"{a}_ref"], inp[f"v_{a}_ref"]) for a in AXES}
     uc = {a: inp[f"a_{a}_cmd"] for a in AXES}
-    f_hat = dict(zip(AXES, spec.f_hat_closed_form(
+    f_hat = dict(zip(AXES, paper.f_hat_closed_form(
         inp["theta_x_meas"], inp["theta_y_meas"], xi_hat["x"][1], xi_hat["y"][1], inp["l_meas"],
         uc["x"], uc["y"], uc["l"], [ref[a][1] for a in AXES])))
     for a in AXES:
-        a1, b1, bd1 = spec.zoh(a)
-        k1, k2 = spec.TABLE_3[a]["K"]
-        l1, l2 = spec.TABLE_3[a]["L"]
+        a1, b1, bd1 = paper.zoh(a)
+        k1, k2 = paper.TABLE_3[a]["K"]
+        l1, l2 = paper.TABLE_3[a]["L"]
         d_hat, v_hat = s_hat[a]
         u_fb = k1 * (ref[a][0] - d_hat) + k2 * (ref[a][1] - v_hat)
-        u_ff = ((1 - a1) / b1 * ref[a][1] + spec.T_S / b1 * uc[a] + bd1 / b1 * f_hat[a]) if feedforward else 0.0
+        u_ff = ((1 - a1) / b1 * ref[a][1] + paper.T_S / b1 * uc[a] + bd1 / b1 * f_hat[a]) if feedforward else 0.0
         u = u_fb + u_ff
-        assert abs(u) < spec.U_MAX, "this test is about the unclipped law"
+        assert abs(u) < paper.U_MAX, "this test is about the unclipped law"
         assert abs(u_fb) > 0.1 and (abs(u_ff) > 0.1 or not feedforward), "both parts must matter"
         assert out[f"f_d_hat_{a}"] == pytest.approx(f_hat[a], rel=1e-12, abs=1e-15)
         assert out[f"u_ff_{a}"] == pytest.approx(u_ff, rel=1e-12, abs=1e-12)
         assert out[f"u_{a}"] == pytest.approx(u, rel=1e-12, abs=1e-12)
         # (23): the observer keeps its W_d f_d_hat term whatever the feedforward switch says
         innovation = meas[a] - d_hat
-        assert out[f"{a}_est"] == pytest.approx(d_hat + spec.T_S * v_hat + l1 * innovation, rel=1e-14)
+        assert out[f"{a}_est"] == pytest.approx(d_hat + paper.T_S * v_hat + l1 * innovation, rel=1e-14)
         assert out[f"v_{a}_est"] == pytest.approx(a1 * v_hat + b1 * u - bd1 * f_hat[a] + l2 * innovation,
                                                   rel=1e-12, abs=1e-15)
     for a in ("x", "y"):
         th, om = xi_hat[a]
         innovation = inp[f"theta_{a}_meas"] - th
-        assert out[f"theta_{a}_est"] == pytest.approx(th + spec.T_S * om + spec.L_O[0] * innovation, rel=1e-14)
-        assert out[f"omega_{a}_est"] == pytest.approx(om + spec.L_O[1] * innovation, rel=1e-14)
+        assert out[f"theta_{a}_est"] == pytest.approx(th + paper.T_S * om + paper.L_O[0] * innovation, rel=1e-14)
+        assert out[f"omega_{a}_est"] == pytest.approx(om + paper.L_O[1] * innovation, rel=1e-14)
 
 
 def test_u_has_no_feed_through_from_the_measured_position():
@@ -173,8 +173,8 @@ def test_u_has_no_feed_through_from_the_measured_position():
     sample(twins[1], dict(inp, x_meas=inp["x_meas"] + 0.01))
     a, b = outputs(twins[0]), outputs(twins[1])
     assert a["u_x"] == b["u_x"]
-    assert b["x_est"] - a["x_est"] == pytest.approx(spec.TABLE_3["x"]["L"][0] * 0.01, rel=1e-9)
-    assert b["v_x_est"] - a["v_x_est"] == pytest.approx(spec.TABLE_3["x"]["L"][1] * 0.01, rel=1e-9)
+    assert b["x_est"] - a["x_est"] == pytest.approx(paper.TABLE_3["x"]["L"][0] * 0.01, rel=1e-9)
+    assert b["v_x_est"] - a["v_x_est"] == pytest.approx(paper.TABLE_3["x"]["L"][1] * 0.01, rel=1e-9)
 
 
 def test_first_sample_starts_the_observers_from_the_measurements():
@@ -186,7 +186,7 @@ def test_first_sample_starts_the_observers_from_the_measurements():
     out = outputs(model)
     # s_hat(0) = [d_meas(0), 0]: no position error, no innovation, so x_est(1) = x_meas(0)
     assert out["x_est"] == 0.3 and out["y_est"] == -0.2 and out["l_est"] == 0.45
-    assert out["u_x"] == pytest.approx(spec.zoh("x")[2] / spec.zoh("x")[1] * out["f_d_hat_x"], rel=1e-12)
+    assert out["u_x"] == pytest.approx(paper.zoh("x")[2] / paper.zoh("x")[1] * out["f_d_hat_x"], rel=1e-12)
     # xi_hat(0) = [theta_meas(0), 0] -> xi_hat(1) = [theta_meas(0), 0]
     assert (out["theta_x_est"], out["omega_x_est"]) == (0.02, 0.0)
     assert (out["theta_y_est"], out["omega_y_est"]) == (-0.03, 0.0)
@@ -197,12 +197,12 @@ def test_first_sample_starts_the_observers_from_the_measurements():
 def test_saturation_gives_exactly_u_max_and_the_observer_stays_consistent(sign):
     """A huge reference error: u = +-24 V exactly, and the observer is fed what was applied.
 
-    The test closes the loop of the x axis around the spec's discrete model with f_d equal to
+    The test closes the loop of the x axis around the paper's discrete model with f_d equal to
     the controller's f_d_hat: then the estimation error s - s_hat is identically zero, but
     only if the observer integrates the clipped u (the unclipped one is ~ 1e5 V here).
     """
     model = ControllerModel(ControllerParameters.paper())
-    A, B, W, C, K, L = spec.matrices("x")
+    A, B, W, C, K, L = paper.matrices("x")
     s = np.array([0.5, 0.0])
     inp = dict.fromkeys(INPUTS, 0.0)
     inp.update(y_meas=0.5, y_ref=0.5, l_meas=0.4, l_ref=0.4, x_ref=0.5 + sign * 100.0)
@@ -210,12 +210,12 @@ def test_saturation_gives_exactly_u_max_and_the_observer_stays_consistent(sign):
         inp["x_meas"] = s[0]
         sample(model, inp)
         out = outputs(model)
-        assert out["u_x"] == sign * spec.U_MAX       # exactly, not approximately
+        assert out["u_x"] == sign * paper.U_MAX       # exactly, not approximately
         s = A @ s + B[:, 0] * out["u_x"] + W[:, 0] * out["f_d_hat_x"]
         assert out["x_est"] == pytest.approx(s[0], abs=1e-12)
         assert out["v_x_est"] == pytest.approx(s[1], abs=1e-12)
     # the trolley runs at the drive's top speed K_e/B_e*24 V (minus the friction part)
-    v_top = (spec.zoh("x")[1] * spec.U_MAX * sign - spec.zoh("x")[2] * out["f_d_hat_x"]) / (1 - spec.zoh("x")[0])
+    v_top = (paper.zoh("x")[1] * paper.U_MAX * sign - paper.zoh("x")[2] * out["f_d_hat_x"]) / (1 - paper.zoh("x")[0])
     assert s[1] == pytest.approx(v_top, rel=1e-6)
 
 

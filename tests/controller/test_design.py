@@ -16,7 +16,7 @@ from controller_fmu.model import ControllerModel
 from controller_fmu.variables import VARIABLES
 from cranefmi.errors import ModelError
 
-from . import spec
+from . import paper
 
 
 @pytest.fixture(scope="module")
@@ -25,23 +25,23 @@ def designs():
 
 
 def test_defaults_are_the_papers_values():
-    """The table's start values are Table 1 / Table 3 of the spec (typed again in spec.py)."""
+    """The table's start values are Table 1 / Table 3 of the paper (typed again in paper.py)."""
     p = ControllerParameters.paper()
-    assert p.T_s == spec.T_S and p.m == spec.M_LOAD and p.g == spec.G and p.u_max == spec.U_MAX
+    assert p.T_s == paper.T_S and p.m == paper.M_LOAD and p.g == paper.G and p.u_max == paper.U_MAX
     assert p.feedforward is True
     for a in AXES:
-        for key, value in spec.TABLE_1[a].items():
+        for key, value in paper.TABLE_1[a].items():
             assert p.axis(key, a) == value, (a, key)
-        assert (p.axis("k1", a), p.axis("k2", a)) == spec.TABLE_3[a]["K"]
-        assert (p.axis("l1", a), p.axis("l2", a)) == spec.TABLE_3[a]["L"]
+        assert (p.axis("k1", a), p.axis("k2", a)) == paper.TABLE_3[a]["K"]
+        assert (p.axis("l1", a), p.axis("l2", a)) == paper.TABLE_3[a]["L"]
     for a in ("x", "y"):
-        assert (p.axis("l1_theta", a), p.axis("l2_theta", a)) == spec.L_O
+        assert (p.axis("l1_theta", a), p.axis("l2_theta", a)) == paper.L_O
     # every parameter of the table is a field of the parameter set and vice versa
     names = {v.name for v in VARIABLES if v.causality == "parameter"}
     assert names == set(vars(p))
 
 
-def test_zoh_of_the_x_axis_matches_the_spec_numbers(designs):
+def test_zoh_of_the_x_axis_matches_the_papers_numbers(designs):
     d = designs["x"]
     assert d.a1 == pytest.approx(0.8795, abs=5e-5)
     assert d.b1 == pytest.approx(1.752e-3, abs=5e-7)
@@ -51,11 +51,11 @@ def test_zoh_of_the_x_axis_matches_the_spec_numbers(designs):
 @pytest.mark.parametrize("axis", AXES)
 def test_zoh_equals_the_matrix_exponential(designs, axis):
     """Velocity row of the exact ZOH of J_e v' = -B_e v + K_e u - f_d, via expm of the augmented matrix."""
-    p = spec.TABLE_1[axis]
+    p = paper.TABLE_1[axis]
     J, Bv, K = p["J_e"], p["B_e"], p["K_e"]
     M = np.zeros((3, 3))
     M[0, 0], M[0, 1], M[0, 2] = -Bv / J, K / J, -1.0 / J
-    E = expm(M * spec.T_S)
+    E = expm(M * paper.T_S)
     d = designs[axis]
     assert d.a1 == pytest.approx(E[0, 0], rel=1e-12)
     assert d.b1 == pytest.approx(E[0, 1], rel=1e-12)
@@ -77,18 +77,18 @@ def test_feedforward_identities(designs, axis):
     """A_m - B Phi_ff = A, B_m = B Gamma_ff, B Lambda_ff = -W_d (paper section 4.2), to 1e-12.
 
     Phi_ff = [0, ff_velocity], Gamma_ff = ff_acceleration, Lambda_ff = ff_disturbance are the
-    core's gains; A_m, B_m (reference model (24)-(25)) and W_d are the spec's.
+    core's gains; A_m, B_m (reference model (24)-(25)) and W_d are the paper's.
     """
     d = designs[axis]
     A, B = np.array(d.A), np.array(d.B)
-    A_s, B_s, W_s, C_s, K_s, L_s = spec.matrices(axis)
-    A_m = np.array([[1.0, spec.T_S], [0.0, 1.0]])       # d_ref(k+1) = d_ref + T_s v_ref, v_ref(k+1) = v_ref + T_s uc
-    B_m = np.array([[0.0], [spec.T_S]])
+    A_s, B_s, W_s, C_s, K_s, L_s = paper.matrices(axis)
+    A_m = np.array([[1.0, paper.T_S], [0.0, 1.0]])       # d_ref(k+1) = d_ref + T_s v_ref, v_ref(k+1) = v_ref + T_s uc
+    B_m = np.array([[0.0], [paper.T_S]])
     Phi, Gamma, Lam = np.array([[0.0, d.ff_velocity]]), d.ff_acceleration, d.ff_disturbance
     np.testing.assert_allclose(A_m - B @ Phi, A, rtol=0, atol=1e-12)
     np.testing.assert_allclose(B * Gamma, B_m, rtol=0, atol=1e-12)
     np.testing.assert_allclose(B * Lam, -W_s, rtol=0, atol=1e-12)
-    # and the core's matrices are the spec's (W_d = [0, -bd1]^T enters the observer as -bd1)
+    # and the core's matrices are the paper's (W_d = [0, -bd1]^T enters the observer as -bd1)
     for mine, theirs in ((A, A_s), (B, B_s), (np.array([[0.0], [-d.bd1]]), W_s), (np.array(d.C), C_s),
                          (np.array(d.K), K_s), (np.array(d.L), L_s)):
         np.testing.assert_allclose(mine, theirs, rtol=1e-13, atol=0)
@@ -96,9 +96,9 @@ def test_feedforward_identities(designs, axis):
 
 @pytest.mark.parametrize("axis", AXES)
 def test_spectral_radii_of_the_papers_gains(axis):
-    A, B, W, C, K, L = spec.matrices(axis)
+    A, B, W, C, K, L = paper.matrices(axis)
     radii = [max(abs(np.linalg.eigvals(M))) for M in (A - B @ K, A - L @ C, A - B @ K - L @ C)]
-    np.testing.assert_allclose(radii, spec.SPECTRAL_RADII[axis], atol=0.006)
+    np.testing.assert_allclose(radii, paper.SPECTRAL_RADII[axis], atol=0.006)
     assert stability_problems(ControllerParameters.paper()) == []
 
 
@@ -116,7 +116,7 @@ def _worst_eigenvalue(M):
 ])
 def test_unstable_gains_are_refused_naming_axis_matrix_and_eigenvalue(axis, label, overrides):
     params = ControllerParameters.paper(**overrides(axis))
-    A, B, W, C, K, L = spec.matrices(axis)
+    A, B, W, C, K, L = paper.matrices(axis)
     K = np.array([[params.axis("k1", axis), params.axis("k2", axis)]])
     L = np.array([[params.axis("l1", axis)], [params.axis("l2", axis)]])
     M = {"A-B*K": A - B @ K, "A-L*C": A - L @ C, "A-B*K-L*C": A - B @ K - L @ C}
@@ -137,7 +137,7 @@ def test_unstable_gains_are_refused_naming_axis_matrix_and_eigenvalue(axis, labe
 @pytest.mark.parametrize("axis", ["x", "y"])
 def test_unstable_swing_observer_is_refused(axis):
     params = ControllerParameters.paper(**{f"l2_theta_{axis}": 500.0})
-    F = np.array([[1 - 1.0, spec.T_S], [-500.0, 1.0]])
+    F = np.array([[1 - 1.0, paper.T_S], [-500.0, 1.0]])
     worst = _worst_eigenvalue(F)
     assert abs(worst) >= 1.0
     with pytest.raises(ControllerError) as info:

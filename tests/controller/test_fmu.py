@@ -11,9 +11,9 @@ from controller_fmu.model import ControllerModel
 from controller_fmu.variables import INPUTS, L_MEAS_START, OUTPUTS
 from orchestration.cosim.fmu import ERROR, OK, WARNING
 
-from . import spec
+from . import paper
 
-H = spec.T_S
+H = paper.T_S
 CONTRACT_INPUTS = {"x_meas", "y_meas", "l_meas", "theta_x_meas", "theta_y_meas", "x_ref", "v_x_ref", "y_ref",
                    "v_y_ref", "l_ref", "v_l_ref", "a_x_cmd", "a_y_cmd", "a_l_cmd"}
 CONTRACT_OUTPUTS = {"u_x", "u_y", "u_l", "theta_x_est", "omega_x_est", "theta_y_est", "omega_y_est"}
@@ -149,8 +149,8 @@ def test_unstable_gains_are_refused_at_initialization(controller):
     inst.fmu.enterInitializationMode()
     inst.set(k1_y=-500.0)
     status = inst.status_of("exitInitializationMode")
-    A, B, W, C, K, L = spec.matrices("y")
-    eig = np.linalg.eigvals(A - B @ np.array([[-500.0, spec.TABLE_3["y"]["K"][1]]]))
+    A, B, W, C, K, L = paper.matrices("y")
+    eig = np.linalg.eigvals(A - B @ np.array([[-500.0, paper.TABLE_3["y"]["K"][1]]]))
     radius = max(abs(eig))
     _refused(inst, status, "axis y", "A-B*K", f"{radius:.6g}")
     # a doStep after the refusal is refused too, and the host survives

@@ -12,9 +12,9 @@ from controller_fmu.design import ControllerParameters
 from controller_fmu.model import ControllerModel
 from controller_fmu.variables import INPUTS, OUTPUTS
 
-from . import spec
+from . import paper
 
-T = spec.T_S
+T = paper.T_S
 QUANTUM = 2 * math.pi / 4096           # swing encoder resolution, 1.53 mrad
 
 
@@ -58,7 +58,7 @@ def predicted_error(amplitude, omega, k):
     a |H - 1| sin(w k T + arg(H - 1)) once the transient (poles at 0.5) has died out.
     """
     A_O = np.array([[1.0, T], [0.0, 1.0]])
-    L_O = np.array([[spec.L_O[0]], [spec.L_O[1]]])
+    L_O = np.array([[paper.L_O[0]], [paper.L_O[1]]])
     C_O = np.array([[1.0, 0.0]])
     F = A_O - L_O @ C_O
     z = np.exp(1j * omega * T)

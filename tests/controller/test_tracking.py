@@ -1,7 +1,7 @@
-r"""Axis-only closed loop around the spec's discrete model, with a known disturbance sequence.
+r"""Axis-only closed loop around the paper's discrete model, with a known disturbance sequence.
 
-The test simulates :math:`s(k+1) = A s(k) + B u(k) + W_d f_d(k)` (the spec's model, built in
-``spec.py``) under the core's :class:`AxisController`.  With the tracking error
+The test simulates :math:`s(k+1) = A s(k) + B u(k) + W_d f_d(k)` (the paper's model, built in
+``paper.py``) under the core's :class:`AxisController`.  With the tracking error
 :math:`e = s_{ref} - s` and the estimation error :math:`\tilde s = s - \hat s`, (22), (23),
 (27) and the identities of section 4.2 give
 
@@ -21,7 +21,7 @@ import pytest
 from controller_fmu.design import AxisDesign
 from controller_fmu.law import AxisController
 
-from . import spec
+from . import paper
 
 AXES = ("x", "y", "l")
 N = 400
@@ -35,8 +35,8 @@ def reference(n=N, accel=0.2, t_acc=40, t_const=150):
     d, v = np.zeros(n), np.zeros(n)
     d[0] = 0.3
     for k in range(n - 1):
-        d[k + 1] = d[k] + spec.T_S * v[k]
-        v[k + 1] = v[k] + spec.T_S * uc[k]
+        d[k + 1] = d[k] + paper.T_S * v[k]
+        v[k + 1] = v[k] + paper.T_S * uc[k]
     return d, v, uc
 
 
@@ -47,16 +47,16 @@ def disturbance(n=N):
 
 
 def controller(axis):
-    p = spec.TABLE_1[axis]
-    k1, k2 = spec.TABLE_3[axis]["K"]
-    l1, l2 = spec.TABLE_3[axis]["L"]
-    design = AxisDesign.from_physical(p["J_e"], p["B_e"], p["K_e"], spec.T_S, k1, k2, l1, l2)
-    return AxisController(design, spec.U_MAX, True)
+    p = paper.TABLE_1[axis]
+    k1, k2 = paper.TABLE_3[axis]["K"]
+    l1, l2 = paper.TABLE_3[axis]["L"]
+    design = AxisDesign.from_physical(p["J_e"], p["B_e"], p["K_e"], paper.T_S, k1, k2, l1, l2)
+    return AxisController(design, paper.U_MAX, True)
 
 
 def closed_loop(axis, f_d, f_hat):
     """Simulate; return tracking errors e (n x 2), estimation errors (n x 2) and u."""
-    A, B, W, C, K, L = spec.matrices(axis)
+    A, B, W, C, K, L = paper.matrices(axis)
     d_ref, v_ref, uc = reference()
     ctrl = controller(axis)
     s = np.array([d_ref[0], 0.0])          # the plant starts at rest where the reference starts
@@ -75,7 +75,7 @@ def closed_loop(axis, f_d, f_hat):
 def test_exact_disturbance_gives_exact_tracking(axis):
     f_d = disturbance()
     e, est, u = closed_loop(axis, f_d, f_d)
-    assert np.max(np.abs(u)) < 0.9 * spec.U_MAX, "the loop must stay linear"
+    assert np.max(np.abs(u)) < 0.9 * paper.U_MAX, "the loop must stay linear"
     assert np.max(np.abs(u)) > 1.0, "and do real work"
     assert np.max(np.abs(e[:, 0])) <= 1e-9
     assert np.max(np.abs(e[:, 1])) <= 1e-9
@@ -83,7 +83,7 @@ def test_exact_disturbance_gives_exact_tracking(axis):
 
 
 def error_system(axis):
-    A, B, W, C, K, L = spec.matrices(axis)
+    A, B, W, C, K, L = paper.matrices(axis)
     Phi = np.block([[A - B @ K, -B @ K], [np.zeros((2, 2)), A - L @ C]])
     G = np.vstack([-W, W])
     return Phi, G
@@ -95,7 +95,7 @@ def test_disturbance_mismatch_gives_the_error_the_error_dynamics_predict(axis):
     k = np.arange(N)
     mismatch = 1e-3 * np.sign(np.sin(0.05 * k + 0.3)) + 3e-4 * np.cos(0.4 * k)   # |.| <= 1.3e-3 N.m
     e, est, u = closed_loop(axis, f_d, f_d + mismatch)
-    assert np.max(np.abs(u)) < spec.U_MAX
+    assert np.max(np.abs(u)) < paper.U_MAX
     delta = -mismatch                                                              # f_d - f_hat
     Phi, G = error_system(axis)
     # exact prediction: z(k+1) = Phi z(k) + G delta(k), z(0) = 0

@@ -27,7 +27,7 @@ TABLE_3 = {
 }
 L_O = (1.0, 25.0)
 
-#: the spec's statement of the paper's spectral radii of A-BK, A-LC, A-BK-LC ("about")
+#: the paper's statement of the spectral radii of A-BK, A-LC, A-BK-LC ("about")
 SPECTRAL_RADII = {"x": (0.89, 0.87, 0.65), "y": (0.78, 0.77, 0.57), "l": (0.76, 0.66, 0.58)}
 
 
@@ -37,7 +37,7 @@ def r(axis):
 
 
 def zoh(axis, T=T_S):
-    """(a1, b1, bd1) of the spec's formulas."""
+    """(a1, b1, bd1) of the paper's formulas."""
     p = TABLE_1[axis]
     a1 = math.exp(-p["B_e"] * T / p["J_e"])
     return a1, p["K_e"] / p["B_e"] * (1 - a1), (1 - a1) / p["B_e"]
