@@ -18,7 +18,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from orchestration.viz.animate import animate  # noqa: E402
+from orchestration.viz import animate  # noqa: E402
 
 TIME_LIMIT_S = 60.0
 SIZE_LIMIT_MB = 15.0

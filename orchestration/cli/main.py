@@ -267,7 +267,7 @@ def _components_of(folder: Path):
 def _cmd_animate(args) -> int:
     """``crane animate RUN_DIR``: a 3D view of the rig from a run's results, as GIF or MP4."""
     from orchestration.store import folder as output
-    from orchestration.viz.animate import animate
+    from orchestration.viz import animate
 
     folder = Path(args.dir)
     with output.RunFolder(folder) as run_folder:

@@ -174,7 +174,7 @@ def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, 
             raise PostProcessingError(message) from None
         written = folder.commit(staged_files) + written
         if animate:
-            from orchestration.viz.animate import animate as draw_animation
+            from orchestration.viz import animate as draw_animation
 
             bar = Progress(f"{name} animation", unit="frames") if not quiet else None
             try:

@@ -1,4 +1,5 @@
-"""``orchestration.viz.animate``: frames drawn where the camera says, their number, partial runs, refusals.
+"""``orchestration.viz.animate`` (:mod:`orchestration.viz.animation`, :mod:`orchestration.viz.scene`): frames
+drawn where the camera says, their number, partial runs, refusals.
 
 The run is synthetic (0.4 s at h = 0.01 s): the trolley moves diagonally, the rope shortens and
 the load swings, so the load crosses a good part of the frame.  Its recorded position is the
@@ -14,9 +15,10 @@ from PIL import Image
 
 from cranefmi import contract
 from orchestration.cosim.errors import ConfigError
-from orchestration.cosim.master import Results
+from orchestration.cosim.results import Results
 from orchestration.store import folder as output
-from orchestration.viz import animate as anim
+from orchestration.viz import animation as anim
+from orchestration.viz.scene import LOAD_COLOUR, frame_count, frame_times, project
 
 H = 0.01
 N = 40                                     # rows 0..40: 0.4 s
@@ -79,7 +81,7 @@ def legend_pixels(scene):
             slice(int(scene.height - box.y1) - 1, int(scene.height - box.y0) + 2))
 
 
-def marker_centre(frame, colour=anim.LOAD_COLOUR, tol=40, outside=None):
+def marker_centre(frame, colour=LOAD_COLOUR, tol=40, outside=None):
     rgb = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)])
     mask = np.abs(frame - rgb).max(axis=-1) <= tol
     if outside is not None:
@@ -100,9 +102,9 @@ def test_load_marker_follows_the_projection_of_the_load(tmp_path):
     r = output.read_csv(folder / output.RESULTS)
     scene = anim.Scene(r, fps=10)
     legend = legend_pixels(scene)
-    times = anim.frame_times(0.0, 0.4, fps=10)
+    times = frame_times(0.0, 0.4, fps=10)
     assert len(frames) == len(times) == 5
-    expected = anim.project(np.column_stack(load_of(*state(times))), scene.camera)
+    expected = project(np.column_stack(load_of(*state(times))), scene.camera)
     found = np.array([marker_centre(f, outside=legend)[0] for f in frames])
     assert np.max(np.hypot(*(found - expected).T)) < 1.5, (found, expected)
     # the load really moves across the frame: the check is not one spot five times
@@ -117,9 +119,9 @@ def test_project_is_matplotlibs_projection():
     pts = np.random.default_rng(1).uniform([0, 0, -0.5], [1, 1, 0], size=(20, 3))
     xs, ys, _ = proj3d.proj_transform(pts[:, 0], pts[:, 1], pts[:, 2], ax.get_proj())
     display = ax.transData.transform(np.column_stack([xs, ys]))
-    uv = anim.project(pts, scene.camera)
+    uv = project(pts, scene.camera)
     assert np.allclose(uv[:, 0], display[:, 0]) and np.allclose(uv[:, 1], scene.height - display[:, 1])
-    assert np.allclose(anim.project(pts[0], scene.camera), uv[0])
+    assert np.allclose(project(pts[0], scene.camera), uv[0])
     scene.close()
 
 
@@ -137,14 +139,14 @@ def test_load_computed_from_the_swing_angles_when_not_recorded(tmp_path):
     path = anim.animate(run_folder(tmp_path, bare), fps=10)
     frames, _ = gif_frames(path)
     assert len(frames) == 5
-    rgb = np.array([int(anim.LOAD_COLOUR[i:i + 2], 16) for i in (1, 3, 5)])
+    rgb = np.array([int(LOAD_COLOUR[i:i + 2], 16) for i in (1, 3, 5)])
     assert not any((np.abs(f - rgb).max(axis=-1) <= 40).any() for f in frames)       # nor in the legend
 
 
 # -- frames --------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("fps, speed, frames", [(10, 1.0, 5), (10, 2.0, 3), (10, 0.5, 9), (25, 1.0, 11)])
 def test_frame_count_is_duration_times_fps_over_speed_plus_one(tmp_path, fps, speed, frames):
-    assert anim.frame_count(0.4, fps, speed) == frames == math.floor(0.4 * fps / speed + 1e-9) + 1
+    assert frame_count(0.4, fps, speed) == frames == math.floor(0.4 * fps / speed + 1e-9) + 1
     calls = []
     path = anim.animate(run_folder(tmp_path), out=tmp_path / "a.gif", fps=fps, speed=speed,
                         progress=lambda i, n: calls.append((i, n)))
@@ -156,7 +158,7 @@ def test_frame_count_is_duration_times_fps_over_speed_plus_one(tmp_path, fps, sp
         im.seek(i)
         durations.append(im.info["duration"])
     assert sum(durations) == pytest.approx(1000 * frames / fps, abs=10)
-    t = anim.frame_times(0.0, 0.4, fps, speed)
+    t = frame_times(0.0, 0.4, fps, speed)
     assert t[0] == 0.0 and t[-1] <= 0.4 + 1e-12 and np.allclose(np.diff(t), speed / fps)
 
 

@@ -11,7 +11,11 @@ import numpy as np
 import pytest
 
 from cranefmi import contract
-from orchestration.viz import plots
+from orchestration.crane.signals import G
+from orchestration.viz import layout, plots
+from orchestration.viz.figure import pyplot
+from orchestration.viz.load import goals
+from orchestration.viz.signals import load_position
 from tests.helpers.results import ESTIMATES, PLANNED, TRUE_STATE, H, N, record, results
 from tests.helpers.results import ZONES as ZONES_COLUMNS
 
@@ -48,7 +52,7 @@ def title(fig):
 
 
 def close(fig):
-    plots._plt().close(fig)
+    pyplot.close(fig)
 
 
 def test_every_figure_of_a_full_record(tmp_path):
@@ -218,28 +222,28 @@ def test_titles_name_the_run_and_the_foreign_fmus(file):
 
 def test_figures_pass_the_fmus_to_every_title(tmp_path, monkeypatch):
     titles = {}
-    save = plots._save
+    save = plots.stage_png
 
     def recording(fig, path):
         titles[path.name] = title(fig)
         return save(fig, path)
 
-    monkeypatch.setattr(plots, "_save", recording)
+    monkeypatch.setattr(plots, "stage_png", recording)
     plots.figures(results(record()), tmp_path, title="(t)", fmus={"controller": "My.fmu"})
     assert list(titles) == ALL
     assert all(text.endswith("\nFMUs: controller = My.fmu") for text in titles.values())
 
 
 def test_foreign_fmus():
-    assert plots.foreign_fmus(None) == {} and plots.foreign_fmus(OWN) == {}
-    assert plots.foreign_fmus({"plant": "a/CranePlanner.fmu"}) == {"plant": "CranePlanner.fmu"}   # another role's
-    assert plots.heading("Load swing", "", {"controller": "x/C.fmu"}) == "Load swing\nFMUs: controller = C.fmu"
+    assert layout.foreign_fmus(None) == {} and layout.foreign_fmus(OWN) == {}
+    assert layout.foreign_fmus({"plant": "a/CranePlanner.fmu"}) == {"plant": "CranePlanner.fmu"}   # another role's
+    assert layout.heading("Load swing", "", {"controller": "x/C.fmu"}) == "Load swing\nFMUs: controller = C.fmu"
 
 
 def test_own_fmus_are_the_built_ones():
     from orchestration.crane.fmus import CATALOGUE
 
-    assert plots.OWN_FMUS == {role: f"{CATALOGUE[role].model_name}.fmu" for role in contract.ROLES}
+    assert layout.OWN_FMUS == {role: f"{CATALOGUE[role].model_name}.fmu" for role in contract.ROLES}
 
 
 @pytest.mark.parametrize("file", ALL)
@@ -288,7 +292,7 @@ def test_zones_are_shaded_on_every_time_plot(file):
     for ax in fig.axes:
         spans = [p for p in ax.patches]
         assert len(spans) == 6, (file, ax)                 # 2 transitions x 3 zones
-        assert all(p.get_alpha() == plots.ZONE_ALPHA and p.get_zorder() == 0 for p in spans)
+        assert all(p.get_alpha() == layout.ZONE_ALPHA and p.get_zorder() == 0 for p in spans)
     first = fig.axes[0].patches[0]                             # samples 0-2 accelerate: [t_0, t_3)
     assert (first.get_x(), first.get_x() + first.get_width()) == pytest.approx((0.0, 3 * H), abs=1e-15)
     close(fig)
@@ -342,7 +346,7 @@ def test_fig09_limit_has_one_legend_entry():
 def test_swing_amplitude_values():
     r = results(record())
     fig = plots.draw("fig_swing_amplitude.png", r)
-    w = np.sqrt(plots.G / r[c("l")])
+    w = np.sqrt(G / r[c("l")])
     for line, a in zip(fig.axes[0].lines, "xy"):
         assert np.allclose(line.get_ydata(), np.degrees(np.hypot(r[c(f"theta_{a}")], r[c(f"omega_{a}")] / w)),
                            rtol=1e-15, atol=0)
@@ -350,8 +354,8 @@ def test_swing_amplitude_values():
 
 
 def test_goals_are_where_the_reference_rests():
-    assert plots.goals(results(record())) == [(1, 0.5, 0.0, 2.0), (2, 0.5, 0.5, 2.0)]
-    assert plots.goals(results(record(), drop=ZONES_COLUMNS)) == [(1, 0.5, 0.0, 2.0), (2, 0.5, 0.5, 2.0)]
+    assert goals(results(record())) == [(1, 0.5, 0.0, 2.0), (2, 0.5, 0.5, 2.0)]
+    assert goals(results(record(), drop=ZONES_COLUMNS)) == [(1, 0.5, 0.0, 2.0), (2, 0.5, 0.5, 2.0)]
     fig = plots.draw("fig_load_path_xy.png", results(record()))
     marks = [line for line in fig.axes[0].lines if line.get_marker() == "X"]
     assert [(list(m.get_xdata()), list(m.get_ydata())) for m in marks] == [([0.5], [0.0]), ([0.5], [0.5])]
@@ -361,15 +365,15 @@ def test_goals_are_where_the_reference_rests():
 
 def test_load_position_recorded_or_computed():
     cols = record()
-    xyz, how = plots.load_position(results(cols))
+    xyz, how = load_position(results(cols))
     assert how == "computed from plant.x, plant.y, plant.l, plant.theta_x, plant.theta_y"
     tx, ty, l = cols[c("theta_x")], cols[c("theta_y")], cols[c("l")]
     assert np.array_equal(xyz[:, 0], cols[c("x")] + l * np.sin(tx) * np.cos(ty))
     assert np.array_equal(xyz[:, 2], -l * np.cos(tx) * np.cos(ty))
     cols.update({c("load_x"): np.ones(N + 1), c("load_y"): np.zeros(N + 1), c("load_z"): -np.ones(N + 1)})
-    xyz, how = plots.load_position(results(cols))
+    xyz, how = load_position(results(cols))
     assert how == "recorded" and np.array_equal(xyz[:, 0], np.ones(N + 1))
-    xyz, how = plots.load_position(results(record(), drop=[c("theta_x"), c("theta_x_meas")]))
+    xyz, how = load_position(results(record(), drop=[c("theta_x"), c("theta_x_meas")]))
     assert xyz is None and how == "not recorded"
     fig = plots.draw("fig_load_path_xy.png", results(record(), drop=[c("theta_x"), c("theta_x_meas")]))
     assert "load" not in labels(fig.axes[0])

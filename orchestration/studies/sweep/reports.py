@@ -17,11 +17,13 @@ from pathlib import Path
 from typing import Callable, Iterable, Optional
 
 import numpy as np
+from matplotlib.ticker import MaxNLocator
 
 from orchestration.store.folder import RunFolder
 from orchestration.studies.sweep.cluster import SweepRun
 from orchestration.studies.sweep.spec import SweepSpec
 from orchestration.studies.sweep.worker import METRICS, Row
+from orchestration.viz.figure import pyplot, stage_png
 
 RUNS_CSV, FAILURES_CSV, SUMMARY_JSON, SWEEP_TOML = "runs.csv", "failures.csv", "summary.json", "sweep.toml"
 PARTIAL_CSV, ERROR_TXT = "runs.partial.csv", "error.txt"
@@ -148,11 +150,7 @@ def summarize(spec: SweepSpec, flat: list[dict], run: Optional[SweepRun] = None)
 # -- the figures -------------------------------------------------------------------------------------
 def figures(spec: SweepSpec, flat: list[dict], out: Path) -> dict[Path, Path]:
     """``hist_metrics.png`` and ``scatter_<metric>.png``, staged: {final: temporary}."""
-    from matplotlib.ticker import MaxNLocator
-
-    from orchestration.viz.plots import _plt, _save
-
-    plt = _plt()
+    plt = pyplot
     staged = {}
     complete = [r for r in flat if r["status"] == "complete"]
     fig, axes = plt.subplots(2, 3, figsize=(12, 7))
@@ -172,7 +170,7 @@ def figures(spec: SweepSpec, flat: list[dict], out: Path) -> dict[Path, Path]:
     axes.flat[-1].text(0.05, 0.95, "\n".join(f"{k}: {v}" for k, v in counts.items()), va="top", family="monospace")
     fig.suptitle(f"sweep {spec.name}: {len(flat)} runs, seed {spec.seed}")
     fig.subplots_adjust(left=0.06, right=0.98, top=0.9, bottom=0.08, hspace=0.4, wspace=0.3)
-    staged[out / "hist_metrics.png"] = _save(fig, out / "hist_metrics.png")
+    staged[out / "hist_metrics.png"] = stage_png(fig, out / "hist_metrics.png")
     # the drawn columns that vary (a fixed gust entry or the noise seed tells nothing here)
     params = [c for c in spec.columns if c != "plant.noise_seed"
               and len({r[c] for r in flat if r[c] is not None}) > 1]
@@ -203,7 +201,7 @@ def figures(spec: SweepSpec, flat: list[dict], out: Path) -> dict[Path, Path]:
         fig.subplots_adjust(left=0.08, right=0.98, top=1 - 0.6 / (2.8 * nrows), bottom=0.5 / (2.8 * nrows),
                             hspace=0.55, wspace=0.4)
         name = f"scatter_{m}.png"
-        staged[out / name] = _save(fig, out / name)
+        staged[out / name] = stage_png(fig, out / name)
     return staged
 
 

@@ -1,0 +1,130 @@
+"""What every figure of a run looks like: line styles, zone shading, titles, one legend below the
+axes and the footnote under it.
+
+* **Legends** sit outside the axes, in one figure legend below them, so they never cover data
+  (:func:`finish`).
+* **Titles** name the run, and the FMUs that ran when they are not the project's own
+  (:func:`heading`, :func:`foreign_fmus`).
+* The x (travelling) and y (traversing) axes, and the hoist l, have their own colour and line
+  style in every figure (:data:`AXIS_STYLE`), so coinciding lines stay visible.
+"""
+from __future__ import annotations
+
+import textwrap
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, Optional
+
+import matplotlib.patches as mpatches
+from matplotlib.artist import Artist
+from matplotlib.figure import Figure
+from matplotlib.layout_engine import ConstrainedLayoutEngine
+from matplotlib.legend import Legend
+from matplotlib.text import Text
+
+from cranefmi import contract
+from orchestration.viz.figure import pyplot
+
+__all__ = ["OWN_FMUS", "AXIS_STYLE", "ZONE_STYLE", "MOTION_STYLE", "ZONE_ALPHA", "TIME", "MARGIN", "foreign_fmus",
+           "heading", "new_figure", "finish"]
+
+#: the project's own FMU of every role; :func:`foreign_fmus` names the others in the titles
+OWN_FMUS = {"plant": "CranePlant.fmu", "controller": "CraneController.fmu", "planner": "CranePlanner.fmu"}
+
+#: line style of each axis
+AXIS_STYLE = {"x": {"color": "tab:blue", "ls": "-"},
+              "y": {"color": "tab:orange", "ls": "--"},
+              "l": {"color": "tab:green", "ls": "-."}}
+#: shading of the planner's zones: {zone: (label, colour)}, and of a transition found from the motion
+ZONE_STYLE = {1: ("accelerating", "tab:green"), 2: ("constant velocity", "tab:blue"), 3: ("decelerating", "tab:red")}
+MOTION_STYLE = ("moving (from the reference motion)", "tab:gray")
+ZONE_ALPHA = 0.09
+#: the label of every time axis
+TIME = "time [s]"
+#: figure fraction between the bottom edge, the footnote and the legend
+MARGIN = 0.004
+
+
+def foreign_fmus(fmus: Optional[Mapping[str, object]]) -> dict[str, str]:
+    """``{role: file name}`` of the FMUs in ``fmus`` ({role: path or file name}) that are not the
+    project's own (:data:`OWN_FMUS`), roles in the contract's order."""
+    if not fmus:
+        return {}
+    roles = [r for r in contract.ROLES if r in fmus] + [r for r in fmus if r not in contract.ROLES]
+    out = {}
+    for role in roles:
+        name = Path(str(fmus[role])).name
+        if name != OWN_FMUS.get(role):
+            out[role] = name
+    return out
+
+
+def heading(name: str, title: str = "", fmus: Optional[Mapping[str, object]] = None) -> str:
+    """A figure's title: what it shows, the run, and the FMUs that are not the project's own."""
+    text = f"{name} {title}".strip()
+    foreign = foreign_fmus(fmus)
+    if foreign:
+        text += "\nFMUs: " + "; ".join(f"{role} = {file}" for role, file in foreign.items())
+    return text
+
+
+def new_figure(rows: int = 1, cols: int = 1, figsize: tuple[float, float] = (9, 4), **kw: Any) -> tuple[Figure, Any]:
+    """A figure and its grid of axes (always 2D), laid out by matplotlib's constrained layout."""
+    return pyplot.subplots(rows, cols, figsize=figsize, layout="constrained", squeeze=False, **kw)
+
+
+def _legend(fig: Figure, shaded: list[str], ncols: int) -> Optional[Legend]:
+    """One legend for the figure: the lines of every axes (each label once), then the zones."""
+    handles: list[Artist] = []
+    labels: list[str] = []
+    for ax in fig.axes:
+        for artist in ax.get_legend_handles_labels()[0]:
+            label = str(artist.get_label())
+            if label and not label.startswith("_") and label not in labels:
+                handles.append(artist)
+                labels.append(label)
+    styles = dict(ZONE_STYLE.values())
+    styles[MOTION_STYLE[0]] = MOTION_STYLE[1]
+    for label in shaded:
+        handles.append(mpatches.Patch(color=styles[label], alpha=min(1.0, 3 * ZONE_ALPHA), lw=0))
+        labels.append(f"{label} zone" if label in dict(ZONE_STYLE.values()) else label)
+    if not handles:
+        return None
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    for n in range(min(ncols, len(handles)), 0, -1):       # as many columns as fit in the figure's width
+        legend = fig.legend(handles, labels, loc="lower center", ncols=n, fontsize="small", frameon=False)
+        if n == 1 or legend.get_window_extent(renderer).width <= 0.98 * fig.bbox.width:
+            return legend
+        legend.remove()
+    return None
+
+
+def _footnote(fig: Figure, text: Optional[str]) -> Optional[Text]:
+    """The footnote at the bottom-left corner, wrapped to the figure's width; None without text."""
+    if text is None:
+        return None
+    note = fig.text(0.01, MARGIN, text, fontsize=7, va="bottom", ha="left")
+    width = note.get_window_extent(fig.canvas.get_renderer()).width  # type: ignore[attr-defined]
+    if width > 0.97 * fig.bbox.width:
+        chars = max(20, int(len(text) * 0.97 * fig.bbox.width / width))
+        note.set_text("\n".join(textwrap.wrap(text, chars, break_on_hyphens=False)))
+    return note
+
+
+def finish(fig: Figure, shaded: list[str], footnote: Optional[str] = None, ncols: int = 6) -> None:
+    """Legend and footnote below the axes: the footnote at the bottom, the legend above it, and the
+    axes (with their labels) laid out above both, so that neither covers any data.
+
+    ``shaded``: the zone labels shaded on the axes, in order (they join the legend)."""
+    legend, note = _legend(fig, shaded, ncols), _footnote(fig, footnote)
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    height = fig.bbox.height
+    y = MARGIN
+    if note is not None:
+        y += note.get_window_extent(renderer).height / height + MARGIN
+    if legend is not None:
+        legend.set_bbox_to_anchor((0.5, y), transform=fig.transFigure)
+        y += legend.get_window_extent(renderer).height / height + 2 * MARGIN
+    engine = fig.get_layout_engine()
+    assert isinstance(engine, ConstrainedLayoutEngine)     # every figure is made with this layout
+    engine.set(rect=(0.0, y, 1.0, 1.0 - y))
