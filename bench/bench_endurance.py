@@ -20,6 +20,7 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 
 from orchestration.cosim.master import Master  # noqa: E402
+from orchestration.cosim.observers import RowSink  # noqa: E402
 from orchestration.crane.scenarios import paper_case  # noqa: E402
 from orchestration.store.folder import CsvSink  # noqa: E402
 
@@ -60,7 +61,7 @@ def main():
     csv = CsvSink(args.csv, cfg.step_size) if args.csv else None
     monitor = Monitor(csv)
     start = time.perf_counter()
-    results = Master(cfg).run(sink=monitor, window=WINDOW)
+    results = Master(cfg).run([RowSink(monitor, window=WINDOW)])
     wall = time.perf_counter() - start
     if csv is not None:
         csv.finish()

@@ -45,10 +45,10 @@ def child(steps: int, out: Path, fmus=None, output_interval=None) -> dict:
     started = time.perf_counter()
     master = Master(cfg)
     recorder = Recorder(out / "results.csv", cfg.step_size, cfg.start_time,
-                        output_interval=cfg.step_size if output_interval is None else output_interval)
+                        output_interval=cfg.step_size if output_interval is None else output_interval, window=WINDOW)
     recorder.check(recorded_columns(master))
     try:
-        results = master.run(sink=recorder, window=WINDOW)
+        results = master.run([recorder])
     except BaseException:
         recorder.abandon(None)
         raise

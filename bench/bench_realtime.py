@@ -41,7 +41,7 @@ def main():
         os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(10))
     cfg = paper_case("fast", "III")
     cfg.stop_when, cfg.stop_time = None, cfg.start_time + args.steps * cfg.step_size
-    pacer = Pacer(args.factor, cfg.step_size, strict=args.strict, t0=cfg.start_time)
+    pacer = Pacer(args.factor, cfg.step_size, strict=args.strict, t0=cfg.start_time, window=args.window)
     print(f"fast Scenario III, {args.steps} steps of {cfg.step_size} s at {args.factor:g}x real time "
           f"({args.steps * cfg.step_size / args.factor:.1f} s of wall time), window {args.window}"
           f"{', SCHED_FIFO' if args.fifo else ''} ...", flush=True)
@@ -51,7 +51,7 @@ def main():
         master = Master(cfg)
         started = time.perf_counter()
         try:
-            master.run(sink=recorder, window=args.window, pacer=pacer)
+            master.run([recorder, pacer])
             recorder.finish()
         except SimulationError as err:
             print(f"stopped: {err}")

@@ -20,7 +20,7 @@ from orchestration.cosim.progress import Progress
 from orchestration.crane.scenarios import ROLES, load_scenario_file, paper_case, parse_rename
 from orchestration.interop.ssp import SspSystem
 from orchestration.store.recorder import parse_record
-from orchestration.studies.experiments import ENGINES, PostProcessingError, RefusedError, run_case
+from orchestration.studies.experiments import ENGINES, PostProcessingError, RefusedError, compare, run_case
 
 DEFAULT_OUT = Path("results")
 
@@ -33,8 +33,6 @@ EXIT_CODES_HELP = ("exit codes: 0 ok; 1 the simulation (or its post-processing) 
 
 
 def _cmd_compare(args) -> int:
-    from orchestration.studies.experiments import compare
-
     out = Path(args.out) if args.out else DEFAULT_OUT / "compare"
     for path in compare(out, args.coupling or "gauss-seidel", figures=not args.no_figures):
         print(f"wrote {path}")

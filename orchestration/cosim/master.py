@@ -17,6 +17,11 @@ Recording
     [t_k, t_k+1], time-stamped t_k+1.  A discrete component's row k+1 is what it holds over
     that step (its sample-k output); the plant's is its state at t_k+1.
 
+Observers
+    ``Master(config).run([recorder, progress, ...])``: what records, shows or paces the run is
+    an :class:`~orchestration.cosim.observers.Observer` of it; ``Master(config).run()`` has none
+    and returns every row.
+
 Kept instances
     ``Master(config).run(session=s)`` runs on the instances a :class:`Session` keeps from one
     run to the next (``fmi2Reset`` in between, then the run's own parameters) instead of
@@ -28,24 +33,21 @@ import signal
 import threading
 import time as _time
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable, Optional
+from typing import Optional, Sequence
 
 import numpy as np
 
 from orchestration.cosim import interrupts
-from orchestration.cosim.config import COUPLINGS, MAX_STEPS, Schedule, SystemConfig, check_stop_time, coerce
-from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
+from orchestration.cosim.config import SystemConfig, coerce
+from orchestration.cosim.errors import ConfigError, Interrupted, RunInterrupted, SimulationError
 from orchestration.cosim.fmu import FATAL, FmuInstance, open_instance
+from orchestration.cosim.observers import Observer, Observers, Run
 from orchestration.cosim.results import Results
-from orchestration.cosim.stepper import Component, Stepper
+from orchestration.cosim.stepper import Component, Hooks, Stepper
 from orchestration.cosim.system import ComponentInfo
 from orchestration.cosim.validation import System, validate
 
-if TYPE_CHECKING:
-    from orchestration.cosim.pacing import Pacer
-
-__all__ = ["Master", "Session", "SystemConfig", "Schedule", "Results", "SimulationError", "RunInterrupted",
-           "COUPLINGS", "MAX_STEPS", "check_stop_time", "coerce", "Stepper"]
+__all__ = ["Master", "Session"]
 
 
 class Master:
@@ -93,21 +95,27 @@ class Master:
             for c in components:
                 c.instance.close()
 
-    # -- run ------------------------------------------------------------------------------
-    def run(self, progress: Optional[Callable[[float, float], None]] = None,
-            sink: Optional[Callable[[int, list[str], np.ndarray], None]] = None,
-            window: int = 4096, session: Optional["Session"] = None, pacer: Optional["Pacer"] = None) -> Results:
-        """Run to the stop time (or until ``stop_when``).
+    def columns(self) -> list[str]:
+        """The columns a run records, known before it runs: every Real, Integer and Boolean output
+        of every component, ``<component>.<variable>`` (the rows' order may differ)."""
+        out = []
+        for kinds in (("Real",), ("Integer",), ("Boolean",)):
+            for info in self.infos:
+                out += [f"{info.name}.{port.key}" for port in info.ports("output").values() if port.type in kinds]
+        return list(dict.fromkeys(out))
 
-        With ``sink``, a callable ``sink(first_row, columns, data)``, the recorded rows are
-        handed over in blocks of ``window`` steps as the run goes (memory stays constant) and
-        the returned Results hold no rows.  Every instance is freed whatever happens (with
-        ``session``: given back to it, see :class:`Session`).  A
-        component failure raises :class:`SimulationError`, an interrupt (SIGINT, SIGTERM)
-        :class:`RunInterrupted`; both carry the partial results (``err.results``, marked
-        incomplete) and ``err.during_startup`` (True if it came before the first step).
-        ``pacer`` (an :class:`orchestration.cosim.pacing.Pacer`) paces the steps to the wall clock;
-        its report goes into ``results.meta["realtime"]``.
+    # -- run ------------------------------------------------------------------------------
+    def run(self, observers: Sequence[Observer] = (), *, session: Optional["Session"] = None) -> Results:
+        """Run to the stop time (or until ``stop_when``), telling ``observers`` as it goes.
+
+        With an observer that ``records`` (:mod:`orchestration.cosim.observers`), the rows are
+        handed over in windows as the run goes (memory stays constant) and the returned Results
+        hold none once a window was handed over (a run shorter than a window keeps them); without
+        one they hold every row.  Every instance is freed whatever happens
+        (with ``session``: given back to it, see :class:`Session`).  A component failure raises
+        :class:`SimulationError`, an interrupt (SIGINT, SIGTERM) :class:`RunInterrupted`; both
+        carry the partial results (``err.results``, marked incomplete) and ``err.during_startup``
+        (True if it came before the first step).  The observers see the end first, partial or not.
         """
         cfg = self.config
         h, t0 = cfg.step_size, cfg.start_time
@@ -115,40 +123,21 @@ class Master:
         n_max = int(round((horizon - t0) / h))
         if n_max < 1:
             raise ConfigError(f"stop time {horizon} must be at least one step after the start {t0}")
+        watch = Observers(observers)
         components: list[Component] = []
         started = _time.perf_counter()
         self.startup_time = None
-        stepper = None
-        k = 0
+        stepper: Optional[Stepper] = None
         failure: Optional[BaseException] = None
         # SIGINT/SIGTERM are recorded, never raised inside an FMU's code; the loop stops
         # between steps (see orchestration.cosim.interrupts)
         with interrupts.deferred():
             try:
-                self._initialize(components, t0, session)
-                interrupts.check()
-                stepper = Stepper(components, self.connections, cfg.coupling, cfg.schedules, t0, h, self.stop_when)
-                stepper.recorder.allocate(window + 1 if sink is not None else n_max + 1)
-                self.startup_time = _time.perf_counter() - started
-                if pacer is not None and pacer.swing is None:
-                    from orchestration.cosim.pacing import swing_reader
-
-                    pacer.swing = swing_reader(stepper)
-                k = stepper.loop(t0, h, n_max, progress, _deduplicated(sink) if sink is not None else None,
-                                 interrupts.pending, pace=pacer.wait if pacer is not None else None,
-                                 paced=pacer.done if pacer is not None else None)
-            except (SimulationError, KeyboardInterrupt, interrupts.Interrupted) as caught:
+                stepper = self._start(components, session, watch, n_max, started)
+                k = stepper.loop(t0, h, n_max, self._hooks(stepper, watch))
+            except (SimulationError, KeyboardInterrupt, Interrupted) as caught:
                 failure = caught
-                k = stepper.steps_done if stepper is not None else 0
-                err: SimulationError | RunInterrupted = (
-                    caught if isinstance(caught, SimulationError)
-                    else RunInterrupted(t0 + k * h, getattr(caught, "signum", signal.SIGINT)))
-                # a refusal before the first step is the configuration's (a parameter out of range);
-                # both kinds carry what was recorded (the CLI keeps it as results.partial.csv)
-                partial = self._results(stepper, t0, h, k, False, _time.perf_counter() - started, str(err))
-                if pacer is not None:
-                    partial.meta["realtime"] = pacer.report()
-                raise err.carrying(partial, during_startup=stepper is None) from None
+                raise self._failed(caught, stepper, watch, started) from None
             except BaseException as err:
                 failure = err
                 raise
@@ -158,13 +147,58 @@ class Master:
                         c.instance.close()
                 else:
                     session.give_back(components, failure)
-        results = self._results(stepper, t0, h, k, True, _time.perf_counter() - started, None)
-        if pacer is not None:
-            results.meta["realtime"] = pacer.report()
+        results = self._results(stepper, k, True, _time.perf_counter() - started, None)
+        watch.finished(results)
         return results
 
-    def _results(self, stepper: Optional[Stepper], t0, h, k, complete, wall, error) -> Results:
-        rec = stepper.recorder if stepper is not None else None
+    def _start(self, components: list[Component], session: Optional["Session"], watch: Observers, n_max: int,
+               started: float) -> Stepper:
+        """Initialize the components, lay out the rows (a window, or the whole run) and tell the observers."""
+        cfg = self.config
+        self._initialize(components, cfg.start_time, session)
+        interrupts.check()
+        stepper = Stepper(components, self.connections, cfg.coupling, cfg.schedules, cfg.start_time,
+                          cfg.step_size, self.stop_when)
+        stepper.buffer.allocate((watch.window if watch.window is not None else n_max) + 1)
+        self.startup_time = _time.perf_counter() - started
+        columns = stepper.buffer.columns + stepper.buffer.disc_columns
+        watch.started(Run(tuple(dict.fromkeys(columns)), cfg.start_time, cfg.step_size, n_max, stepper.reader))
+        return stepper
+
+    def _hooks(self, stepper: Stepper, watch: Observers) -> Hooks:
+        """What the loop calls for ``watch`` (nothing at all for no observers)."""
+        rows = None
+        if watch.recording:
+            columns = stepper.buffer.columns + stepper.buffer.disc_columns
+            keep = _unique_columns(columns)
+            unique = [columns[i] for i in keep]
+
+            def rows(first: int, _columns: list[str], data: np.ndarray) -> None:
+                # an output feeding two components is in the rows twice: each column goes once
+                watch.rows(first, unique, data[:, keep] if len(keep) < data.shape[1] else data)
+
+        return Hooks(before=watch.before, after=watch.after, stepped=watch.stepped if watch.all else None,
+                     every=int(round(1.0 / self.config.step_size)), rows=rows, interrupted=interrupts.pending)
+
+    def _failed(self, caught: BaseException, stepper: Optional[Stepper], watch: Observers,
+                started: float) -> SimulationError | RunInterrupted:
+        """The error a failed run raises, carrying what was recorded; the observers see the end."""
+        cfg = self.config
+        k = stepper.steps_done if stepper is not None else 0
+        err: SimulationError | RunInterrupted = (
+            caught if isinstance(caught, SimulationError)
+            else RunInterrupted(cfg.start_time + k * cfg.step_size, getattr(caught, "signum", signal.SIGINT)))
+        # a refusal before the first step is the configuration's (a parameter out of range);
+        # both kinds carry what was recorded (the CLI keeps it as results.partial.csv)
+        partial = self._results(stepper, k, False, _time.perf_counter() - started, str(err))
+        watch.finished(partial)
+        return err.carrying(partial, during_startup=stepper is None)
+
+    def _results(self, stepper: Optional[Stepper], k: int, complete: bool, wall: float,
+                 error: Optional[str]) -> Results:
+        cfg = self.config
+        h, t0 = cfg.step_size, cfg.start_time
+        rec = stepper.buffer if stepper is not None else None
         if rec is not None and rec.base == 0 and k < rec.real.shape[0]:
             columns, data = rec.data(k + 1)
         elif rec is not None:
@@ -177,7 +211,7 @@ class Master:
             data = data[:, keep]
         return Results(time=t0 + h * np.arange(data.shape[0]), columns=[columns[i] for i in keep],
                        data=data, complete=complete, wall_time=wall, steps=k, error=error,
-                       meta={"coupling": self.config.coupling, "step_size": h,
+                       meta={"coupling": cfg.coupling, "step_size": h,
                              "components": {i.name: str(i.path) for i in self.infos},
                              # unpacking, loading and initializing the FMUs, before the first step
                              "startup_s": self.startup_time, **self.report()})
@@ -267,7 +301,7 @@ class Session:
         """The instances of a run that ended with ``failure`` (None: it completed)."""
         for c in components:
             inst = c.instance
-            usable = (failure is None or isinstance(failure, interrupts.Interrupted)
+            usable = (failure is None or isinstance(failure, Interrupted)
                       or (isinstance(failure, SimulationError)
                           and (failure.component != c.name or failure.status < FATAL)))
             if not usable:
@@ -291,15 +325,8 @@ class Session:
         self.close()
 
 
-def _deduplicated(sink):
-    """The sink, handed each column once (an output feeding two components is recorded twice)."""
-    def forward(first, columns, data):
-        keep = _unique_columns(columns)
-        sink(first, [columns[i] for i in keep], data[:, keep])
-    return forward
-
-
-def _unique_columns(columns):
+def _unique_columns(columns: list[str]) -> list[int]:
+    """The index of each column's first occurrence."""
     seen, keep = set(), []
     for i, c in enumerate(columns):
         if c not in seen:

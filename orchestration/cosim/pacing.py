@@ -3,8 +3,9 @@
 A :class:`Pacer` holds the master to the wall clock: with ``h`` the simulated step and ``F`` the
 real-time factor, the *budget* of a step is ``b = h / F`` of wall time, and step ``k`` is
 *scheduled* to start at ``S_k = T_0 + k b``, ``T_0`` being the moment step 0 was released.  The
-master calls :meth:`Pacer.wait` before step ``k`` and :meth:`Pacer.done` after it (two plain
-callables, ``pace(k)`` and ``paced(k)``, so that the stepper needs to know nothing of pacing).
+pacer is an observer of the run (:mod:`orchestration.cosim.observers`) with a hook around every
+step: the master calls :meth:`Pacer.wait` before step ``k`` and :meth:`Pacer.done` after it, so
+that the stepper needs to know nothing of pacing.
 
 Waiting
     :meth:`~Pacer.wait` sleeps until 1 ms before ``S_k`` (``time.sleep``, in slices of at most
@@ -44,6 +45,12 @@ Strict mode
     :meth:`~Pacer.done`, a :class:`~orchestration.cosim.fmu.SimulationError`, so the master's failure
     path keeps the partial results (the late step included: its results are valid, only late)
     and the command ends with one line and exit code 1.
+
+Status line
+    :class:`LiveStatus`, another observer, redraws one line on the terminal (:class:`StatusLine`)
+    at most every 0.25 s of wall time: the simulated time, the measured factor, the late steps,
+    and what its *gauges* show (observers with a ``text()``, e.g. the crane's swing,
+    :class:`orchestration.crane.status.SwingGauge`).
 """
 from __future__ import annotations
 
@@ -51,13 +58,12 @@ import math
 import sys
 import time
 from itertools import accumulate
-from typing import TYPE_CHECKING, Callable, Optional
+from typing import Callable, Optional, Protocol, Sequence
 
 from orchestration.cosim import interrupts
-from orchestration.cosim.errors import ConfigError, DeadlineMissed
-
-if TYPE_CHECKING:
-    from orchestration.cosim.stepper import Stepper
+from orchestration.cosim.errors import ConfigError, DeadlineMissed, Interrupted
+from orchestration.cosim.observers import Observer, Run
+from orchestration.cosim.results import Results
 
 #: the real-time factors accepted: slower than 1/1000 a 0.01 s step would last over 10 s of wall
 #: time; faster than 1000x its budget (10 us) is far below what one step of the FMUs costs
@@ -148,7 +154,7 @@ class LatenessHistogram:
         return self.max
 
 
-class Pacer:
+class Pacer(Observer):
     """Paces the steps of a run to the wall clock (the module docstring defines the terms).
 
     Parameters
@@ -160,21 +166,19 @@ class Pacer:
     clock : a monotonic clock in integer nanoseconds (default ``time.perf_counter_ns``).
     sleep : sleeps a number of seconds (default ``time.sleep``).
     interrupted : asked between the slices of a long sleep; a signal it reports raises
-        :class:`orchestration.cosim.interrupts.Interrupted` (default: the deferred SIGINT/SIGTERM).
-    display : called with the status line (:meth:`status`) at most every ``refresh_s`` of wall
-        time, after a step (e.g. a :class:`StatusLine`); None: no status line.
-    swing : returns the current swing [deg] for the status line (e.g. :func:`swing_reader`), or
-        None when the system has none.
+        :class:`orchestration.cosim.errors.Interrupted` (default: the deferred SIGINT/SIGTERM).
+    window : the most steps between two hand-overs of rows to the recording observers.
 
     One pacer per run: ``wait(k)`` before step k and ``done(k)`` after it, for k = 0, 1, ...;
-    the first ``wait`` fixes ``T_0`` (and returns at once).
+    the first ``wait`` fixes ``T_0`` (and returns at once).  As an observer it asks for small
+    windows (:data:`WINDOW` steps), and puts its :meth:`report` into ``results.meta["realtime"]``.
     """
 
-    def __init__(self, factor, h: float, strict: bool = False, t0: float = 0.0,
+    per_step = True
+
+    def __init__(self, factor: str | float, h: float, strict: bool = False, t0: float = 0.0,
                  clock: Callable[[], int] = time.perf_counter_ns, sleep: Callable[[float], None] = time.sleep,
-                 interrupted: Optional[Callable[[], Optional[int]]] = interrupts.pending,
-                 display: Optional[Callable[[str], None]] = None,
-                 swing: Optional[Callable[[], Optional[float]]] = None, refresh_s: float = REFRESH_S):
+                 interrupted: Optional[Callable[[], Optional[int]]] = interrupts.pending, window: int = WINDOW):
         self.factor = check_factor(factor)
         h = float(h)
         if not math.isfinite(h) or h <= 0:
@@ -182,8 +186,7 @@ class Pacer:
         self.h, self.strict, self.t0 = h, bool(strict), float(t0)
         self.budget_ns = h * _NS / self.factor
         self.clock, self.sleep, self.interrupted = clock, sleep, interrupted
-        self.display, self.swing = display, swing
-        self.refresh_ns = int(refresh_s * _NS)
+        self.window = window
         self.start_ns: Optional[int] = None     # T_0
         self.lateness = LatenessHistogram()
         self.steps = 0                          # steps done
@@ -197,7 +200,6 @@ class Pacer:
         self._step: Optional[int] = None        # the step released by wait, not yet done
         self._started_ns = 0                    # A_k of the latest step started
         self._last_k = 0                        # and its number
-        self._shown_ns: Optional[int] = None
 
     # -- the two hooks --------------------------------------------------------------------------
     def scheduled(self, k: int) -> int:
@@ -219,7 +221,7 @@ class Pacer:
             if self.interrupted is not None:
                 signum = self.interrupted()
                 if signum is not None:
-                    raise interrupts.Interrupted(signum)
+                    raise Interrupted(signum)
             now = clock()
         while now < target:
             now = clock()
@@ -231,7 +233,7 @@ class Pacer:
 
     def done(self, k: int) -> None:
         """After step ``k``: its computation time, and whether it ended after its slot (then
-        :class:`DeadlineMissed` in strict mode); redraws the status line when it is due."""
+        :class:`DeadlineMissed` in strict mode)."""
         now = self.clock()
         if self._step != k:
             raise RuntimeError(f"Pacer.done({k}) without Pacer.wait({k})")
@@ -251,9 +253,13 @@ class Pacer:
                 self.max_overrun_ns = overrun
             if self.strict:
                 raise DeadlineMissed(k, self.t0 + k * self.h, overrun, self.budget_ns, self.factor)
-        if self.display is not None and (self._shown_ns is None or now - self._shown_ns >= self.refresh_ns):
-            self._shown_ns = now
-            self.display(self.status(self.t0 + (k + 1) * self.h, self.swing() if self.swing else None))
+
+    # the observer's hooks: the master calls them around every step
+    before_step = wait
+    after_step = done
+
+    def finished(self, results: Results) -> None:
+        results.meta["realtime"] = self.report()
 
     # -- what it measured -----------------------------------------------------------------------
     def measured_factor(self) -> Optional[float]:
@@ -263,13 +269,13 @@ class Pacer:
             return None
         return self._last_k * self.h * _NS / (self._started_ns - self.start_ns)
 
-    def status(self, t: float, swing_deg: Optional[float]) -> str:
-        """The live status line: simulated time, measured real-time factor, swing, late steps."""
+    def status(self, t: float, *gauges: str) -> str:
+        """The live status line: simulated time, measured real-time factor, the gauges' texts
+        (e.g. ``swing  1.23 deg``), late steps."""
         measured = self.measured_factor()
         rate = "  --" if measured is None else f"{measured:4.2f}"
-        swing = "   --" if swing_deg is None or not math.isfinite(swing_deg) else f"{swing_deg:5.2f}"
-        return (f"t = {t:8.2f} s | real time x{rate} (target x{self.factor:g}) | swing {swing} deg "
-                f"| late steps {self.late_steps}")
+        shown = "".join(f" | {text}" for text in gauges)
+        return f"t = {t:8.2f} s | real time x{rate} (target x{self.factor:g}){shown} | late steps {self.late_steps}"
 
     def report(self) -> dict:
         """The pacing of the run so far, for ``metrics.json`` (times in ms, to the microsecond)."""
@@ -304,26 +310,6 @@ def summary_line(report: dict) -> str:
             f"mean load {report['mean_load']:.3f} of the {report['budget_ms']:g} ms budget")
 
 
-def swing_reader(stepper: "Stepper", component: str = "plant") -> Optional[Callable[[], float]]:
-    """A function returning the current swing, ``max(|theta_x|, |theta_y|)`` [deg] of
-    ``component``, read from the stepper's latest recorded row; None if it has no such outputs.
-
-    The latest row is ``stepper.steps_done - stepper.recorder.base`` (the stepper's row counter
-    and step counter move together, and a window roll moves ``base``)."""
-    recorder = stepper.recorder
-    columns = recorder.columns
-    try:
-        ix, iy = columns.index(f"{component}.theta_x"), columns.index(f"{component}.theta_y")
-    except ValueError:
-        return None
-
-    def swing() -> float:
-        row = recorder.real[stepper.steps_done - recorder.base]
-        return math.degrees(max(abs(float(row[ix])), abs(float(row[iy]))))
-
-    return swing
-
-
 class StatusLine:
     """Draws a status line in place on a terminal (stderr by default); nothing into a log file.
 
@@ -352,3 +338,50 @@ class StatusLine:
             self.stream.write("\n")
             self.stream.flush()
             self.shown = False
+
+
+class Gauge(Observer, Protocol):
+    """An observer that shows one quantity of the run on the status line (``swing  1.23 deg``)."""
+
+    def text(self) -> str:
+        """The gauge's part of the status line, now."""
+        ...
+
+
+class LiveStatus(Observer):
+    """The live status line of a paced run, as an observer after the pacer.
+
+    After a step, at most every ``refresh_s`` of the pacer's wall clock, ``line`` (e.g. a
+    :class:`StatusLine`) is called with :meth:`Pacer.status`, the ``gauges``' texts included;
+    the gauges are told of the run's start through this observer.  At the end of the run a
+    ``line`` with a ``close()`` is closed.
+    """
+
+    per_step = True
+
+    def __init__(self, pacer: Pacer, line: Callable[[str], None], gauges: Sequence[Gauge] = (),
+                 refresh_s: float = REFRESH_S):
+        self.pacer, self.line, self.gauges = pacer, line, list(gauges)
+        self.refresh_ns = int(refresh_s * _NS)
+        self._shown_ns: Optional[int] = None
+
+    def started(self, run: Run) -> None:
+        for gauge in self.gauges:
+            gauge.started(run)
+
+    def after_step(self, k: int) -> None:
+        now = self.pacer.last_ns
+        if now is None or (self._shown_ns is not None and now - self._shown_ns < self.refresh_ns):
+            return
+        self._shown_ns = now
+        pacer = self.pacer
+        self.line(pacer.status(pacer.t0 + (k + 1) * pacer.h, *(gauge.text() for gauge in self.gauges)))
+
+    def finished(self, results: Results) -> None:
+        close = getattr(self.line, "close", None)
+        if close is not None:
+            close()
+
+
+__all__ = ["Pacer", "LiveStatus", "Gauge", "StatusLine", "LatenessHistogram", "check_factor", "summary_line",
+           "WINDOW", "MIN_FACTOR", "MAX_FACTOR", "SPIN_NS", "SLICE_NS", "REFRESH_S"]

@@ -20,8 +20,8 @@ from pathlib import Path
 from typing import Iterable, Mapping, Optional
 
 from cranefmi import contract
+from orchestration.cosim.config import COUPLINGS, Schedule, SystemConfig
 from orchestration.cosim.errors import ConfigError
-from orchestration.cosim.master import COUPLINGS, Schedule, SystemConfig
 from orchestration.cosim.system import safe_name
 from orchestration.crane.fmus import fmu_paths
 from orchestration.crane.rules import CRANE_RULES

@@ -1,8 +1,10 @@
 """libcosim (Open Simulation Platform) as an alternative master, through ``libcosimpy``.
 
-:class:`LibcosimMaster` has the duck type of :class:`orchestration.cosim.master.Master`:
-``LibcosimMaster(config).run(progress)`` returns :class:`~orchestration.cosim.master.Results` with
-the same columns, rows and meta data, so metrics, output files and figures work unchanged.
+:class:`LibcosimMaster` is an :class:`~orchestration.cosim.engine.Engine`, as our
+:class:`~orchestration.cosim.master.Master` is: ``LibcosimMaster(config).run(observers)`` returns
+:class:`~orchestration.cosim.results.Results` with the same columns, rows and meta data, so
+metrics, output files and figures work unchanged.  libcosim cannot hand its rows over as it
+steps: the recording observers get them all at the end of the run.
 
 The system is handed to libcosim as a file, the way any other user of libcosim would load
 it: an SSP archive written by :func:`orchestration.interop.ssp.export_ssp` (default) or an
@@ -26,7 +28,7 @@ Initialization
     estimates start from them).  Components must give valid outputs in initialization mode,
     since libcosim feeds them on, and an input refused there aborts libcosim's whole process
     (the exception escapes its thread pool).  So the same sequence runs first with our own
-    instances, and a refusal is a :class:`~orchestration.cosim.master.SimulationError` instead.
+    instances, and a refusal is a :class:`~orchestration.cosim.errors.SimulationError` instead.
 
 Schedules (inputs no component feeds) are applied with libcosim's override manipulator,
 queued before the step that starts at each change, which is when our master sets them.
@@ -39,12 +41,18 @@ import shutil
 import tempfile
 import time as _time
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from orchestration.cosim.config import SystemConfig, coerce
 from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
-from orchestration.cosim.master import Master, Results, SystemConfig
+from orchestration.cosim.fmu import open_instance
+from orchestration.cosim.master import Master
+from orchestration.cosim.observers import Observer, Observers, Run
+from orchestration.cosim.results import Results
+from orchestration.interop.osp import export_osp
+from orchestration.interop.ssp import export_ssp, resolved_parameters
 
 NANOSECONDS = 1_000_000_000
 SOURCES = ("ssp", "osp")
@@ -53,7 +61,7 @@ SOURCES = ("ssp", "osp")
 def _import_libcosim():
     try:
         import libcosimpy  # noqa: F401
-        from libcosimpy import CosimLogging
+        from libcosimpy import CosimLogging  # optional: the libcosim extra
     except ImportError as err:  # pragma: no cover - a dependency of the project
         raise ConfigError(f"the libcosim engine needs libcosimpy (pip install libcosimpy): {err}") from None
     # libcosim's default log level prints every step's bookkeeping
@@ -76,7 +84,7 @@ class _Samples:
     """
 
     def __init__(self):
-        from libcosimpy._internal import libcosimc
+        from libcosimpy._internal import libcosimc  # optional: the libcosim extra
 
         lib = libcosimc()
         self._real = lib.cosim_observer_slave_get_real_samples
@@ -99,7 +107,7 @@ class _Samples:
 
 
 class LibcosimMaster:
-    """Run a :class:`SystemConfig` in libcosim; the duck type of :class:`orchestration.cosim.master.Master`.
+    """Run a :class:`SystemConfig` in libcosim: an :class:`~orchestration.cosim.engine.Engine`.
 
     Parameters
     ----------
@@ -139,16 +147,10 @@ class LibcosimMaster:
     # -- the system as a file -------------------------------------------------------------
     def _write_system(self, folder: Path) -> tuple[Path, dict, float]:
         """Write the system libcosim loads; returns (path, resolved parameters, stop time)."""
-        from orchestration.interop.ssp import resolved_parameters
-
         cfg = self.config
         params, stop = resolved_parameters(cfg, self._master)
         if self.source == "ssp":
-            from orchestration.interop.ssp import export_ssp
-
             return export_ssp(cfg, folder / "system.ssp", resolved=(params, stop)), params, stop
-        from orchestration.interop.osp import export_osp
-
         return export_osp(cfg, folder / "OspSystemStructure.xml", resolved=(params, stop)), params, stop
 
     def _preflight(self, params: dict):
@@ -160,9 +162,6 @@ class LibcosimMaster:
         output-to-input passes as there are components, exit initialization mode), and a
         refusal becomes a :class:`SimulationError` naming the component and the variable.
         """
-        from orchestration.cosim.config import coerce
-        from orchestration.cosim.fmu import open_instance
-
         t0 = self.config.start_time
         instances = {}
         try:
@@ -193,8 +192,8 @@ class LibcosimMaster:
                 inst.close()
 
     def _execution(self, path: Path):
-        from libcosimpy._internal import get_last_error_message
-        from libcosimpy.CosimExecution import CosimExecution
+        from libcosimpy._internal import get_last_error_message  # optional: the libcosim extra
+        from libcosimpy.CosimExecution import CosimExecution  # optional: the libcosim extra
 
         try:
             if self.source == "ssp":
@@ -206,13 +205,17 @@ class LibcosimMaster:
             raise ConfigError(f"libcosim cannot load {path.name}: {message or 'no reason given'}") from None
 
     # -- run --------------------------------------------------------------------------------
-    def run(self, progress: Optional[Callable[[float, float], None]] = None) -> Results:
+    def columns(self) -> list[str]:
+        """The columns a run records, known before it runs (our master's, the same outputs)."""
+        return self._master.columns()
+
+    def run(self, observers: Sequence[Observer] = ()) -> Results:
         """Run to the stop time; returns :class:`Results` like our master's.
 
-        Parameters
-        ----------
-        progress : callable, optional
-            Called as ``progress(t, horizon)`` about once per simulated second.
+        libcosim cannot hand rows over as it steps: the recording ``observers`` get every row at
+        the end of the run (then the Results hold none), the others hear of its progress about
+        once per simulated second.  libcosim's steps cannot be paced: an observer with
+        ``per_step`` is a ConfigError.
 
         Raises
         ------
@@ -222,79 +225,116 @@ class LibcosimMaster:
         RunInterrupted
             Ctrl-C; ``err.results`` holds the partial results.
         """
-        from libcosimpy.CosimEnums import CosimVariableCausality, CosimVariableType
-        from libcosimpy.CosimManipulator import CosimManipulator
-        from libcosimpy.CosimObserver import CosimObserver
+        watch = Observers(observers)
+        if watch.before is not None or watch.after is not None:
+            raise ConfigError("the libcosim engine cannot call an observer around every step (pacing)")
+        started = _time.perf_counter()
+        folder = Path(tempfile.mkdtemp(prefix="crane_libcosim_"))
+        try:
+            return self._run(folder, watch, started)
+        except (SimulationError, RunInterrupted) as err:
+            if err.results is not None:
+                raise
+            # it failed before libcosim stepped (the preflight): nothing was recorded
+            partial = self._results([], np.zeros((0, 0)), 0, str(err), started)
+            watch.finished(partial)
+            raise err.carrying(partial) from None
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
+
+    def _run(self, folder: Path, watch: Observers, started: float) -> Results:
+        from libcosimpy.CosimManipulator import CosimManipulator  # optional: the libcosim extra
 
         cfg = self.config
         h, t0 = cfg.step_size, cfg.start_time
-        started = _time.perf_counter()
-        folder = Path(tempfile.mkdtemp(prefix="crane_libcosim_"))
-        execution = series = booleans = manipulator = None
+        path, params, stop = self._write_system(folder)
+        n = int(round((stop - t0) / h))
+        if n < 1:
+            raise ConfigError(f"stop time {stop} must be at least one step after the start {t0}")
+        self._preflight(params)
+        execution = self._execution(path)
         try:
-            path, params, stop = self._write_system(folder)
-            n = int(round((stop - t0) / h))
-            if n < 1:
-                raise ConfigError(f"stop time {stop} must be at least one step after the start {t0}")
-            self._preflight(params)
-            execution = self._execution(path)
-            index = {info.name.decode(): info.index for info in execution.slave_infos()}
-            missing = [c for c in cfg.components if c not in index]
-            if missing:
-                raise ConfigError(f"libcosim did not load component(s) {', '.join(missing)} from {path.name}")
-            # every output of every component, Real first, then Integer and Boolean (our master's order)
-            kinds = {CosimVariableType.REAL.value: "Real", CosimVariableType.INTEGER.value: "Integer",
-                     CosimVariableType.BOOLEAN.value: "Boolean"}
-            outputs: dict[str, list[tuple[str, str, int]]] = {}
-            for comp in cfg.components:
-                # recorded under their system names (renames applied), as in our master
-                keys = self._master.renames.get(comp, {})
-                outputs[comp] = [(keys.get(v.name.decode(), v.name.decode()), kinds[v.type], v.reference)
-                                 for v in execution.slave_variables(index[comp])
-                                 if v.causality == CosimVariableCausality.OUTPUT.value and v.type in kinds]
-            series = CosimObserver.create_time_series()
-            execution.add_observer(series)
-            for comp, outs in outputs.items():
-                for name, kind, vr in outs:
-                    if kind != "Boolean":
-                        typ = CosimVariableType.REAL if kind == "Real" else CosimVariableType.INTEGER
-                        if not series.start_time_series(index[comp], vr, typ):
-                            raise ConfigError(f"libcosim cannot observe {comp}.{name}")
+            index, outputs = self._outputs(execution, path)
+            series = self._series(execution, index, outputs)
             log_dir = folder / "booleans"
             booleans = self._boolean_observer(outputs, folder, log_dir)
             if booleans is not None:
                 execution.add_observer(booleans)
             changes = self._schedule_changes(execution, index, n)
-            if changes:
-                manipulator = CosimManipulator.create_override()
+            manipulator = CosimManipulator.create_override() if changes else None
+            if manipulator is not None:
                 execution.add_manipulator(manipulator)
-            done, error = self._loop(execution, manipulator, changes, n, progress)
+            names = [f"{comp}.{name}" for kind in ("Real", "Integer", "Boolean")
+                     for comp, outs in outputs.items() for name, k, _ in outs if k == kind]
+            watch.started(Run(tuple(names), t0, h, n))
+            done, error = self._loop(execution, manipulator, changes, n, watch)
             columns, data = self._read_series(series, outputs, index, done + 1)
-            # freeing the execution frees the FMU instances; freeing the file observer closes its CSV
-            execution = booleans = None
-            bool_columns, bool_data = _read_booleans(outputs, log_dir, done + 1)
-            columns, data = columns + bool_columns, np.column_stack([data] + bool_data)
-            # like our master's: everything from loading to the recorded results
-            wall = _time.perf_counter() - started
-            results = Results(time=t0 + h * np.arange(done + 1), columns=columns, data=data,
-                              complete=error is None, wall_time=wall, steps=done,
-                              error=None if error is None else str(error),
-                              meta={"coupling": "jacobi", "step_size": h, "engine": "libcosim",
-                                    "source": self.source,
-                                    "components": {name: str(p) for name, p in cfg.components.items()}})
-            if error is not None:
-                raise error.carrying(results)
-            return results
         finally:
-            # on the way out by an error: the execution first (it frees the FMU instances)
-            execution = None
-            del booleans, series, manipulator
-            shutil.rmtree(folder, ignore_errors=True)
+            # freeing the execution frees the FMU instances (the error path first); freeing the
+            # file observer closes its CSV
+            execution = booleans = series = manipulator = None
+        bool_columns, bool_data = _read_booleans(outputs, log_dir, done + 1)
+        columns, data = columns + bool_columns, np.column_stack([data] + bool_data)
+        if watch.recording:            # the rows it could not stream, at the end
+            watch.rows(0, columns, data)
+            data = np.zeros((0, len(columns)))
+        results = self._results(columns, data, done, None if error is None else str(error), started)
+        watch.finished(results)
+        if error is not None:
+            raise error.carrying(results)
+        return results
+
+    def _results(self, columns: list[str], data: np.ndarray, steps: int, error: Optional[str],
+                 started: float) -> Results:
+        cfg = self.config
+        # like our master's: everything from loading to the recorded results
+        return Results(time=cfg.start_time + cfg.step_size * np.arange(data.shape[0]), columns=columns, data=data,
+                       complete=error is None, wall_time=_time.perf_counter() - started, steps=steps, error=error,
+                       meta={"coupling": "jacobi", "step_size": cfg.step_size, "engine": "libcosim",
+                             "source": self.source,
+                             "components": {name: str(p) for name, p in cfg.components.items()}})
+
+    def _outputs(self, execution: Any, path: Path) -> tuple[dict[str, int], dict[str, list[tuple[str, str, int]]]]:
+        """{component: slave index} and {component: [(system name, type, value reference)]} of
+        every output libcosim loaded, Real first, then Integer and Boolean (our master's order)."""
+        from libcosimpy.CosimEnums import CosimVariableCausality, CosimVariableType  # optional: the libcosim extra
+
+        cfg = self.config
+        index = {info.name.decode(): info.index for info in execution.slave_infos()}
+        missing = [c for c in cfg.components if c not in index]
+        if missing:
+            raise ConfigError(f"libcosim did not load component(s) {', '.join(missing)} from {path.name}")
+        kinds = {CosimVariableType.REAL.value: "Real", CosimVariableType.INTEGER.value: "Integer",
+                 CosimVariableType.BOOLEAN.value: "Boolean"}
+        outputs: dict[str, list[tuple[str, str, int]]] = {}
+        for comp in cfg.components:
+            # recorded under their system names (renames applied), as in our master
+            keys = self._master.renames.get(comp, {})
+            outputs[comp] = [(keys.get(v.name.decode(), v.name.decode()), kinds[v.type], v.reference)
+                             for v in execution.slave_variables(index[comp])
+                             if v.causality == CosimVariableCausality.OUTPUT.value and v.type in kinds]
+        return index, outputs
+
+    @staticmethod
+    def _series(execution: Any, index: dict[str, int], outputs: dict[str, list[tuple[str, str, int]]]) -> Any:
+        """libcosim's time-series observer of the Real and Integer outputs (it refuses Booleans)."""
+        from libcosimpy.CosimEnums import CosimVariableType  # optional: the libcosim extra
+        from libcosimpy.CosimObserver import CosimObserver  # optional: the libcosim extra
+
+        series = CosimObserver.create_time_series()
+        execution.add_observer(series)
+        for comp, outs in outputs.items():
+            for name, kind, vr in outs:
+                if kind != "Boolean":
+                    typ = CosimVariableType.REAL if kind == "Real" else CosimVariableType.INTEGER
+                    if not series.start_time_series(index[comp], vr, typ):
+                        raise ConfigError(f"libcosim cannot observe {comp}.{name}")
+        return series
 
     def _boolean_observer(self, outputs, folder: Path, log_dir: Path):
         """A file observer of the Boolean outputs only (the time-series observer refuses them)."""
-        from libcosimpy._internal import libcosimc, wrap_function
-        from libcosimpy.CosimObserver import CosimObserver
+        from libcosimpy._internal import libcosimc, wrap_function  # optional: the libcosim extra
+        from libcosimpy.CosimObserver import CosimObserver  # optional: the libcosim extra
 
         wanted = {comp: [name for name, kind, _ in outs if kind == "Boolean"] for comp, outs in outputs.items()}
         wanted = {comp: names for comp, names in wanted.items() if names}
@@ -323,7 +363,7 @@ class LibcosimMaster:
         cfg = self.config
         if not cfg.schedules:
             return {}
-        from libcosimpy.CosimEnums import CosimVariableType
+        from libcosimpy.CosimEnums import CosimVariableType  # optional: the libcosim extra
 
         t = cfg.start_time + cfg.step_size * np.arange(n)
         changes: dict[int, list[tuple[int, int, float]]] = {}
@@ -341,7 +381,8 @@ class LibcosimMaster:
                     previous = values[k]
         return changes
 
-    def _loop(self, execution, manipulator, changes, n, progress):
+    def _loop(self, execution: Any, manipulator: Any, changes: dict[int, list[tuple[int, int, float]]], n: int,
+              watch: Observers) -> tuple[int, Optional[SimulationError | RunInterrupted]]:
         """Step n times; returns (steps done, SimulationError or RunInterrupted or None)."""
         cfg = self.config
         h, t0 = cfg.step_size, cfg.start_time
@@ -355,8 +396,8 @@ class LibcosimMaster:
                 if not execution.step(target - k):
                     return self._steps_done(execution), self._failure(execution)
                 k = target
-                if progress is not None:
-                    progress(t0 + k * h, t0 + n * h)
+                if watch.all:
+                    watch.stepped(k, t0 + k * h)
         except KeyboardInterrupt:
             done = self._steps_done(execution)
             return done, RunInterrupted(t0 + done * h)
@@ -368,7 +409,7 @@ class LibcosimMaster:
 
     def _failure(self, execution) -> SimulationError:
         """The SimulationError of a failed step, from libcosim's last error message."""
-        from libcosimpy._internal import get_last_error_message
+        from libcosimpy._internal import get_last_error_message  # optional: the libcosim extra
 
         message = " ".join(get_last_error_message().split())
         t = self.config.start_time + self._steps_done(execution) * self.config.step_size

@@ -23,7 +23,7 @@ from typing import Any, Optional, Sequence, TextIO
 import numpy as np
 
 from orchestration.cosim.errors import ConfigError
-from orchestration.cosim.master import Results
+from orchestration.cosim.results import Results
 from orchestration.store.files import commit, commit_all, remove_temporaries, stage_text, staged_path
 
 __all__ = ["RESULTS", "METRICS", "PARTIAL", "ERROR", "LOCK", "PARTIAL_FIGURE_PREFIX", "RunFolder", "commit_file",

@@ -1,7 +1,8 @@
 """Recording a run in constant memory: what goes to disk, what is measured on the way.
 
-A :class:`Recorder` is the master's sink (``master.run(sink=recorder, window=4096)``): the
-stepping does not know what is recorded.  Every row of the run reaches it, and it
+A :class:`Recorder` is an observer of the run (``master.run(observers=[recorder])``, see
+:mod:`orchestration.cosim.observers`): the stepping does not know what is recorded.  Every row
+of the run reaches it, in windows, and it
 
 * **writes** ``time`` and the selected columns to a CSV at full precision (``%.17g``) under a
   temporary name: row 0 (the state after initialization), then every n-th step (rows n, 2n,
@@ -25,7 +26,7 @@ stepping does not know what is recorded.  Every row of the run reaches it, and i
 sensitive; a list, or one string of patterns separated by commas), all of them by default; the
 CSV keeps the master's column order.  ``time`` is always the first column.  A pattern that
 matches no column is refused: :meth:`Recorder.check` validates the patterns against the column
-names before the run starts (:func:`recorded_columns` gives them for a master).
+names before the run starts (:func:`recorded_columns` gives them for an engine).
 
 Memory: one window of the master, a few rows for the metrics, a few values per transition,
 the figure copy.  Nothing grows with the number of steps.
@@ -41,8 +42,10 @@ from typing import Optional, Sequence, TextIO
 import numpy as np
 
 from orchestration.analysis import MetricStream
+from orchestration.cosim.engine import Engine
 from orchestration.cosim.errors import ConfigError
-from orchestration.cosim.master import Master, Results
+from orchestration.cosim.observers import Observer
+from orchestration.cosim.results import Results
 
 #: at most this many rows in the copy kept for the figures
 MAX_FIGURE_ROWS = 20_000
@@ -92,16 +95,12 @@ def _patterns(record: object) -> Optional[tuple[str, ...]]:
     return tuple(dict.fromkeys(items))
 
 
-def recorded_columns(master: Master) -> list[str]:
-    """The columns a :class:`~orchestration.cosim.master.Master` records, known before its run.
+def recorded_columns(engine: Engine) -> list[str]:
+    """The columns an engine (:class:`~orchestration.cosim.engine.Engine`) records, known before its run.
 
     Every Real, Integer and Boolean output of every component, as ``<component>.<variable>``
-    (the same names as the master's windows; their order may differ)."""
-    out = []
-    for kinds in (("Real",), ("Integer",), ("Boolean",)):
-        for info in master.infos:
-            out += [f"{info.name}.{port.key}" for port in info.ports("output").values() if port.type in kinds]
-    return list(dict.fromkeys(out))
+    (the same names as the rows the recorder will get; their order may differ)."""
+    return list(engine.columns())
 
 
 def _tmp(path: Path) -> Path:
@@ -135,8 +134,8 @@ class _Decimated:
         self.count += take.shape[0]
 
 
-class Recorder:
-    """The sink of a run: CSV rows every ``output_interval``, metrics of every row, figure copy.
+class Recorder(Observer):
+    """An observer of a run: CSV rows every ``output_interval``, metrics of every row, figure copy.
 
     Parameters
     ----------
@@ -147,13 +146,17 @@ class Recorder:
     g : gravity for the swing amplitude in the metrics [m/s2].
     figures : keep the copy for the figures (False: no copy).
     max_figure_rows : the copy's size at most.
+    window : the most steps per hand-over of rows it asks the master for (None: the master's default).
     """
+
+    records = True
 
     def __init__(self, path: str | Path, step_size: float, start_time: float = 0.0,
                  output_interval: Optional[float] = None,
                  record: Optional[Sequence[str]] = None, g: float = 9.81, figures: bool = True,
-                 max_figure_rows: int = MAX_FIGURE_ROWS):
+                 max_figure_rows: int = MAX_FIGURE_ROWS, window: Optional[int] = None):
         self.path = Path(path)
+        self.window = window
         self.tmp = _tmp(self.path)
         self.h, self.t0, self.g = float(step_size), float(start_time), g
         self.every = output_every(output_interval, self.h)
@@ -201,9 +204,9 @@ class Recorder:
         self.file.write(",".join(["time"] + self.selected) + "\n")
         self._fmt = ",".join(["%.17g"] * (1 + len(self.selected))) + "\n"
 
-    # -- the sink -------------------------------------------------------------------------------
-    def __call__(self, first_row: int, columns: Sequence[str], data: np.ndarray) -> None:
-        """Rows ``first_row``, ``first_row + 1``, ... of the run (``Master.run(sink=...)``).
+    # -- the observer ---------------------------------------------------------------------------
+    def rows(self, first_row: int, columns: Sequence[str], data: np.ndarray) -> None:
+        """Rows ``first_row``, ``first_row + 1``, ... of the run, as the master hands them over.
 
         A window that repeats rows already received is taken from the first new row on."""
         if self.failed or self.done:

@@ -6,48 +6,75 @@ is ``crane compare``.  Both are plain functions, for scripts as much as for the 
 """
 from __future__ import annotations
 
+import csv
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Optional, TextIO
+from typing import Any, Optional, Sequence, TextIO
 
 from orchestration.cosim import interrupts
 from orchestration.cosim.config import SystemConfig
-from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
+from orchestration.cosim.engine import Engine
+from orchestration.cosim.errors import ConfigError, Interrupted, RunInterrupted, SimulationError
+from orchestration.cosim.master import Master
+from orchestration.cosim.observers import Observer
+from orchestration.cosim.pacing import LiveStatus, Pacer, StatusLine
 from orchestration.cosim.progress import Progress
-
-if TYPE_CHECKING:                      # imported when a master is made: libcosim's is optional
-    from orchestration.cosim.master import Master
-    from orchestration.cosim.pacing import Pacer
-    from orchestration.cosim.results import Results
-    from orchestration.interop.libcosim import LibcosimMaster
+from orchestration.cosim.results import Results
+from orchestration.crane.scenarios import paper_case
+from orchestration.crane.status import SwingGauge
+from orchestration.interop.libcosim import LibcosimMaster
+from orchestration.store import folder as output
+from orchestration.store.recorder import Recorder, recorded_columns
+from orchestration.viz import animate as draw_animation
+from orchestration.viz import plots
 
 ENGINES = ("fmpy", "libcosim")
 
 
-def make_master(cfg: SystemConfig, engine: str = "fmpy") -> Master | LibcosimMaster:
+def make_master(cfg: SystemConfig, engine: str = "fmpy") -> Engine:
     """The master of an engine: ours (fmpy) or libcosim's (Jacobi only); both are an
     :class:`orchestration.cosim.engine.Engine`."""
     if engine == "fmpy":
-        from orchestration.cosim.master import Master
-
         return Master(cfg)
     if engine == "libcosim":
-        from orchestration.interop.libcosim import LibcosimMaster
-
         return LibcosimMaster(cfg)
     raise ConfigError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
 
 
 class PostProcessingError(Exception):
-    """The run completed and its results are kept, but a metric or a figure failed."""
+    """The run completed and its results are kept, but a metric or a figure failed.
+
+    Attributes
+    ----------
+    message : str
+        What failed, and which complete results file stays.
+    """
+
+    message: str
+
+    def __init__(self, message: str):
+        self.message = message
+        super().__init__(message)
 
 
 class RefusedError(Exception):
     """An FMU refused the configuration while it initialized (a parameter out of its range):
-    a refused configuration like a ConfigError, found by the FMU rather than by the CLI."""
+    a refused configuration like a ConfigError, found by the FMU rather than by the CLI.
+
+    Attributes
+    ----------
+    message : str
+        The FMU's refusal, as the simulation error put it.
+    """
+
+    message: str
+
+    def __init__(self, message: str):
+        self.message = message
+        super().__init__(message)
 
 
-def report_system(master: Master | LibcosimMaster, stream: Optional[TextIO] = None) -> None:
+def report_system(master: Engine, stream: Optional[TextIO] = None) -> None:
     """The warnings of a system and the presets it skipped, on stderr."""
     stream = stream if stream is not None else sys.stderr
     report = master.report()
@@ -59,7 +86,7 @@ def report_system(master: Master | LibcosimMaster, stream: Optional[TextIO] = No
 
 
 def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, quiet: bool = False,
-             engine: str = "fmpy", animate: bool = False, realtime: Optional["Pacer"] = None
+             engine: str = "fmpy", animate: bool = False, realtime: Optional[Pacer] = None
              ) -> tuple[Results, dict[str, Any], list[Path]]:
     """Run one configuration into ``out_dir``; returns (results, metrics, written paths).
 
@@ -77,113 +104,110 @@ def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, 
        figures are written: a failure there keeps it, writes ``error.txt`` and raises
        :class:`PostProcessingError`.
 
-    The returned Results hold the (bounded, possibly decimated) rows the figures are drawn from.
+    Both engines are driven alike: the recorder, the progress bar and, with ``realtime`` (a
+    :class:`~orchestration.cosim.pacing.Pacer`), the pacer and its status line are the run's
+    observers.  The returned Results hold the (bounded, possibly decimated) rows the figures are
+    drawn from.
     """
-    from orchestration.analysis.metrics import compute
-    from orchestration.cosim.master import Master
-    from orchestration.store import folder as output
-    from orchestration.store.recorder import Recorder, recorded_columns
-    from orchestration.viz import plots
-
     if realtime is not None and engine != "fmpy":
         raise ConfigError(f"--realtime paces the fmpy engine only, not {engine}")
     master = make_master(cfg, engine)
-    recorder = None
-    if isinstance(master, Master):        # it streams; libcosim's engine hands its rows over at the end
-        recorder = Recorder(Path(out_dir) / output.RESULTS, cfg.step_size, cfg.start_time,
-                            output_interval=cfg.output_interval, record=cfg.record)
-        recorder.check(recorded_columns(master))
+    recorder = Recorder(Path(out_dir) / output.RESULTS, cfg.step_size, cfg.start_time,
+                        output_interval=cfg.output_interval, record=cfg.record)
+    recorder.check(recorded_columns(master))
     with interrupts.deferred(), output.RunFolder(out_dir) as folder:
         if not quiet:
             report_system(master)
-        progress: Any = Progress(name) if not quiet else None
-        paced: dict[str, Any] = {}
-        if realtime is not None:
-            from orchestration.cosim.pacing import WINDOW, StatusLine
-
-            # the pacer draws a status line instead of the bar; small windows keep each hand-over
-            # of rows to the recorder well inside one step's slot
-            progress = StatusLine(name) if not quiet else None
-            realtime.display = progress
-            paced = {"pacer": realtime, "window": WINDOW}
-        try:
-            if isinstance(master, Master):
-                results = master.run(progress if realtime is None else None, sink=recorder, **paced)
-            else:
-                results = master.run(progress)
-        except (SimulationError, RunInterrupted) as err:
-            if progress:
-                progress.close()
-            if isinstance(err, SimulationError) and getattr(err, "during_startup", False):
-                if recorder:
-                    recorder.abandon(None)
-                raise RefusedError(str(err)) from None
-            if recorder:
-                kept = recorder.abandon(folder.file(output.PARTIAL)) is not None
-                folder.fail(str(err), keep_partial=kept)
-            else:
-                folder.fail(str(err), partial=getattr(err, "results", None))
-            raise
-        except BaseException:
-            if recorder:
-                recorder.abandon(None)
-            raise
-        if progress:
-            progress.close()
-        signum = interrupts.pending()
-        if signum is not None:                    # the signal came after the last step
-            late = RunInterrupted(float(results.time[-1]) if len(results.time) else cfg.start_time, signum)
-            if recorder:
-                folder.fail(str(late), keep_partial=recorder.abandon(folder.file(output.PARTIAL)) is not None)
-            else:
-                folder.fail(str(late), partial=results)
-            raise late
+        results = _step(master, _observers(name, recorder, quiet, realtime), recorder, folder)
         folder.remove_earlier_run()
-        if recorder:
-            final = recorder.finish(folder.file(output.RESULTS))
-        else:
-            final = output.commit_file(output.write_csv(results, folder.file(output.RESULTS)), folder.file(output.RESULTS))
-        written = [final]
-        end = float(results.time[-1]) if len(results.time) else cfg.start_time
-        try:
-            interrupts.check()
-            system = master.report()
-            metrics = {"name": name, "engine": engine, "coupling": results.meta.get("coupling", cfg.coupling),
-                       "components": {k: str(v) for k, v in cfg.components.items()},
-                       "warnings": system["warnings"], "presets_skipped": system["presets_skipped"],
-                       "renames": system["renames"], "stop_rule": system["stop"],
-                       **(recorder.metrics(results) if recorder else compute(results))}
-            if realtime is not None:
-                metrics["realtime"] = realtime.report()
-            shown = recorder.figure_results(results) if recorder else results
-            staged_files = {}
-            if figures:
-                drawn, omitted = plots.figures(shown, folder.path, title=f"({name})", fmus=cfg.components)
-                staged_files.update(drawn)
-                metrics["figures_omitted"] = omitted
-            staged_files[folder.file(output.METRICS)] = output.write_json(metrics, folder.file(output.METRICS))
-            interrupts.check()
-        except interrupts.Interrupted as stop:
-            message = (f"interrupted after the run completed, before its metrics and figures were written; "
-                       f"{final} is complete")
-            folder.fail(message, earlier_note=False)
-            raise RunInterrupted(end, stop.signum) from None
-        except Exception as err:  # the completed run stays; the failure is reported, not hidden
-            message = f"post-processing failed ({type(err).__name__}: {err}); {final} is complete"
-            folder.fail(message, earlier_note=False)
-            raise PostProcessingError(message) from None
-        written = folder.commit(staged_files) + written
+        final = recorder.finish(folder.file(output.RESULTS))
+        shown, metrics, staged = _post_process(name, cfg, engine, master, results, recorder, folder, final,
+                                               figures)
+        written = folder.commit(staged) + [final]
         if animate:
-            from orchestration.viz import animate as draw_animation
-
-            bar = Progress(f"{name} animation", unit="frames") if not quiet else None
-            try:
-                written.append(draw_animation(folder.path, results=shown, fmus=cfg.components,
-                                              title=f"({name})", progress=bar))
-            finally:
-                if bar:
-                    bar.close()
+            written.append(_animation(name, cfg, folder, shown, quiet))
     return shown, metrics, written
+
+
+def _observers(name: str, recorder: Recorder, quiet: bool, realtime: Optional[Pacer]) -> list[Observer]:
+    """The observers of a ``crane run``: the recorder, then the progress bar, or the pacer and its
+    status line (simulated time, real-time factor, the load's swing, late steps) instead of it."""
+    if realtime is None:
+        return [recorder] if quiet else [recorder, Progress(name)]
+    # the pacer asks for small windows, so that each hand-over of rows to the recorder stays
+    # well inside one step's slot
+    shown: list[Observer] = [] if quiet else [LiveStatus(realtime, StatusLine(name), [SwingGauge()])]
+    return [recorder, realtime, *shown]
+
+
+def _step(master: Engine, observers: Sequence[Observer], recorder: Recorder, folder: output.RunFolder) -> Results:
+    """The run, its rows in the recorder; what a failure or an interrupt leaves in the folder."""
+    try:
+        results = master.run(observers)
+    except (SimulationError, RunInterrupted) as err:
+        if isinstance(err, SimulationError) and err.during_startup:
+            recorder.abandon(None)
+            raise RefusedError(str(err)) from None
+        kept = recorder.abandon(folder.file(output.PARTIAL)) is not None
+        folder.fail(str(err), keep_partial=kept)
+        raise
+    except BaseException:
+        recorder.abandon(None)
+        raise
+    signum = interrupts.pending()
+    if signum is not None:                    # the signal came after the last step
+        late = RunInterrupted(_end(recorder), signum)
+        folder.fail(str(late), keep_partial=recorder.abandon(folder.file(output.PARTIAL)) is not None)
+        raise late
+    return results
+
+
+def _post_process(name: str, cfg: SystemConfig, engine: str, master: Engine, results: Results,
+                  recorder: Recorder, folder: output.RunFolder, final: Path, figures: bool
+                  ) -> tuple[Results, dict[str, Any], dict[Path, Path]]:
+    """The metrics and the figures of a completed run, staged in the folder: (the figures' rows,
+    metrics, {final path: staged file}); a failure keeps ``final`` and says so."""
+    try:
+        interrupts.check()
+        system = master.report()
+        metrics = {"name": name, "engine": engine, "coupling": results.meta.get("coupling", cfg.coupling),
+                   "components": {k: str(v) for k, v in cfg.components.items()},
+                   "warnings": system["warnings"], "presets_skipped": system["presets_skipped"],
+                   "renames": system["renames"], "stop_rule": system["stop"], **recorder.metrics(results)}
+        if "realtime" in results.meta:
+            metrics["realtime"] = results.meta["realtime"]
+        shown = recorder.figure_results(results)
+        staged: dict[Path, Path] = {}
+        if figures:
+            drawn, omitted = plots.figures(shown, folder.path, title=f"({name})", fmus=cfg.components)
+            staged.update(drawn)
+            metrics["figures_omitted"] = omitted
+        staged[folder.file(output.METRICS)] = output.write_json(metrics, folder.file(output.METRICS))
+        interrupts.check()
+    except Interrupted as stop:
+        message = (f"interrupted after the run completed, before its metrics and figures were written; "
+                   f"{final} is complete")
+        folder.fail(message, earlier_note=False)
+        raise RunInterrupted(_end(recorder), stop.signum) from None
+    except Exception as err:  # the completed run stays; the failure is reported, not hidden
+        message = f"post-processing failed ({type(err).__name__}: {err}); {final} is complete"
+        folder.fail(message, earlier_note=False)
+        raise PostProcessingError(message) from None
+    return shown, metrics, staged
+
+
+def _end(recorder: Recorder) -> float:
+    """The time of the last row the recorder got [s] (its start time before any)."""
+    return recorder.t0 + recorder.h * max(0, recorder.rows_seen - 1)
+
+
+def _animation(name: str, cfg: SystemConfig, folder: output.RunFolder, shown: Results, quiet: bool) -> Path:
+    bar = Progress(f"{name} animation", unit="frames") if not quiet else None
+    try:
+        return draw_animation(folder.path, results=shown, fmus=cfg.components, title=f"({name})", progress=bar)
+    finally:
+        if bar:
+            bar.close()
 
 
 #: what the paper reports (section 6.2, Figs 10-13); None where it gives no number
@@ -201,11 +225,6 @@ def compare(out: Path, coupling: str = "gauss-seidel", figures: bool = True) -> 
     """The paper's six cases, each in its own folder under ``out``, and the table beside the
     paper's numbers (``compare.csv``, ``compare.md``, ``fig11_swing_by_scenario.png``); returns
     the files written."""
-    import csv
-
-    from orchestration.store import folder as output
-    from orchestration.viz import plots
-
     with interrupts.deferred():          # a Ctrl-C between two cases stops at the next one's start
         runs, rows = _paper_cases(out, coupling, figures)
         with output.RunFolder(out) as folder:
@@ -228,8 +247,6 @@ def compare(out: Path, coupling: str = "gauss-seidel", figures: bool = True) -> 
 
 def _paper_cases(out: Path, coupling: str, figures: bool):
     """Run the six cases into ``out/<case>``; returns ({case: Results}, table rows)."""
-    from orchestration.crane.scenarios import paper_case
-
     runs, rows = {}, []
     for trajectory in ("slow", "fast"):
         for scenario in ("I", "II", "III"):

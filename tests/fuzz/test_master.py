@@ -23,8 +23,9 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
+from orchestration.cosim.config import Schedule
 from orchestration.cosim.errors import ConfigError, SimulationError
-from orchestration.cosim.master import Master, Schedule
+from orchestration.cosim.master import Master
 from orchestration.cosim.system import load_component
 from orchestration.crane.scenarios import ROLES, paper_case
 

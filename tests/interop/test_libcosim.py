@@ -32,8 +32,9 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
+from orchestration.cosim.config import Schedule
 from orchestration.cosim.errors import ConfigError, SimulationError
-from orchestration.cosim.master import Master, Schedule
+from orchestration.cosim.master import Master
 from orchestration.crane.scenarios import paper_case
 from orchestration.interop.libcosim import LibcosimMaster
 from orchestration.interop.osp import OSP_NS, export_osp

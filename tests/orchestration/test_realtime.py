@@ -16,7 +16,11 @@ from orchestration.cosim import interrupts
 from orchestration.cosim import pacing as realtime
 from orchestration.cosim.errors import ConfigError, DeadlineMissed, SimulationError
 from orchestration.cosim.master import Master
-from orchestration.cosim.pacing import SLICE_NS, SPIN_NS, LatenessHistogram, Pacer, StatusLine
+from orchestration.cosim.observers import Observer, Run
+from orchestration.cosim.pacing import SLICE_NS, SPIN_NS, LatenessHistogram, LiveStatus, Pacer, StatusLine
+from orchestration.cosim.results import Results
+from orchestration.crane.scenarios import paper_case
+from orchestration.crane.status import SwingGauge
 
 MS = 1_000_000
 US = 1_000
@@ -299,25 +303,71 @@ def test_status_line_text():
     clock = FakeClock(tick=0)
     clock.overshoot = SPIN_NS
     p = pacer(clock, factor=2.0, t0=10.0)
-    assert p.status(10.0, None) == "t =    10.00 s | real time x  -- (target x2) | swing    -- deg | late steps 0"
+    assert p.status(10.0) == "t =    10.00 s | real time x  -- (target x2) | late steps 0"
+    assert p.status(10.0, "swing    -- deg") == ("t =    10.00 s | real time x  -- (target x2) | swing    -- deg "
+                                                  "| late steps 0")
     run(p, clock, [MS] * 101)
-    assert p.status(11.01, 1.234) == ("t =    11.01 s | real time x2.00 (target x2) | swing  1.23 deg "
-                                      "| late steps 0")
+    assert p.status(11.01, "swing  1.23 deg") == ("t =    11.01 s | real time x2.00 (target x2) | swing  1.23 deg "
+                                                  "| late steps 0")
     run_late = [30 * MS]
     p.wait(101)
     clock.work(run_late[0])
     p.done(101)
-    assert p.status(11.02, float("nan")).endswith("| swing    -- deg | late steps 1")
+    assert p.status(11.02, "a", "b").endswith("| a | b | late steps 1")
+
+
+def run_shown(p, status, clock, works):
+    """``run`` with the status line after each step, as the master calls its observers."""
+    for k, ns in enumerate(works):
+        p.before_step(k)
+        clock.work(ns)
+        p.after_step(k)
+        status.after_step(k)
+
+
+class Steady(Observer):
+    """A gauge that always shows the same text, and notes the run it was told of."""
+
+    def __init__(self):
+        self.run = None
+
+    def started(self, run):
+        self.run = run
+
+    def text(self):
+        return "swing  0.50 deg"
 
 
 def test_status_line_is_shown_every_quarter_second_of_wall_time():
     clock = FakeClock()
-    lines = []
-    p = pacer(clock, display=lines.append, swing=lambda: 0.5)
-    run(p, clock, [MS] * 100)                  # one second at real time
+    lines, gauge = [], Steady()
+    p = pacer(clock)
+    status = LiveStatus(p, lines.append, [gauge])
+    status.started(Run(("plant.x",), 0.0, 0.01, 100))
+    assert gauge.run.max_steps == 100                  # the gauges hear of the start through the status line
+    run_shown(p, status, clock, [MS] * 100)           # one second at real time
     assert len(lines) == 4                     # after steps 0, 25, 50 and 75
     assert lines[0].startswith("t =     0.01 s |") and lines[1].startswith("t =     0.26 s |")
-    assert all("swing  0.50 deg" in line for line in lines)
+    assert all(line.endswith("| swing  0.50 deg | late steps 0") for line in lines)
+
+
+def test_the_pacer_reports_into_the_results_and_the_status_line_closes():
+    clock = FakeClock()
+    p = pacer(clock)
+    run(p, clock, [MS] * 3)
+
+    class Line(list):
+        closed = False
+
+        def close(self):
+            self.closed = True
+
+    line = Line()
+    done = Results(np.zeros(1), [], np.zeros((1, 0)), True, 0.0, 3)
+    p.finished(done)
+    LiveStatus(p, line).finished(done)
+    assert done.meta["realtime"] == p.report() and done.meta["realtime"]["steps"] == 3
+    assert line.closed
 
 
 def test_status_line_draws_on_a_terminal_only():
@@ -338,25 +388,19 @@ def test_status_line_draws_on_a_terminal_only():
     assert log.getvalue() == ""
 
 
-def test_swing_reader_reads_the_latest_row():
-    class Rec:
-        columns = ["planner.x_ref", "plant.theta_x", "plant.theta_y"]
-        real = np.zeros((5, 3))
-        base = 100
-
-    class Stepper:
-        recorder = Rec()
-        steps_done = 103
-
-    Rec.real[3] = [9.0, math.radians(1.5), math.radians(-2.5)]
-    swing = realtime.swing_reader(Stepper())
-    assert swing() == pytest.approx(2.5)
-
-    class Other(Stepper):
-        class recorder:
-            columns = ["plant.x"]
-
-    assert realtime.swing_reader(Other()) is None
+def test_the_swing_gauge_reads_the_latest_row():
+    row = {"planner.x_ref": 9.0, "plant.theta_x": math.radians(1.5), "plant.theta_y": math.radians(-2.5)}
+    gauge = SwingGauge()
+    assert gauge.degrees() is None and gauge.text() == "swing    -- deg"          # before the run
+    gauge.started(Run(tuple(row), 0.0, 0.01, 10, latest=lambda c: (lambda: row[c]) if c in row else None))
+    assert gauge.degrees() == pytest.approx(2.5) and gauge.text() == "swing  2.50 deg"
+    row["plant.theta_x"] = math.radians(-4.0)                                      # the next row
+    assert gauge.text() == "swing  4.00 deg"
+    row["plant.theta_y"] = float("nan")
+    assert gauge.text() == "swing    -- deg"
+    other = SwingGauge()
+    other.started(Run(("plant.x",), 0.0, 0.01, 10, latest=lambda c: (lambda: 0.0) if c == "plant.x" else None))
+    assert other.degrees() is None and other.text() == "swing    -- deg"      # a system without a swing
 
 
 # -- bad input -------------------------------------------------------------------------------
@@ -380,8 +424,6 @@ FACTOR, STEPS = 20.0, 300          # a budget of 0.5 ms, some 3x what a step of 
 
 @pytest.fixture(scope="module")
 def short_case(fmus):
-    from orchestration.crane.scenarios import paper_case
-
     cfg = paper_case("fast", "III", fmus=fmus)
     cfg.stop_when, cfg.stop_time = None, STEPS * cfg.step_size
     return cfg, Master(cfg).run()
@@ -390,8 +432,14 @@ def short_case(fmus):
 def test_a_short_paced_run_keeps_its_schedule_and_its_results(short_case):
     cfg, free = short_case
     p = Pacer(FACTOR, cfg.step_size, t0=cfg.start_time)
-    paced = Master(cfg).run(pacer=p)
+    lines, gauge = [], SwingGauge()
+    paced = Master(cfg).run([p, LiveStatus(p, lines.append, [gauge], refresh_s=0.0)])
     r = p.report()
+    # a status line after every step, the swing read from the row just recorded
+    assert len(lines) == STEPS
+    swing = np.degrees(np.maximum(np.abs(free["plant.theta_x"]), np.abs(free["plant.theta_y"])))
+    assert lines[-1].endswith(f"| swing {swing[-1]:5.2f} deg | late steps {r['late_steps']}")
+    assert lines[99].startswith("t =     1.00 s") and f"| swing {swing[100]:5.2f} deg |" in lines[99]
     assert paced.steps == r["steps"] == STEPS
     np.testing.assert_array_equal(paced.data, free.data)           # pacing changes no result
     assert paced.meta["realtime"]["steps"] == STEPS

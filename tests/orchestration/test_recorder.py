@@ -14,8 +14,10 @@ import pytest
 
 from cranefmi import contract
 from orchestration.analysis import ExactSum, MetricStream, compute
+from orchestration.cosim.config import Schedule
 from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
-from orchestration.cosim.master import Master, Schedule
+from orchestration.cosim.master import Master
+from orchestration.cosim.observers import Observer
 from orchestration.crane.scenarios import paper_case
 from orchestration.store import folder as output
 from orchestration.store.recorder import Recorder, _Decimated, output_every, parse_record, recorded_columns
@@ -32,12 +34,14 @@ def without_cost(m: dict) -> dict:
 
 
 def feed(sink, r, windows):
-    """Hand the rows of ``r`` to ``sink`` in windows of the sizes ``windows`` (cycled)."""
+    """Hand the rows of ``r`` to ``sink`` (an observer's ``rows``, or a Recorder) in windows of the
+    sizes ``windows`` (cycled)."""
+    take = sink.rows if isinstance(sink, Recorder) else sink
     first, i = 0, 0
     rows = r.data.shape[0]
     while first < rows:
         w = windows[i % len(windows)]
-        sink(first, r.columns, r.data[first:first + w])
+        take(first, r.columns, r.data[first:first + w])
         first += w
         i += 1
 
@@ -113,8 +117,8 @@ def test_a_pattern_matching_nothing_is_refused_at_the_first_window_too(tmp_path)
     rec = Recorder(tmp_path / "results.csv", H, record=["plant.nothing"])
     r = results(record())
     with pytest.raises(ConfigError):
-        rec(0, r.columns, r.data[:5])
-    rec(5, r.columns, r.data[5:])                      # ignored once failed
+        rec.rows(0, r.columns, r.data[:5])
+    rec.rows(5, r.columns, r.data[5:])                      # ignored once failed
     assert rec.abandon(tmp_path / "results.partial.csv") is None
     assert list(tmp_path.iterdir()) == []
 
@@ -149,9 +153,9 @@ def test_the_last_row_is_not_written_twice(tmp_path):
 def test_a_repeated_window_is_taken_from_its_first_new_row(tmp_path):
     r = results(record())
     rec = Recorder(tmp_path / "results.csv", H, record=["plant.x"])
-    rec(0, r.columns, r.data[:10])
-    rec(5, r.columns, r.data[5:20])                     # rows 5..9 again
-    rec(20, r.columns, r.data[20:])
+    rec.rows(0, r.columns, r.data[:10])
+    rec.rows(5, r.columns, r.data[5:20])                     # rows 5..9 again
+    rec.rows(20, r.columns, r.data[20:])
     rec.finish()
     back = np.loadtxt(tmp_path / "results.csv", delimiter=",", skiprows=1)
     assert np.array_equal(back[:, 1], r["plant.x"])
@@ -162,7 +166,7 @@ def test_a_repeated_window_is_taken_from_its_first_new_row(tmp_path):
 def test_abandon_renames_what_was_written_with_the_last_row(tmp_path):
     r = results(record())
     rec = Recorder(tmp_path / "results.csv", H, output_interval=0.1, record=["plant.x"])
-    rec(0, r.columns, r.data[:14])
+    rec.rows(0, r.columns, r.data[:14])
     assert temporaries(tmp_path) == [".results.csv.tmp"]
     assert rec.abandon(tmp_path / "results.partial.csv") == tmp_path / "results.partial.csv"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results.partial.csv"]
@@ -175,7 +179,7 @@ def test_abandon_without_rows_or_without_a_partial_name_leaves_nothing(tmp_path)
     assert rec.abandon(tmp_path / "results.partial.csv") is None
     r = results(record())
     rec = Recorder(tmp_path / "results.csv", H)
-    rec(0, r.columns, r.data)
+    rec.rows(0, r.columns, r.data)
     assert rec.abandon(None) is None
     assert list(tmp_path.iterdir()) == []
     with pytest.raises(ValueError, match="no row was recorded"):
@@ -186,9 +190,9 @@ def test_abandon_without_rows_or_without_a_partial_name_leaves_nothing(tmp_path)
 def test_a_failing_sink_leaves_no_temporary_file(tmp_path):
     r = results(record())
     rec = Recorder(tmp_path / "results.csv", H)
-    rec(0, r.columns, r.data[:10])
+    rec.rows(0, r.columns, r.data[:10])
     with pytest.raises(ValueError, match="columns changed"):
-        rec(10, r.columns[:-1], r.data[10:, :-1])
+        rec.rows(10, r.columns[:-1], r.data[10:, :-1])
     with pytest.raises(ValueError, match="failed"):
         rec.finish()
     assert list(tmp_path.iterdir()) == []
@@ -286,9 +290,9 @@ def test_streamed_metrics_equal_compute_on_paper_cases(fmus, paper_runs, tmp_pat
     full = paper_runs[case]
     cfg = paper_case(*case, fmus=fmus)
     master = Master(cfg)
-    rec = Recorder(tmp_path / "results.csv", cfg.step_size, output_interval=0.5, record=["plant.*"])
+    rec = Recorder(tmp_path / "results.csv", cfg.step_size, output_interval=0.5, record=["plant.*"], window=1000)
     assert set(rec.check(recorded_columns(master))) == {k for k in full.columns if k.startswith("plant.")}
-    streamed = master.run(sink=rec, window=1000)
+    streamed = master.run([rec])
     rec.finish()
     want, got = without_cost(compute(full)), without_cost(rec.metrics(streamed))
     assert want["omitted"] == [] and len(want["transitions"]) == 6
@@ -316,7 +320,7 @@ def test_every_row_every_column_is_the_csv_of_the_whole_run(fmus, paper_runs, tm
     master = Master(paper_case("fast", "III", fmus=fmus))
     assert sorted(recorded_columns(master)) == sorted(full.columns)
     rec = Recorder(tmp_path / "results.csv", H)
-    master.run(sink=rec, window=4096)
+    master.run([rec])
     rec.finish()
     os_tmp = output.write_csv(full, tmp_path / "whole.csv")
     assert filecmp.cmp(tmp_path / "results.csv", os_tmp, shallow=False)
@@ -326,9 +330,10 @@ def test_every_row_every_column_is_the_csv_of_the_whole_run(fmus, paper_runs, tm
 def test_a_failed_run_leaves_the_partial_csv_up_to_the_failure(fmus, tmp_path):
     cfg = paper_case("fast", "III", fmus=fmus)
     cfg.schedules = [Schedule("plant.f_wind_x", [0.0, 0.5], [0.0, 60.0])]
-    rec = Recorder(tmp_path / "results.csv", cfg.step_size, output_interval=0.25, record=["plant.theta_x"])
+    rec = Recorder(tmp_path / "results.csv", cfg.step_size, output_interval=0.25, record=["plant.theta_x"],
+                   window=64)
     with pytest.raises(SimulationError) as err:
-        Master(cfg).run(sink=rec, window=64)
+        Master(cfg).run([rec])
     steps = err.value.results.steps
     assert rec.abandon(tmp_path / "results.partial.csv") == tmp_path / "results.partial.csv"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results.partial.csv"]
@@ -338,13 +343,14 @@ def test_a_failed_run_leaves_the_partial_csv_up_to_the_failure(fmus, tmp_path):
 
 
 def test_an_interrupted_run_leaves_the_partial_csv(fmus, tmp_path):
-    def progress(t, _end):
-        if t >= 3.0:
-            raise KeyboardInterrupt
+    class Progress(Observer):
+        def stepped(self, k, t):
+            if t >= 3.0:
+                raise KeyboardInterrupt
 
-    rec = Recorder(tmp_path / "results.csv", H)
+    rec = Recorder(tmp_path / "results.csv", H, window=128)
     with pytest.raises(RunInterrupted):
-        Master(paper_case("fast", "III", fmus=fmus)).run(progress, sink=rec, window=128)
+        Master(paper_case("fast", "III", fmus=fmus)).run([Progress(), rec])
     rec.abandon(tmp_path / "results.partial.csv")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results.partial.csv"]
     assert output.read_csv(tmp_path / "results.partial.csv").time[-1] == pytest.approx(3.0)

@@ -93,8 +93,8 @@ def test_sigint_during_initialization(fmus, earlier, capsys, monkeypatch):
 @pytest.mark.parametrize("signum,code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_signal_during_stepping_stops_between_steps(fmus, earlier, capsys, monkeypatch, signum, code):
     out, before = earlier
-    # the progress callback runs once per simulated second, between two steps
-    interrupt_at(monkeypatch, "orchestration.cli.main.Progress.__call__", signum, when=lambda self, t, h: t >= 2.0)
+    # the progress bar hears of the run once per simulated second, between two steps
+    interrupt_at(monkeypatch, "orchestration.cosim.progress.Progress.stepped", signum, when=lambda self, k, t: t >= 2.0)
     text = assert_interrupted(out, before, capsys, run_in_process(fmus, out), code)
     assert text.startswith("interrupted at t = 2.00 s")
     partial = read_csv(out / output.PARTIAL)
@@ -104,7 +104,7 @@ def test_signal_during_stepping_stops_between_steps(fmus, earlier, capsys, monke
 def test_sigint_while_a_window_of_results_is_streamed(fmus, earlier, capsys, monkeypatch):
     out, before = earlier
     # 10 000 steps stream in windows of 4096: the signal comes while the first one is written
-    interrupt_at(monkeypatch, "orchestration.store.recorder.Recorder.__call__", when=lambda self, first, c, d: first == 0)
+    interrupt_at(monkeypatch, "orchestration.store.recorder.Recorder.rows", when=lambda self, first, c, d: first == 0)
     code = cli.main(["run", "--stop-time", "100", "--no-figures", "--out", str(out), *map(str, fmu_args(fmus))])
     text = assert_interrupted(out, before, capsys, code)
     assert text.startswith("interrupted at t = 40.97 s")          # the step after the window

@@ -1,8 +1,9 @@
 """Start-up validation of the system: connections by name, units, contract, parameters."""
 import pytest
 
+from orchestration.cosim.config import Schedule
 from orchestration.cosim.errors import ConfigError
-from orchestration.cosim.master import Master, Schedule
+from orchestration.cosim.master import Master
 from orchestration.cosim.system import connect, load_component
 from orchestration.crane.rules import CRANE_RULES
 from orchestration.crane.scenarios import FREE_INPUTS, paper_case

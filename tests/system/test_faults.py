@@ -2,7 +2,8 @@
 import pytest
 
 from orchestration.analysis import compute
-from orchestration.cosim.master import Master, Schedule
+from orchestration.cosim.config import Schedule
+from orchestration.cosim.master import Master
 from orchestration.crane.scenarios import paper_case
 
 BRANCH_VMAX = 1
