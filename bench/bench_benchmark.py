@@ -20,8 +20,8 @@ from typing import Optional
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from orchestration.crane.fmus import fmu_dir  # noqa: E402
-from orchestration.studies.benchmark import default_fmus, run_benchmark  # noqa: E402
+from orchestration.crane.fmus import fmu_dir, fmu_paths  # noqa: E402
+from orchestration.studies.benchmark import FMU_KEYS, run_benchmark  # noqa: E402
 
 
 def main(argv: Optional[list[str]] = None) -> int:
@@ -30,7 +30,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     parser.add_argument("--points", type=int, default=6)
     parser.add_argument("--fmu-dir", default=str(fmu_dir()))
     args = parser.parse_args(argv)
-    fmus = default_fmus(Path(args.fmu_dir))
+    fmus = fmu_paths(FMU_KEYS, Path(args.fmu_dir))
     results = {}
     with tempfile.TemporaryDirectory(prefix="bench_benchmark_") as tmp:
         for workers in (1, 2):

@@ -18,6 +18,7 @@ from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
 from orchestration.crane.scenarios import paper_case
 from orchestration.studies import benchmark
+from orchestration.studies.benchmark import command as benchmark_command
 from shaper_planner_fmu.shaper import residual_analytic
 
 L = 0.20
@@ -168,7 +169,7 @@ def test_an_interrupted_benchmark_keeps_the_earlier_one(strategy_fmus, tmp_path,
         os.kill(os.getpid(), signal.SIGINT)
         return original(*args, **kwargs)
 
-    monkeypatch.setattr(benchmark, "run_table", interrupted_table)
+    monkeypatch.setattr(benchmark_command, "run_table", interrupted_table)
     code = cli.main(["benchmark", "--strategies", "paper-III", "--no-robustness", "--no-figures", "--out", str(out),
                      "--fmu-dir", str(Path(strategy_fmus["plant"]).parent)])
     assert code == 130
