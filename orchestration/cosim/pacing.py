@@ -42,7 +42,7 @@ Percentiles
 
 Strict mode
     With ``strict``, the first late step raises :class:`DeadlineMissed` from
-    :meth:`~Pacer.done`, a :class:`~orchestration.cosim.fmu.SimulationError`, so the master's failure
+    :meth:`~Pacer.done`, a :class:`~orchestration.cosim.errors.SimulationError`, so the master's failure
     path keeps the partial results (the late step included: its results are valid, only late)
     and the command ends with one line and exit code 1.
 
