@@ -154,3 +154,18 @@ def test_a_window_below_one_step_is_refused(reference):
     cfg, _ = reference
     with pytest.raises(ValueError, match="at least one step"):
         Master(cfg).run([Log(records=True, window=0)])
+
+
+def test_libcosim_hands_its_rows_to_the_observers_at_the_end(fmus):
+    pytest.importorskip("libcosimpy")
+    cfg = replace(paper_case(fmus=fmus, coupling="jacobi"), stop_time=2.0, stop_when=None)
+    full = make_master(cfg, "libcosim").run()
+    recording, quiet = Log(records=True, window=50), Log()
+    streamed = make_master(cfg, "libcosim").run([recording, quiet])
+    assert streamed.data.shape[0] == 0 and streamed.columns == full.columns and streamed.steps == 200
+    assert [c for c in recording.calls if c[0] == "rows"] == [("rows", 0, 201)]      # all of them, at the end
+    assert quiet.run.columns == tuple(full.columns) and quiet.run.latest("plant.theta_x") is None
+    assert quiet.calls[0] == ("started",) and quiet.calls[-1] == ("finished", True, 200)
+    assert [c[1] for c in quiet.calls if c[0] == "stepped"] == [100, 200]
+    with pytest.raises(ConfigError, match="cannot call an observer around every step"):
+        make_master(cfg, "libcosim").run([Log(per_step=True)])
