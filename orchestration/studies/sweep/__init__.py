@@ -16,6 +16,7 @@ from orchestration.cosim.config import Schedule, SystemConfig
 from orchestration.cosim.errors import ConfigError
 from orchestration.studies.sweep.cluster import DASK_SETTINGS, SweepRun, check_cluster_args, execute
 from orchestration.studies.sweep.command import SweepInterrupted, default_out, run_sweep
+from orchestration.studies.sweep.distributions import DIST_KINDS, Distribution
 from orchestration.studies.sweep.reports import (
     ERROR_TXT,
     FAILURES_CSV,
@@ -36,14 +37,7 @@ from orchestration.studies.sweep.reports import (
     write_outputs,
 )
 from orchestration.studies.sweep.sampling import draw_samples, gust_schedules, make_tasks, noise_seed_of, run_config
-from orchestration.studies.sweep.spec import (
-    DIST_KINDS,
-    GUST_KEYS,
-    GUST_TARGETS,
-    Distribution,
-    SweepSpec,
-    load_sweep_file,
-)
+from orchestration.studies.sweep.spec import GUST_KEYS, GUST_TARGETS, SweepSpec, load_sweep_file
 from orchestration.studies.sweep.worker import (
     METRICS,
     STATUSES,

@@ -61,10 +61,10 @@ def check_cluster_args(workers: Optional[int], scheduler: Optional[str]) -> None
         raise ConfigError(f"--workers must be at least 1; got {workers}")
 
 
-def _warm_up():
-    from orchestration.analysis import metrics  # noqa: F401
-    from orchestration.cosim import master  # noqa: F401  (what a run imports)
-    from orchestration.studies.sweep import worker  # noqa: F401
+def _warm_up() -> None:
+    """Run once in every worker before the first task: unpickling this function imports this
+    module and with it everything a run imports (the worker, the master, the metrics), so that
+    the imports count as the cluster's start-up, not as the first run's time."""
 
 
 def _ignore_sigint():
@@ -78,7 +78,7 @@ def _ignore_sigint():
 
 
 def _worker_plugin():
-    from distributed import WorkerPlugin
+    from distributed import WorkerPlugin  # optional dependency (the sweep extra): imported when a cluster starts
 
     class QuietOnCtrlC(WorkerPlugin):
         """Every local worker, restarted ones too, ignores SIGINT (see :func:`_ignore_sigint`)."""
@@ -102,7 +102,7 @@ def _cause_of_crash(err) -> str:
 
 def _connect(scheduler: Optional[str], workers: Optional[int]):
     """(client, cluster or None, number of workers); ConfigError if the cluster cannot be used."""
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client, LocalCluster  # optional dependency (the sweep extra)
 
     if scheduler is not None:
         try:
@@ -146,9 +146,9 @@ def execute(tasks: Iterable[Union[Task, Mapping[str, Any]]], workers: Optional[i
     still runs.  SIGINT or SIGTERM stops it between two results: the returned run is then
     ``interrupted``, with the rows so far and the ``signum``.
     """
-    import dask
-    from dask.distributed import as_completed
-    from distributed.scheduler import KilledWorker
+    import dask  # optional dependency (the sweep extra): the rest of the package works without it
+    from dask.distributed import as_completed  # the same
+    from distributed.scheduler import KilledWorker  # the same
 
     check_cluster_args(workers, scheduler)
     todo = [Task.of(t) for t in tasks]

@@ -25,6 +25,7 @@ from typing import Callable, Optional, TextIO, Union
 
 from orchestration.cosim import interrupts
 from orchestration.cosim.progress import Progress
+from orchestration.studies.experiments import PostProcessingError
 from orchestration.studies.sweep.cluster import check_cluster_args, execute
 from orchestration.studies.sweep.reports import LABELS, SUMMARISED, SweepFolder, flat_rows, stage_outputs, summarize
 from orchestration.studies.sweep.sampling import make_tasks
@@ -66,8 +67,6 @@ def run_sweep(config: Union[str, Path], workers: Optional[int] = None, scheduler
     (exit code 130 / 143) and :class:`~orchestration.studies.experiments.PostProcessingError` (the outputs
     could not be written; the rows are in ``runs.partial.csv``, exit code 1).
     """
-    from orchestration.studies.experiments import PostProcessingError
-
     stream = stream if stream is not None else sys.stderr
     with interrupts.deferred():
         check_cluster_args(workers, scheduler)

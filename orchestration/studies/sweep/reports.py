@@ -12,13 +12,21 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
 from pathlib import Path
 from typing import Callable, Iterable, Optional
 
 import numpy as np
 from matplotlib.ticker import MaxNLocator
 
+from orchestration.store.files import (
+    commit,
+    commit_all,
+    discard,
+    remove_temporaries,
+    stage_text,
+    staged_file,
+    staged_path,
+)
 from orchestration.store.folder import RunFolder
 from orchestration.studies.sweep.cluster import SweepRun
 from orchestration.studies.sweep.spec import SweepSpec
@@ -81,25 +89,14 @@ def _cell(value) -> str:
     return str(value)
 
 
-def _tmp(path: Path) -> Path:
-    return path.with_name(f".{path.name}.tmp")
-
-
 def _write_csv(path: Path, header: list[str], rows: list[dict]) -> Path:
-    """The CSV staged as ``.<name>.tmp`` beside ``path``; returns the temporary file."""
-    tmp = _tmp(path)
-    with open(tmp, "w", newline="") as f:
+    """The CSV staged beside ``path`` (:mod:`orchestration.store.files`); returns the staged file."""
+    with staged_file(path, newline="") as f:
         w = csv.writer(f)
         w.writerow(header)
         for row in rows:
             w.writerow([_cell(row[h]) for h in header])
-    return tmp
-
-
-def _write_text(path: Path, text: str) -> Path:
-    tmp = _tmp(path)
-    tmp.write_text(text)
-    return tmp
+    return staged_path(path)
 
 
 # -- the summary -------------------------------------------------------------------------------------
@@ -228,17 +225,15 @@ def stage_outputs(spec: SweepSpec, rows: list[Row], out: Path, run: Optional[Swe
     try:
         add(out / FAILURES_CSV, _write_csv(out / FAILURES_CSV, header, [
             r for r in flat if r["status"] != "complete" or not r["within_bounds"]]))
-        add(out / SUMMARY_JSON, _write_text(out / SUMMARY_JSON, json.dumps(summarize(spec, flat, run), indent=2)
-                                            + "\n"))
-        add(out / SWEEP_TOML, _write_text(out / SWEEP_TOML, spec.text))
+        add(out / SUMMARY_JSON, stage_text(out / SUMMARY_JSON, json.dumps(summarize(spec, flat, run), indent=2)
+                                           + "\n"))
+        add(out / SWEEP_TOML, stage_text(out / SWEEP_TOML, spec.text))
         for final, tmp in figures(spec, flat, out).items():
             add(final, tmp)
         add(out / RUNS_CSV, _write_csv(out / RUNS_CSV, header, flat))
     except BaseException:
-        for tmp in staged.values():
-            tmp.unlink(missing_ok=True)
-        for tmp in out.glob(".*.tmp"):
-            tmp.unlink(missing_ok=True)
+        discard(staged)
+        remove_temporaries(out)
         raise
     return staged
 
@@ -271,10 +266,7 @@ class SweepFolder(RunFolder):
         """Remove the earlier sweep's files, then rename every staged file into place (runs.csv
         last, so that it is there only when everything else is)."""
         self.remove_earlier_run()
-        order = sorted(staged, key=lambda p: p.name == RUNS_CSV)
-        for final in order:
-            os.replace(staged[final], final)
-        return order
+        return commit_all({final: staged[final] for final in sorted(staged, key=lambda p: p.name == RUNS_CSV)})
 
     def fail_sweep(self, spec: SweepSpec, rows: list[Row], message: str) -> list[Path]:
         """What an interrupted or failed sweep leaves: the rows so far as ``runs.partial.csv``
@@ -282,11 +274,11 @@ class SweepFolder(RunFolder):
         files stay as they are, and ``error.txt`` says so."""
         header, flat = flat_rows(spec, rows)
         partial = self.path / PARTIAL_CSV
-        os.replace(_write_csv(partial, header, flat), partial)
+        commit(_write_csv(partial, header, flat), partial)
         note = (f"\n{RUNS_CSV} and the other files beside it are those of the previous complete sweep"
                 if self.earlier_complete_run() else "")
         error = self.path / ERROR_TXT
-        os.replace(_write_text(error, message + note + "\n"), error)
+        commit(stage_text(error, message + note + "\n"), error)
         self._clean_temporaries()
         return [partial, error]
 
@@ -311,6 +303,5 @@ def prepare(out: Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     folder = SweepFolder(out)
     folder.remove_earlier_run()
-    for tmp in out.glob(".*.tmp"):
-        tmp.unlink()
+    remove_temporaries(out)
     return out

@@ -14,7 +14,9 @@ from typing import Any
 import numpy as np
 
 from orchestration.cosim.config import Schedule, SystemConfig
-from orchestration.studies.sweep.spec import GUST_KEYS, GUST_TARGETS, Distribution, SweepSpec
+from orchestration.cosim.master import Master
+from orchestration.studies.sweep.distributions import Distribution
+from orchestration.studies.sweep.spec import GUST_KEYS, GUST_TARGETS, SweepSpec
 from orchestration.studies.sweep.worker import Task
 
 
@@ -65,8 +67,6 @@ def run_config(spec: SweepSpec, sample: dict[str, Any]) -> SystemConfig:
 def make_tasks(spec: SweepSpec) -> list[Task]:
     """One task per run, validated: the first run's system is built by the master (names, types,
     connections, schedules) before any task exists, so a bad system is a ConfigError here."""
-    from orchestration.cosim.master import Master
-
     samples = draw_samples(spec)
     configs = [run_config(spec, s) for s in samples]
     Master(configs[0])                     # raises ConfigError naming the first problem
