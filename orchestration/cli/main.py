@@ -7,7 +7,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import tomllib
 from dataclasses import replace
 from pathlib import Path
 from typing import Optional, Sequence
@@ -17,7 +16,9 @@ from orchestration.cosim import interrupts
 from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
 from orchestration.cosim.pacing import Pacer, check_factor, summary_line
 from orchestration.cosim.progress import Progress
-from orchestration.crane.scenarios import ROLES, load_scenario_file, paper_case, parse_rename
+from orchestration.crane.naming import case_name, run_name
+from orchestration.crane.overrides import parse_rename, parse_set, with_parameters, with_renames
+from orchestration.crane.scenarios import load_scenario_file, paper_case
 from orchestration.interop.ssp import SspSystem
 from orchestration.store.recorder import parse_record
 from orchestration.studies.experiments import ENGINES, PostProcessingError, RefusedError, compare, run_case
@@ -57,25 +58,6 @@ def _cmd_build(args) -> int:
     return 0
 
 
-def _parse_set(items) -> dict[str, dict[str, object]]:
-    """``["plant.m=1.2", ...]`` -> ``{"plant": {"m": 1.2}}``; values are TOML values."""
-    out: dict[str, dict[str, object]] = {}
-    for item in items:
-        left, sep, text = str(item).partition("=")
-        role, dot, name = left.strip().partition(".")
-        if not sep or not dot or not name:
-            raise ConfigError(f"--set {item!r}: write ROLE.PARAMETER=VALUE, e.g. plant.m=1.2")
-        if role not in ROLES:
-            raise ConfigError(f"--set {item!r}: unknown role {role!r}; roles are {', '.join(ROLES)}")
-        try:
-            value = tomllib.loads(f"v = {text.strip()}")["v"]
-        except tomllib.TOMLDecodeError:
-            raise ConfigError(f"--set {item!r}: {text.strip()!r} is not a value (a number, true/false, "
-                              "or a quoted string)") from None
-        out.setdefault(role, {})[name.strip()] = value
-    return out
-
-
 def _config_from_args(args):
     """(run name, SystemConfig) of the command line; the name says what runs."""
     if args.config:
@@ -85,35 +67,25 @@ def _config_from_args(args):
     else:
         trajectory, scenario = args.trajectory or "fast", args.scenario or "III"
         cfg = paper_case(trajectory, scenario)
-        name = f"{trajectory}-{scenario}"
+        name = case_name(trajectory, scenario)
     swaps = {role: Path(getattr(args, role)).resolve() for role in ("planner", "controller", "plant")
              if getattr(args, role)}
     if swaps:
         components = dict(cfg.components)
         components.update(swaps)
         cfg = replace(cfg, components=components)
-        name += "".join(f"-{role}-{path.stem}" for role, path in swaps.items())
     if getattr(args, "set", None):
-        params = {role: dict(v) for role, v in cfg.parameters.items()}
-        for role, values in _parse_set(args.set).items():
-            params.setdefault(role, {}).update(values)
-        cfg = replace(cfg, parameters=params)
+        cfg = with_parameters(cfg, parse_set(args.set))
     if getattr(args, "rename", None):
-        renames = {role: dict(v) for role, v in cfg.renames.items()}
-        for role, mapping in parse_rename(args.rename).items():
-            renames.setdefault(role, {}).update(mapping)
-        cfg = replace(cfg, renames=renames)
+        cfg = with_renames(cfg, parse_rename(args.rename))
     if getattr(args, "stop_time", None) is not None:
         cfg = replace(cfg, stop_time=args.stop_time, stop_when=None)
     cfg = _recording(args, cfg)
     if args.coupling:
         cfg = replace(cfg, coupling=args.coupling)
-    if cfg.coupling != "gauss-seidel" and not args.config:
-        name += f"-{cfg.coupling}"
-    elif args.coupling and args.config:
-        name += f"-{cfg.coupling}"
-    if getattr(args, "engine", "fmpy") != "fmpy":
-        name += f"-{args.engine}"
+    # a scenario file names its own coupling: the name notes one chosen over it
+    name = run_name(name, swaps, args.coupling if args.config else cfg.coupling, getattr(args, "engine", None),
+                    explicit_coupling=bool(args.config))
     return name, cfg
 
 
@@ -150,18 +122,11 @@ def _run_ssp(args) -> int:
     with SspSystem(args.ssp, coupling=args.coupling) as system:
         cfg, name = system.config, system.name
         if args.set:
-            params = {role: dict(v) for role, v in cfg.parameters.items()}
-            for role, values in _parse_set(args.set).items():
-                params.setdefault(role, {}).update(values)
-            cfg = replace(cfg, parameters=params)
+            cfg = with_parameters(cfg, parse_set(args.set))
         if args.stop_time is not None:
             cfg = replace(cfg, stop_time=args.stop_time)
         cfg = _recording(args, cfg)
-        if args.coupling and args.coupling != "gauss-seidel":
-            name += f"-{args.coupling}"
-        if args.engine != "fmpy":
-            name += f"-{args.engine}"
-        return _run_and_report(args, name, cfg)
+        return _run_and_report(args, run_name(name, coupling=args.coupling, engine=args.engine), cfg)
 
 
 def _cmd_export_ssp(args) -> int:

@@ -17,13 +17,14 @@ from __future__ import annotations
 import tomllib
 from dataclasses import replace
 from pathlib import Path
-from typing import Iterable, Mapping, Optional
+from typing import Mapping, Optional
 
 from cranefmi import contract
 from orchestration.cosim.config import COUPLINGS, Schedule, SystemConfig
 from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.system import safe_name
 from orchestration.crane.fmus import fmu_paths
+from orchestration.crane.overrides import merged
 from orchestration.crane.rules import CRANE_RULES
 
 #: roles in dataflow (Gauss-Seidel) order: planner -> controller -> plant
@@ -71,20 +72,6 @@ def paper_case(trajectory: str = "fast", scenario: str = "III", fmus: Optional[M
     return SystemConfig(components=components, presets=presets, free_inputs=FREE_INPUTS,
                         init_links=INIT_LINKS, coupling=coupling,
                         stop_when=STOP_WHEN, stop_estimate=STOP_ESTIMATE, rules=CRANE_RULES)
-
-
-def parse_rename(items: Iterable[str], where: str = "--rename") -> dict[str, dict[str, str]]:
-    """``["controller.voltage_x=u_x", ...]`` -> ``{"controller": {"voltage_x": "u_x"}}``."""
-    out: dict[str, dict[str, str]] = {}
-    for item in items:
-        left, sep, new = str(item).partition("=")
-        role, dot, own = left.strip().partition(".")
-        if not sep or not dot or not own or not new.strip():
-            raise ConfigError(f"{where} {item!r}: write ROLE.FMU_NAME=CONTRACT_NAME, e.g. controller.voltage_x=u_x")
-        if role not in ROLES:
-            raise ConfigError(f"{where} {item!r}: unknown role {role!r}; roles are {', '.join(ROLES)}")
-        out.setdefault(role, {})[own.strip()] = new.strip()
-    return out
 
 
 # -- TOML scenario files -------------------------------------------------------------------------
@@ -161,6 +148,35 @@ def _schedules(path: Path, entries: object, problems: list[str]) -> list[Schedul
     return schedules
 
 
+def _check_values(path: Path, data: dict, problems: list[str]) -> None:
+    """The scenario file's strings, numbers of seconds and record patterns, checked."""
+    for key in ("name", "description", "trajectory", "scenario", "coupling"):
+        if key in data and not isinstance(data[key], str):
+            problems.append(f"{path.name}: {key} must be a string, got {data[key]!r}")
+    for key in ("stop_time", "max_time", "output_interval"):
+        if key in data and not _number(data[key]):
+            problems.append(f"{path.name}: {key} must be a number of seconds, got {data[key]!r}")
+    record = data.get("record")
+    if record is not None and not (isinstance(record, str) or (
+            isinstance(record, list) and record and all(isinstance(r, str) for r in record))):
+        problems.append(f"{path.name}: record must be a list of patterns over <component>.<variable> "
+                        f"(or one comma-separated string), got {record!r}")
+
+
+def _fmus(path: Path, data: dict, problems: list[str]) -> dict:
+    """The ``[fmus]`` table (role = path), checked; empty if it is not a table."""
+    fmus = data.get("fmus", {})
+    if not isinstance(fmus, dict):
+        problems.append(f"{path.name}: [fmus] must be a table of role = path")
+        return {}
+    for role, fmu in list(fmus.items()):
+        if role not in ROLES:
+            problems.append(f"{path.name}: [fmus] names unknown role {role!r}; roles are {', '.join(ROLES)}")
+        elif not isinstance(fmu, str):
+            problems.append(f"{path.name}: [fmus] {role} must be a path string")
+    return fmus
+
+
 def load_scenario_file(path: str | Path, base: Optional[SystemConfig] = None) -> tuple[str, SystemConfig]:
     """Read a TOML scenario file; returns (name, SystemConfig).
 
@@ -176,26 +192,8 @@ def load_scenario_file(path: str | Path, base: Optional[SystemConfig] = None) ->
     path = Path(path)
     data, _ = read_toml(path, "scenario", _TOP_KEYS)
     problems: list[str] = []
-    for key in ("name", "description", "trajectory", "scenario", "coupling"):
-        if key in data and not isinstance(data[key], str):
-            problems.append(f"{path.name}: {key} must be a string, got {data[key]!r}")
-    for key in ("stop_time", "max_time", "output_interval"):
-        if key in data and not _number(data[key]):
-            problems.append(f"{path.name}: {key} must be a number of seconds, got {data[key]!r}")
-    record = data.get("record")
-    if record is not None and not (isinstance(record, str) or (
-            isinstance(record, list) and record and all(isinstance(r, str) for r in record))):
-        problems.append(f"{path.name}: record must be a list of patterns over <component>.<variable> "
-                        f"(or one comma-separated string), got {record!r}")
-    fmus = data.get("fmus", {})
-    if not isinstance(fmus, dict):
-        problems.append(f"{path.name}: [fmus] must be a table of role = path")
-        fmus = {}
-    for role, fmu in list(fmus.items()):
-        if role not in ROLES:
-            problems.append(f"{path.name}: [fmus] names unknown role {role!r}; roles are {', '.join(ROLES)}")
-        elif not isinstance(fmu, str):
-            problems.append(f"{path.name}: [fmus] {role} must be a path string")
+    _check_values(path, data, problems)
+    fmus = _fmus(path, data, problems)
     overrides = _tables(path, data, "parameters", problems)
     renames = _tables(path, data, "rename", problems)
     for role, mapping in renames.items():
@@ -211,14 +209,10 @@ def load_scenario_file(path: str | Path, base: Optional[SystemConfig] = None) ->
     cfg = base or paper_case(data.get("trajectory", "fast"), data.get("scenario", "III"))
     components = dict(cfg.components)
     components.update({role: (path.parent / p).resolve() for role, p in fmus.items()})
-    params = {role: dict(v) for role, v in cfg.parameters.items()}
-    for role, values in overrides.items():
-        params.setdefault(role, {}).update(values)
-    names = {role: dict(v) for role, v in cfg.renames.items()}
-    for role, mapping in renames.items():
-        names.setdefault(role, {}).update(mapping)
+    record = data.get("record")
     stop_time = data.get("stop_time")
-    cfg = replace(cfg, components=components, parameters=params, renames=names, schedules=schedules,
+    cfg = replace(cfg, components=components, parameters=merged(cfg.parameters, overrides),
+                  renames=merged(cfg.renames, renames), schedules=schedules,
                   coupling=coupling, stop_time=float(stop_time) if stop_time is not None else None,
                   stop_when=None if stop_time is not None else cfg.stop_when,
                   max_time=float(data.get("max_time", cfg.max_time)),

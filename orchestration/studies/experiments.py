@@ -20,6 +20,7 @@ from orchestration.cosim.observers import Observer
 from orchestration.cosim.pacing import LiveStatus, Pacer, StatusLine
 from orchestration.cosim.progress import Progress
 from orchestration.cosim.results import Results
+from orchestration.crane.naming import case_name
 from orchestration.crane.scenarios import paper_case
 from orchestration.crane.status import SwingGauge
 from orchestration.interop.libcosim import LibcosimMaster
@@ -250,7 +251,7 @@ def _paper_cases(out: Path, coupling: str, figures: bool):
     runs, rows = {}, []
     for trajectory in ("slow", "fast"):
         for scenario in ("I", "II", "III"):
-            name = f"{trajectory}-{scenario}"
+            name = case_name(trajectory, scenario)
             cfg = paper_case(trajectory, scenario, coupling=coupling)
             results, m, _ = run_case(name, cfg, out / name, figures=figures)
             runs[name] = results

@@ -17,6 +17,7 @@ from typing import Any, Optional
 from orchestration.cosim.config import SystemConfig
 from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.system import ComponentInfo, load_component, safe_name
+from orchestration.crane.overrides import merged
 from orchestration.crane.scenarios import ROLES, load_scenario_file, paper_case, read_toml
 from orchestration.studies.sweep.distributions import (
     DIST_KINDS,
@@ -118,16 +119,14 @@ def _components(path: Path, data: dict, base: SystemConfig) -> dict[str, Path]:
 
 def _parameters(path: Path, data: dict, base: SystemConfig) -> tuple[dict[str, dict], set[str]]:
     """The base case's parameters with those of ``[parameters.<role>]``, and the labels fixed there."""
-    params = {role: dict(v) for role, v in base.parameters.items()}
     tables = _expect_table(path, data, "parameters")
     for role, values in tables.items():
         if role not in ROLES:
             raise ConfigError(f"{path.name}: [parameters.{role}] names unknown role {role!r}")
         if not isinstance(values, dict):
             raise ConfigError(f"{path.name}: [parameters.{role}] must be a table of name = value")
-        params.setdefault(role, {}).update(values)
     fixed = {f"{role}.{name}" for role, values in tables.items() for name in values}
-    return params, fixed
+    return merged(base.parameters, tables), fixed
 
 
 def _base_case(path: Path, data: dict) -> tuple[SystemConfig, set[str]]:
