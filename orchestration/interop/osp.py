@@ -17,6 +17,8 @@ from orchestration.cosim.config import SystemConfig
 from orchestration.cosim.master import Master
 from orchestration.interop.ssp import resolved_parameters, value_text
 
+__all__ = ["OSP_NS", "system_structure", "export_osp"]
+
 OSP_NS = "http://opensimulationplatform.com/MSMI/OSPSystemStructure"
 
 

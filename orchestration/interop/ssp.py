@@ -28,6 +28,9 @@ from orchestration.cosim.master import Master
 from orchestration.cosim.system import safe_name
 from orchestration.crane.rules import CRANE_RULES
 
+__all__ = ["SSD", "SSC", "SSV", "OSP", "NS", "OSP_ANNOTATION", "FMU_TYPE", "value_text", "sources_first",
+           "resolved_parameters", "system_description", "export_ssp", "SspSystem"]
+
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"

@@ -11,7 +11,7 @@ axes and the footnote under it.
 from __future__ import annotations
 
 import textwrap
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any, Optional
 
@@ -26,7 +26,7 @@ from cranefmi import contract
 from orchestration.viz.figure import pyplot
 
 __all__ = ["OWN_FMUS", "AXIS_STYLE", "ZONE_STYLE", "MOTION_STYLE", "ZONE_ALPHA", "TIME", "MARGIN", "foreign_fmus",
-           "heading", "new_figure", "finish"]
+           "heading", "new_figure", "lines_over_time", "finish"]
 
 #: the project's own FMU of every role; :func:`foreign_fmus` names the others in the titles
 OWN_FMUS = {"plant": "CranePlant.fmu", "controller": "CraneController.fmu", "planner": "CranePlanner.fmu"}
@@ -71,6 +71,16 @@ def heading(name: str, title: str = "", fmus: Optional[Mapping[str, object]] = N
 def new_figure(rows: int = 1, cols: int = 1, figsize: tuple[float, float] = (9, 4), **kw: Any) -> tuple[Figure, Any]:
     """A figure and its grid of axes (always 2D), laid out by matplotlib's constrained layout."""
     return pyplot.subplots(rows, cols, figsize=figsize, layout="constrained", squeeze=False, **kw)
+
+
+def lines_over_time(lines: Iterable[tuple[Any, Any, str, str]]) -> tuple[Figure, Any]:
+    """A figure of one axes with ``lines`` over time: ``(time [s], values, label, axis)``, each in
+    its axis' style (:data:`AXIS_STYLE`); returns the figure and its axes."""
+    fig, axes = new_figure()
+    ax = axes[0, 0]
+    for t, values, label, axis in lines:
+        ax.plot(t, values, lw=1.0, label=label, **AXIS_STYLE[axis])
+    return fig, ax
 
 
 def _legend(fig: Figure, shaded: list[str], ncols: int) -> Optional[Legend]:

@@ -11,7 +11,7 @@ from orchestration.analysis import find_transitions, pendulum_lengths
 from orchestration.cosim.results import Results
 from orchestration.crane.signals import G, swing_amplitude
 from orchestration.viz.figure import pyplot
-from orchestration.viz.layout import AXIS_STYLE, new_figure
+from orchestration.viz.layout import lines_over_time, new_figure
 from orchestration.viz.signals import Signals, column, true_or_encoder
 
 __all__ = ["goals", "fig_load_path_xy", "fig_load_path_3d", "fig_swing_amplitude"]
@@ -109,11 +109,8 @@ def fig_swing_amplitude(s: Signals) -> Figure:
     r = s.r
     rope, _ = s.first(*true_or_encoder("l"))
     length = pendulum_lengths(r, rope)
-    fig, axes = new_figure()
-    ax = axes[0, 0]
-    for a in "xy":
-        amp = swing_amplitude(r[column(f"theta_{a}")], r[column(f"omega_{a}")], length, G)
-        ax.plot(r.time, np.degrees(amp), lw=1.0, label=f"A_{a}", **AXIS_STYLE[a])
+    amplitude = {a: swing_amplitude(r[column(f"theta_{a}")], r[column(f"omega_{a}")], length, G) for a in "xy"}
+    fig, ax = lines_over_time((r.time, np.degrees(amplitude[a]), f"A_{a}", a) for a in "xy")
     ax.set_ylim(bottom=0.0)
     s.over_time(ax, "swing amplitude [deg]")
     return fig

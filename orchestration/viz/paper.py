@@ -7,7 +7,7 @@ from matplotlib.figure import Figure
 
 from orchestration.cosim.results import Results
 from orchestration.viz.figure import pyplot
-from orchestration.viz.layout import AXIS_STYLE, TIME, new_figure
+from orchestration.viz.layout import AXIS_STYLE, TIME, lines_over_time, new_figure
 from orchestration.viz.signals import Signals, column, true_or_encoder
 
 __all__ = ["original_reference", "fig08", "fig09", "fig10", "fig11", "fig12", "fig13"]
@@ -61,10 +61,7 @@ def fig08(s: Signals) -> Figure:
 def fig09(s: Signals) -> Figure:
     """The control voltages within the drives' limits."""
     r = s.r
-    fig, axes = new_figure()
-    ax = axes[0, 0]
-    for a in "xyl":
-        ax.plot(r.time[:-1], r[column(f"u_{a}")][1:], lw=1.0, label=f"u_{a}", **AXIS_STYLE[a])
+    fig, ax = lines_over_time((r.time[:-1], r[column(f"u_{a}")][1:], f"u_{a}", a) for a in "xyl")
     ax.axhline(24, color="k", lw=0.9, ls=":", label="±24 V limit")
     ax.axhline(-24, color="k", lw=0.9, ls=":", label="_nolegend_")
     s.over_time(ax, "voltage [V]")
@@ -97,13 +94,11 @@ def fig10(s: Signals) -> Figure:
 
 def fig11(s: Signals) -> Figure:
     """The load's swing angles (the encoder's where the true ones are not recorded)."""
-    r = s.r
-    fig, axes = new_figure()
-    ax = axes[0, 0]
+    lines = []
     for a in "xy":
         theta, true = s.first(*true_or_encoder(f"theta_{a}"))
-        ax.plot(r.time, np.degrees(theta), lw=1.0, label=f"theta_{a}" if true else f"theta_{a} (encoder)",
-                **AXIS_STYLE[a])
+        lines.append((s.r.time, np.degrees(theta), f"theta_{a}" if true else f"theta_{a} (encoder)", a))
+    fig, ax = lines_over_time(lines)
     s.over_time(ax, "swing angle [deg]")
     return fig
 
@@ -151,11 +146,11 @@ def fig12(s: Signals) -> Figure:
 def fig13(s: Signals) -> Figure:
     """The tracking errors d_ref(k) - d(t_k) of every axis."""
     r = s.r
-    fig, axes = new_figure()
-    ax = axes[0, 0]
+    lines = []
     for a in "xyl":
         actual, true = s.first(*true_or_encoder(a))
-        ax.plot(r.time[:-1], 1e3 * (r[column(f"{a}_ref")][1:] - actual[:-1]), lw=1.0,
-                label=f"e_{a}" if true else f"e_{a} (vs encoder)", **AXIS_STYLE[a])
+        lines.append((r.time[:-1], 1e3 * (r[column(f"{a}_ref")][1:] - actual[:-1]),
+                      f"e_{a}" if true else f"e_{a} (vs encoder)", a))
+    fig, ax = lines_over_time(lines)
     s.over_time(ax, "tracking error [mm]")
     return fig

@@ -104,14 +104,23 @@ def _scenario(path: Path, data: dict) -> SystemConfig:
     return base
 
 
+def _per_role(path: Path, data: dict, key: str, kind: type, unknown: str, wrong: str) -> dict:
+    """The table ``[key]``: one entry per role, each a ``kind``.  ``unknown`` and ``wrong`` are the
+    messages (``str.format`` with ``file``, ``role`` and ``roles``) of an entry that names no role
+    and of one of another kind."""
+    table = _expect_table(path, data, key)
+    for role, value in table.items():
+        if role not in ROLES:
+            raise ConfigError(unknown.format(file=path.name, role=role, roles=", ".join(ROLES)))
+        if not isinstance(value, kind):
+            raise ConfigError(wrong.format(file=path.name, role=role))
+    return table
+
+
 def _components(path: Path, data: dict, base: SystemConfig) -> dict[str, Path]:
     """The base case's FMUs with those of ``[fmus]`` (paths relative to the file)."""
-    fmus = _expect_table(path, data, "fmus")
-    for role, p in fmus.items():
-        if role not in ROLES:
-            raise ConfigError(f"{path.name}: [fmus] names unknown role {role!r}; roles are {', '.join(ROLES)}")
-        if not isinstance(p, str):
-            raise ConfigError(f"{path.name}: [fmus] {role} must be a path")
+    fmus = _per_role(path, data, "fmus", str, "{file}: [fmus] names unknown role {role!r}; roles are {roles}",
+                     "{file}: [fmus] {role} must be a path")
     components = dict(base.components)
     components.update({role: (path.parent / p).resolve() for role, p in fmus.items()})
     return components
@@ -119,12 +128,8 @@ def _components(path: Path, data: dict, base: SystemConfig) -> dict[str, Path]:
 
 def _parameters(path: Path, data: dict, base: SystemConfig) -> tuple[dict[str, dict], set[str]]:
     """The base case's parameters with those of ``[parameters.<role>]``, and the labels fixed there."""
-    tables = _expect_table(path, data, "parameters")
-    for role, values in tables.items():
-        if role not in ROLES:
-            raise ConfigError(f"{path.name}: [parameters.{role}] names unknown role {role!r}")
-        if not isinstance(values, dict):
-            raise ConfigError(f"{path.name}: [parameters.{role}] must be a table of name = value")
+    tables = _per_role(path, data, "parameters", dict, "{file}: [parameters.{role}] names unknown role {role!r}",
+                       "{file}: [parameters.{role}] must be a table of name = value")
     fixed = {f"{role}.{name}" for role, values in tables.items() for name in values}
     return merged(base.parameters, tables), fixed
 
