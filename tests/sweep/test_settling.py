@@ -1,10 +1,11 @@
-"""The settling time of ``orchestration.analysis.settling``: on hand-made records and on two runs."""
+"""The settling time of ``orchestration.analysis.settling``, one definition for the sweep (from the end of
+the decelerating zone) and the benchmark (from the start of the move): on hand-made records and on two runs."""
 import math
 
 import numpy as np
 import pytest
 
-from orchestration.analysis import ZONE_CONST, ZONE_DECEL, ZONE_REST, settling
+from orchestration.analysis import ZONE_CONST, ZONE_DECEL, ZONE_REST, settled_after, settling, settling_time
 from orchestration.cosim.master import Master
 from orchestration.cosim.results import Results
 from orchestration.crane.scenarios import paper_case
@@ -54,6 +55,35 @@ def test_swing_band_is_optional_and_the_residual_swing_is_reported():
     assert s["residual_swing_deg"] == pytest.approx(0.7)
     assert settling(record([0.1] * 11, theta_deg=0.7), swing_deg=0.5)["settling_time_s"] is None
     assert settling(record([0.1] * 11, theta_deg=0.3), swing_deg=0.5)["settling_time_s"] == 0.0
+
+
+def test_settled_after_counts_the_rows_before_the_last_time_out():
+    assert settled_after(np.array([True, True]), H) == 0.0
+    assert settled_after(np.array([False, True, False, True, True]), 0.5) == 1.5     # out last at row 2
+    assert settled_after(np.array([True, True, False]), H) is None                  # out at the last row
+
+
+def test_one_definition_from_any_start():
+    err = [3.0, 2.0, 1.5, 0.5, 0.2, 0.9, 1.2, 0.8, 0.1, 0.1, 0.1]
+    r = record(err, decel=20)
+    last = 20 + len(err) - 1
+    # from the end of the decelerating zone (row 20), as settling() measures it: out last at row 26
+    assert settling_time(r, 20, last, 1.0) == pytest.approx(7 * H)
+    # from an earlier row (the benchmark counts from the move's start): the rows before 20 are at
+    # the goal, so the same last time out is 7 + 20 - 5 rows later
+    assert settling_time(r, 5, last, 1.0) == pytest.approx(22 * H)
+    assert settling_time(r, 27, last, 1.0) == 0.0
+    assert settling_time(record(err + [1.5]), 20, last + 1, 1.0) is None
+
+
+def test_the_swing_band_needs_the_amplitude():
+    r = record([0.1] * 11, theta_deg=0.7)
+    amp = np.full(r.data.shape[0], 0.7)
+    amp[:25] = 0.9                             # the swing decays into the band at row 25
+    assert settling_time(r, 20, 30, 1.0, swing_deg=0.8, amplitude_deg=amp) == pytest.approx(5 * H)
+    assert settling_time(r, 20, 30, 1.0, swing_deg=0.6, amplitude_deg=amp) is None
+    with pytest.raises(ValueError):
+        settling_time(r, 20, 30, 1.0, swing_deg=0.8)
 
 
 @pytest.fixture(scope="module")
