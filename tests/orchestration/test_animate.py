@@ -6,11 +6,13 @@ the load swings, so the load crosses a good part of the frame.  Its recorded pos
 plant's formula applied to that state.  The load marker is found in the GIF's frames by its
 colour, which no other artist uses.
 """
+import json
 import math
 import os
 
 import numpy as np
 import pytest
+from mpl_toolkits.mplot3d import proj3d
 from PIL import Image
 
 from cranefmi import contract
@@ -112,8 +114,6 @@ def test_load_marker_follows_the_projection_of_the_load(tmp_path):
 
 
 def test_project_is_matplotlibs_projection():
-    from mpl_toolkits.mplot3d import proj3d
-
     scene = anim.Scene(results())
     ax = scene.ax
     pts = np.random.default_rng(1).uniform([0, 0, -0.5], [1, 1, 0], size=(20, 3))
@@ -200,8 +200,6 @@ def test_a_partial_folder_is_animated_as_such(tmp_path, monkeypatch):
 
 
 def test_foreign_fmus_are_named_in_the_title(tmp_path, monkeypatch):
-    import json
-
     titles = []
     real = anim.Scene
 

@@ -3,12 +3,15 @@ the columns it needs, the stand-ins when signals are missing, the ``omitted`` li
 summary."""
 import math
 from dataclasses import replace
+from fractions import Fraction
 
 import numpy as np
 import pytest
 
 from cranefmi import contract
 from orchestration.analysis import METRICS, compute, find_transitions, needs, settling, summary_lines
+from orchestration.cosim.master import Master
+from orchestration.crane.scenarios import paper_case
 from tests.helpers.results import (
     ESTIMATES,
     OFFSET,
@@ -61,8 +64,6 @@ def test_full_record_exact_values():
 
 def test_rms_is_the_correctly_rounded_mean_of_the_squares():
     """The squares' exact sum, divided once: the same bits however the rows are grouped."""
-    from fractions import Fraction
-
     cols = record()
     rng = np.random.default_rng(7)
     for a in "xyl":
@@ -393,9 +394,6 @@ def test_settling_skips_a_transition_whose_rest_begins_before_its_decelerating_z
 # -- our own run ------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def fast_iii(fmus):
-    from orchestration.cosim.master import Master
-    from orchestration.crane.scenarios import paper_case
-
     return Master(paper_case("fast", "III", fmus=fmus)).run()
 
 

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from cranefmi import contract
+from orchestration.crane.fmus import CATALOGUE
 from orchestration.crane.signals import G
 from orchestration.viz import layout, plots
 from orchestration.viz.figure import pyplot
@@ -241,8 +242,6 @@ def test_foreign_fmus():
 
 
 def test_own_fmus_are_the_built_ones():
-    from orchestration.crane.fmus import CATALOGUE
-
     assert layout.OWN_FMUS == {role: f"{CATALOGUE[role].model_name}.fmu" for role in contract.ROLES}
 
 

@@ -1,4 +1,5 @@
 """Scenario files (TOML) and the paper's cases."""
+import numpy as np
 import pytest
 
 from orchestration.cosim.errors import ConfigError
@@ -54,7 +55,6 @@ values = [0.0, 0.7, 0.0]
                            "planner": {"swing_control": False, "trajectory": 0}}
     assert cfg.components["plant"] == fmus["plant"]
     sched = cfg.schedules[0]
-    import numpy as np
     assert list(sched.sample(np.array([0.0, 4.99, 5.0, 5.2, 5.5, 9.0]))) == [0.0, 0.0, 0.7, 0.7, 0.0, 0.0]
 
 

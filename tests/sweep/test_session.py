@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from orchestration.cosim.errors import SimulationError
+from orchestration.cosim.fmu import FmuInstance
 from orchestration.cosim.master import Master, Session
 from orchestration.crane.scenarios import paper_case
 
@@ -40,8 +41,6 @@ def test_a_reset_instance_runs_as_a_new_one(fmus):
 
 
 def test_an_fmu_that_refuses_the_reset_gets_a_new_instance(fmus, monkeypatch):
-    from orchestration.cosim.fmu import FmuInstance
-
     cfg = config(fmus, m=0.9)
     reference = Master(cfg).run()
     with Session() as session:

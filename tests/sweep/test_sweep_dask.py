@@ -174,7 +174,7 @@ def test_percentiles_equal_numpy_on_runs_csv(crash_sweep):
 
 
 def test_an_existing_cluster_by_its_address_gives_the_same_runs(sweep_file):
-    from dask.distributed import LocalCluster
+    from dask.distributed import LocalCluster  # the sweep extra's: only this test starts a cluster itself
 
     spec = load_sweep_file(sweep_file(BODY.format(runs=3)))
     tasks = make_tasks(spec)

@@ -6,7 +6,12 @@ from orchestration.cli import main as cli
 from orchestration.cosim.errors import ConfigError
 from orchestration.studies.sweep import (
     GUST_TARGETS,
+    METRICS,
+    Row,
+    Task,
+    crashed_row,
     draw_samples,
+    judge,
     load_sweep_file,
     make_tasks,
     noise_seed_of,
@@ -179,8 +184,6 @@ def test_noise_seed_of_is_31_bits_and_depends_on_seed_and_index():
 
 
 def test_bounds_judge_complete_runs_only():
-    from orchestration.studies.sweep import Row, judge
-
     bounds = {"end_error_mm": 1.0, "u_V": 24.0}
     ok = Row(0, "complete", max_end_of_transition_error_mm=0.07, max_abs_u_V=19.8)
     assert judge(ok, bounds) == (True, "")
@@ -193,8 +196,6 @@ def test_bounds_judge_complete_runs_only():
 
 
 def test_tasks_and_rows_are_typed_and_read_like_the_old_dictionaries(sweep_file):
-    from orchestration.studies.sweep import METRICS, Row, Task, crashed_row
-
     spec = load_sweep_file(sweep_file("runs = 1\n"))
     task = make_tasks(spec)[0]
     assert isinstance(task, Task)

@@ -1,5 +1,6 @@
 """The sweep's folder follows the rules of ``crane run``: locked, refused before anything changes,
 interrupted (SIGINT, SIGTERM) without losing or mixing files, committed whole."""
+import contextlib
 import csv
 import io
 import os
@@ -14,6 +15,7 @@ import pytest
 
 from orchestration.cli import main as cli
 from orchestration.store.folder import RunFolder
+from orchestration.studies.experiments import PostProcessingError
 from orchestration.studies.sweep import SweepInterrupted, cluster, reports, run_sweep
 from tests.helpers.cli import error_line
 from tests.helpers.repo import ROOT
@@ -43,8 +45,6 @@ def rows_of(path):
 
 def quiet_sweep(*args, **kw):
     """run_sweep with its stdout and stderr kept out of the test's output."""
-    import contextlib
-
     with contextlib.redirect_stdout(io.StringIO()):
         return run_sweep(*args, stream=io.StringIO(), **kw)
 
@@ -176,8 +176,6 @@ def test_a_refused_sweep_leaves_the_earlier_one_byte_identical(folder, fmus, tmp
 
 
 def test_the_rows_go_to_the_partial_results_when_an_output_fails(folder, monkeypatch):
-    from orchestration.studies.experiments import PostProcessingError
-
     out, before, path = folder
 
     def broken(*_args):

@@ -8,12 +8,16 @@ within 2 percentage points.  (b) At the nominal length every shaper leaves less 
 the unshaped residual.
 """
 import math
+import os
+import signal
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from orchestration.analysis import find_transitions
+from orchestration.cli import main as cli
 from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
 from orchestration.crane.scenarios import paper_case
@@ -154,12 +158,6 @@ def test_benchmark_robustness_runs_on_the_sweep_engine(strategy_fmus, tmp_path):
 
 def test_an_interrupted_benchmark_keeps_the_earlier_one(strategy_fmus, tmp_path, monkeypatch):
     """SIGINT while the table runs: exit 130 for the CLI, the earlier benchmark's files as they were."""
-    import os
-    import signal
-    from pathlib import Path
-
-    from orchestration.cli import main as cli
-
     out = tmp_path / "bench"
     out.mkdir()
     (out / "benchmark.csv").write_text("an earlier benchmark\n")
