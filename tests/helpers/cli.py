@@ -4,7 +4,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
-from orchestration.build.fmus import ROOT
+from tests.helpers.repo import ROOT
 
 
 def crane(*args, cwd=ROOT, timeout: float = 300) -> tuple[int, str, str]:

@@ -7,7 +7,8 @@ their unit changed.  Their doStep does nothing: they exist for start-up validati
 import textwrap
 from pathlib import Path
 
-from orchestration.build.fmus import FmuRecipe, build_fmu
+from orchestration.build.fmus import build_fmu
+from orchestration.crane.fmus import FmuEntry
 
 _TEMPLATE = '''
 """Test double of the crane plant: {doc}"""
@@ -56,5 +57,5 @@ def build_fake_plant(tmp: Path, tag: str, drop=(), units=None, doc="a contract-b
     (folder / "__init__.py").write_text("")
     (folder / "slave.py").write_text(textwrap.dedent(_TEMPLATE.format(
         doc=doc, drop=set(drop), units=dict(units or {}), cls=cls)))
-    recipe = FmuRecipe(cls, str(folder), f"{package}.slave:{cls}", extra=("crane_plant_fmu",))
+    recipe = FmuEntry(cls, str(folder), f"{package}.slave:{cls}", extra=("crane_plant_fmu",))
     return build_fmu(recipe, Path(tmp))

@@ -42,7 +42,7 @@ import pytest
 from orchestration.cosim.master import Master
 from orchestration.crane.scenarios import paper_case
 from orchestration.interop.ssp import SSD, export_ssp
-from tests.interop.test_libcosim import TOLERANCE, initialization_outputs
+from tests.helpers.interop import TOLERANCE, initialization_outputs
 
 try:
     from ecospy.EcosSimulation import EcosSimulation
@@ -52,6 +52,9 @@ except ImportError as err:  # pragma: no cover - ecospy is a dependency of the p
 except OSError as err:  # pragma: no cover - libecosc.so links libtbb.so.12
     pytest.skip(f"ecospy's library cannot be loaded ({err}); it needs the system package libtbb12 "
                 "(apt-get install libtbb12; make test installs it)", allow_module_level=True)
+
+
+pytestmark = pytest.mark.interop
 
 
 def run_ecos(ssp, columns, types, steps):

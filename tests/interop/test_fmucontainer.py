@@ -24,7 +24,7 @@ Coupling and row alignment
 
 Tolerance
     Every other value agrees bit for bit: the container hands each FMU exactly h = 0.01.  The
-    comparison allows the general interop bound of ``test_libcosim.py`` (1e-9) per value, and
+    comparison allows the general interop bound of ``tests.helpers.interop`` (1e-9) per value, and
     then asserts the measured worst difference, 0.
 """
 import subprocess
@@ -39,13 +39,16 @@ import pytest
 from orchestration.cosim.master import Master
 from orchestration.crane.scenarios import paper_case
 from orchestration.interop.ssp import NS, export_ssp
-from tests.interop.test_libcosim import TOLERANCE, initialization_outputs
+from tests.helpers.catalogue import KEYS
+from tests.helpers.interop import TOLERANCE, initialization_outputs
 
 try:
     from fmu_manipulation_toolbox.assembly import Assembly
 except ImportError as err:  # pragma: no cover - in the project's `test` extra
     pytest.skip(f"fmu-manipulation-toolbox is not installed ({err}); pip install 'fmu-manipulation-toolbox>=2,<3'",
                 allow_module_level=True)
+
+pytestmark = pytest.mark.interop
 
 STEP = 0.01
 
@@ -148,7 +151,7 @@ def test_every_output_every_step_as_our_jacobi_master(runs, fmus):
         assert ours.data[0, j] == mine and result[column][0] == init_mode
 
 
-@pytest.mark.parametrize("role", ["plant", "controller", "planner"])
+@pytest.mark.parametrize("role", KEYS)
 def test_fmutool_check_finds_nothing(build, role):
     fmutool = Path(sys.executable).parent / "fmutool"
     if not fmutool.exists():

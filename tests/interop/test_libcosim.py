@@ -30,7 +30,6 @@ from xml.etree import ElementTree as ET
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
 
 from orchestration.cosim.config import Schedule
 from orchestration.cosim.errors import ConfigError, SimulationError
@@ -41,21 +40,9 @@ from orchestration.interop.osp import OSP_NS, export_osp
 from orchestration.interop.ssp import export_ssp, resolved_parameters
 from orchestration.store.folder import read_csv
 from tests.helpers.cli import crane, fmu_args
+from tests.helpers.interop import TOLERANCE, initialization_outputs
 
-TOLERANCE = 1e-9
-
-
-def initialization_outputs(fmus):
-    """Columns computed at initialization from inputs, and what each engine gives them at row 0.
-
-    Returns {column: (ours, libcosim's)}: ours is the start value of the controller input the
-    estimate is primed from; libcosim's is the plant's output in initialization mode, the
-    default rig's initial position (the plant's parameter start value).
-    """
-    controller = {v.name: v for v in read_model_description(str(fmus["controller"])).modelVariables}
-    plant = {v.name: v for v in read_model_description(str(fmus["plant"])).modelVariables}
-    return {f"controller.{axis}_est": (float(controller[f"{axis}_meas"].start), float(plant[f"{axis}0"].start))
-            for axis in ("x", "y")}
+pytestmark = pytest.mark.interop
 
 
 @pytest.fixture(scope="module")
