@@ -43,7 +43,6 @@ can overflow with finite terms: then nothing is) and refuses or goes on.
 """
 from __future__ import annotations
 
-import ctypes
 import math
 import sys
 import uuid
@@ -58,6 +57,7 @@ from pythonfmu.enums import Fmi2Status
 from pythonfmu.variables import Boolean, Integer, Real
 
 from . import __version__
+from .compat_pythonfmu import own_do_step, settle_entry_globals
 from .errors import ModelError
 from .units import UNITS
 from .variables import Variable, validate_table
@@ -71,21 +71,6 @@ _TYPE = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
 
 #: namespace of the deterministic GUIDs: same model, same version -> same GUID
 _GUID_NAMESPACE = uuid.UUID("5b1c3a8e-2f4d-4f6b-9a57-0c2e8d7f1a11")
-
-
-def _compensate_entry_module_reference(model_name: str) -> None:
-    """Give back the reference pythonfmu's binary takes from the entry module's globals.
-
-    On every fmi2Instantiate, pythonfmu 0.7's ``findClass`` releases one reference to the
-    entry script's ``__dict__`` that it never acquired (it is borrowed).  Left alone, the
-    second instantiation in a process finds the dictionary freed and fails, later ones
-    crash.  Each instantiation creates exactly one slave, so the slave restores the
-    reference.  An extra reference (the builder's dummy instance, fmi2Reset) only keeps a
-    module dictionary alive that lives for the whole process anyway.
-    """
-    module = sys.modules.get(model_name)
-    if module is not None:
-        ctypes.pythonapi.Py_IncRef(ctypes.py_object(vars(module)))
 
 
 def _closed_bounds(spec: Variable) -> tuple[float, float]:
@@ -166,8 +151,10 @@ class TableSlave(Fmi2Slave, _SlaveState):
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=0.01)
 
     def __init__(self, **kwargs):
+        # first: what pythonfmu's binary released of the entry module is given back even if
+        # the rest of the construction fails
+        settle_entry_globals(self.MODEL_NAME)
         super().__init__(**kwargs)
-        _compensate_entry_module_reference(self.MODEL_NAME)
         table = self.VARIABLES
         validate_table(table)
         self.modelName = self.MODEL_NAME
@@ -465,8 +452,9 @@ class TableSlave(Fmi2Slave, _SlaveState):
         where ``checked`` tells it that the inputs have passed their checks here.  The fast path
         of :meth:`do_step` then calls the kernel without going through :meth:`step` (two Python
         calls fewer per step); anything that leaves the fast path is :meth:`do_step`'s, whose
-        :meth:`step` must do the same as the kernel.  pythonfmu calls ``do_step`` by name, so the
-        instance's own function is the one it calls.
+        :meth:`step` must do the same as the kernel.  The function is bound as the instance's own
+        ``do_step`` (:func:`cranefmi.compat_pythonfmu.own_do_step`): pythonfmu looks it up by name
+        at every doStep; where it could not be bound, :meth:`do_step` runs, with the same results.
         """
         values = self.values
         step_failed, checked_path = self._step_failed, self._do_step_checked
@@ -482,7 +470,7 @@ class TableSlave(Fmi2Slave, _SlaveState):
             return checked_path(current_time, step_size)
 
         do_step.__doc__ = TableSlave.do_step.__doc__
-        self.__dict__["do_step"] = do_step
+        own_do_step(self, do_step)
 
     def _do_step_checked(self, current_time: float, step_size: float) -> bool:
         """:meth:`do_step` with every check spelled out, in order, with its message."""

@@ -1,12 +1,18 @@
 """Build the project's FMUs with pythonfmu.
 
-Each FMU ships its own uniquely named package (``crane_plant_fmu``, ``controller_fmu``,
-``planner_fmu``) plus ``cranefmi``, whose content is identical in every FMU: pythonfmu FMUs
-loaded into one process share one ``sys.modules``.
+Each FMU ships its own uniquely named package (``crane_plant_fmu``, ``controller_fmu``, ...,
+see :data:`orchestration.crane.fmus.CATALOGUE`) plus ``cranefmi``, whose content is identical
+in every FMU: pythonfmu FMUs loaded into one process share one ``sys.modules``.
+
+Nothing here reads the checkout: the packages shipped are the ones Python imports (a checkout
+or an installed copy alike), the dependency pins of ``requirements.txt`` come from the
+installed distribution's metadata, and the FMUs go to ``./fmus`` of the current folder unless
+a folder is named (:func:`orchestration.crane.fmus.fmu_dir`).
 """
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -21,9 +27,9 @@ from typing import Iterable, Optional
 import pythonfmu
 from pythonfmu import FmuBuilder
 
+from cranefmi.compat_pythonfmu import entry_margin
 from orchestration.crane.fmus import CATALOGUE, FmuEntry, fmu_dir
 
-ROOT = Path(__file__).resolve().parents[2]
 SHIM_SOURCE = Path(__file__).resolve().parent / "native" / "fmi2_status_shim.c"
 #: file under the FMU's resources/ recording the building Python, read by the shim
 PYTHON_RECORD = "python_runtime.txt"
@@ -38,20 +44,41 @@ class BuildError(RuntimeError):
 SHARED_PACKAGES = ("cranefmi",)
 
 
+def package_folder(name: str) -> Path:
+    """The folder Python would import package ``name`` from (a folder path is taken as it is).
+
+    The import system's finders are asked, not ``sys.modules``: a module imported earlier may
+    come from a build's staging folder, deleted since.
+    """
+    if Path(name).is_absolute():
+        return Path(name)
+    spec = None
+    for finder in sys.meta_path:
+        find = getattr(finder, "find_spec", None)
+        spec = find(name, None) if find is not None else None
+        if spec is not None:
+            break
+    locations = list(spec.submodule_search_locations or []) if spec is not None else []
+    if not locations:
+        raise BuildError(f"package {name} cannot be imported here: is the project installed?")
+    return Path(locations[0])
+
+
 def packages(entry: FmuEntry) -> list[Path]:
     """The package folders one FMU ships: its own, its extras, and ``cranefmi``."""
-    return [Path(p) if Path(p).is_absolute() else ROOT / p
-            for p in (entry.package, *entry.extra, *SHARED_PACKAGES)]
+    return [package_folder(p) for p in (entry.package, *entry.extra, *SHARED_PACKAGES)]
 
 
 def entry_script(entry: FmuEntry) -> str:
-    """The pythonfmu entry script of one FMU: it imports the slave class."""
+    """The pythonfmu entry script of one FMU: it imports the slave class and defines nothing.
+
+    It keeps a margin of references to its own globals while the pythonfmu binary being
+    packaged releases them (:func:`cranefmi.compat_pythonfmu.entry_margin`).
+    """
     module, cls = entry.slave.split(":")
     return (f'"""pythonfmu entry point of {entry.model_name}."""\n'
             f"from {module} import {cls}  # noqa: F401\n"
-            "# a margin of references to this module's globals for pythonfmu's findClass\n"
-            "# (see cranefmi.slave._compensate_entry_module_reference)\n"
-            "_REFERENCE_MARGIN = (globals(),) * 4\n")
+            + entry_margin())
 
 
 def _copy_package(source: Path, dest: Path) -> Path:
@@ -81,8 +108,9 @@ def build_fmu(recipe: FmuEntry, out_dir: Optional[Path] = None) -> Path:
         files.append(stage / PYTHON_RECORD)
         raw = tmp / f"{recipe.model_name}.raw.fmu"
         # the builder imports the entry script to write the model description: let it find
-        # the staged packages (already imported ones stay as they are)
-        sys.path.insert(0, str(tmp))
+        # a staged package that is not importable otherwise (last, so that the others are
+        # imported from where they live, not from this folder, deleted afterwards)
+        sys.path.append(str(tmp))
         try:
             FmuBuilder.build_FMU(script, dest=raw, project_files=files)
         finally:
@@ -119,18 +147,38 @@ def imported_distributions(packages: list[Path]) -> dict[str, str]:
     return {m: dists[m][0] for m in external}
 
 
-def requirements_text(packages: list[Path]) -> str:
-    """requirements.txt of an FMU: each imported distribution with the project's minimum version."""
-    import tomllib
+def _normalized(name: str) -> str:
+    """A distribution name as PEP 503 compares them."""
+    return re.sub(r"[-_.]+", "-", name).lower()
 
+
+def declared_requirements() -> dict[str, str]:
+    """``{normalized name: requirement}`` of the project's own dependencies (extras left out).
+
+    Read from the metadata of the installed distribution that provides ``orchestration``.
+    """
+    import importlib.metadata
+
+    providers = importlib.metadata.packages_distributions().get("orchestration")
+    if not providers:
+        raise BuildError("the distribution of this project is not installed: its dependency pins are unknown")
     declared = {}
-    for spec in tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]:
-        name = spec.split(">")[0].split("=")[0].split("<")[0].strip().lower()
-        declared[name] = spec
+    for requirement in importlib.metadata.requires(providers[0]) or []:
+        if ";" in requirement:          # an extra's, or a marker's
+            continue
+        name = re.match(r"[A-Za-z0-9][A-Za-z0-9._-]*", requirement)
+        if name:
+            declared[_normalized(name.group())] = requirement.strip()
+    return declared
+
+
+def requirements_text(packages: list[Path]) -> str:
+    """requirements.txt of an FMU: each imported distribution with the project's pins."""
+    declared = declared_requirements()
     lines = ["# Python packages the FMU's code imports from the host environment",
              "# (the FMU embeds no interpreter: it runs in the importing process's Python)"]
     for dist in sorted(set(imported_distributions(packages).values()), key=str.lower):
-        lines.append(declared.get(dist.lower(), dist))
+        lines.append(declared.get(_normalized(dist), dist))
     return "\n".join(lines) + "\n"
 
 

@@ -1,13 +1,15 @@
 """Rules for what every built FMU ships (pythonfmu FMUs share one sys.modules per process)."""
+import re
 import zipfile
 from collections import defaultdict
 
 import pytest
 
-from orchestration.build.fmus import ROOT, SHARED_PACKAGES
+from orchestration.build.fmus import SHARED_PACKAGES, package_folder
 from orchestration.crane.fmus import CATALOGUE
+from tests.helpers.catalogue import KEYS
 
-ROLES = list(CATALOGUE)
+ROLES = KEYS
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +42,7 @@ def test_every_module_is_unique_to_its_fmu_or_shared_and_identical(archives):
 def test_each_fmu_ships_its_package_whole(archives):
     for role, files in archives.items():
         package = CATALOGUE[role].package
-        for source in (ROOT / package).glob("*.py"):
+        for source in package_folder(package).glob("*.py"):
             shipped = files.get(f"resources/{package}/{source.name}")
             assert shipped == source.read_bytes(), f"{role}: {source.name}"
 
@@ -71,7 +73,8 @@ def test_requirements_list_what_the_code_imports(build, role):
     import sys
 
     with zipfile.ZipFile(build(role)) as z:
-        listed = {line.split(">")[0].split("=")[0].strip() for line in z.read("resources/requirements.txt").decode().splitlines()
+        listed = {re.match(r"[A-Za-z0-9][A-Za-z0-9._-]*", line).group()
+                  for line in z.read("resources/requirements.txt").decode().splitlines()
                   if line and not line.startswith("#")}
         sources = {n: z.read(n).decode() for n in z.namelist() if n.startswith("resources/") and n.endswith(".py")}
     shipped = {n.split("/")[1].removesuffix(".py") for n in sources}

@@ -4,13 +4,15 @@ import zipfile
 
 import pytest
 
-from orchestration.build.fmus import ROOT
 from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
 from orchestration.cosim.system import safe_name
+from orchestration.crane.fmus import CATALOGUE
 from orchestration.crane.scenarios import load_scenario_file, paper_case
+from tests.helpers.repo import ROOT
 
-PACKAGES = ("cranefmi", "crane_plant_fmu", "controller_fmu", "planner_fmu", "orchestration")
+#: every package of the project: each FMU's, what the FMUs share, and the orchestration
+PACKAGES = sorted({e.package for e in CATALOGUE.values()} | {"cranefmi", "orchestration"})
 FORBIDDEN = re.compile(r"\beval\(|\bexec\(|\bimport pickle|\bpickle\.|yaml\.load\(|shell=True|\bmarshal\.")
 
 

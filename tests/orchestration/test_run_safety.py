@@ -13,11 +13,11 @@ import time
 
 import pytest
 
-from orchestration.build.fmus import ROOT
 from orchestration.cli import main as cli
 from orchestration.store import folder as output
 from orchestration.store.folder import read_csv
 from tests.helpers.cli import crane, error_line, fmu_args
+from tests.helpers.repo import ROOT
 
 
 def snapshot(folder):

@@ -42,8 +42,8 @@ import pytest
 from fmpy import read_model_description
 
 from orchestration.build.examples import EXAMPLES, build_examples
-from orchestration.build.fmus import ROOT
 from orchestration.store.folder import read_csv
+from tests.helpers.repo import ROOT
 
 #: the moves of every example run: forward to GOAL, back to START, three times
 START, GOAL = (0.05, 0.05), (0.50, 0.50)
