@@ -1,25 +1,23 @@
 """Every min/max in the model descriptions is inclusive, as FMI 2.0 defines it.
 
-* Each declared finite min and max of a parameter or an input of the three built FMUs, set
+* Each declared finite min and max of a parameter or an input of every FMU of the catalogue, set
   exactly (one at a time, every other variable at its start value) through fmpy, gives fmi2OK
   at fmi2Set*, at fmi2ExitInitializationMode and at the first fmi2DoStep.  The one exception is
   a value that another parameter's default makes inconsistent (``JOINT``): there the refusal
   names the constraint, and the bound works once that other parameter allows it.
 * An excluded bound of a table (``m > 0``, ``|theta| < pi/2``, ``T_s > 0``) is not declared at
-  all: the description of the variable states the valid range, and the FMU still refuses the
-  bound itself with a message naming the variable and the range.
+  all: the description of the variable states the valid range, and the FMU still refuses each
+  such bound of a parameter with a message naming the variable and the range.
+
+What a case needs to know of an FMU (its variables and their ranges) comes from its variable table.
 """
 import math
 
 import pytest
 
-from controller_fmu.variables import VARIABLES as CONTROLLER
-from crane_plant_fmu.variables import VARIABLES as PLANT
 from orchestration.cosim.fmu import ERROR, OK, FmuInstance
-from planner_fmu.variables import VARIABLES as PLANNER
+from tests.helpers.catalogue import KEYS, rows, table
 
-ROLES = ("plant", "controller", "planner")
-TABLES = {"plant": PLANT, "controller": CONTROLLER, "planner": PLANNER}
 H = 0.01
 
 #: (role, variable, "min"/"max") -> (what makes the value valid, words of the refusal otherwise).
@@ -52,7 +50,7 @@ def _declared(role, path):
 
 
 def _cases(build):
-    return [(role, name, which, value) for role in ROLES for name, which, value in _declared(role, build(role))]
+    return [(role, name, which, value) for role in KEYS for name, which, value in _declared(role, build(role))]
 
 
 @pytest.fixture(scope="module")
@@ -109,13 +107,13 @@ def test_every_declared_bound_initializes_and_steps(build, bound_instances):
     assert set(JOINT) <= {(r, n, w) for r, n, w, _ in cases}
 
 
-@pytest.mark.parametrize("role", ROLES)
+@pytest.mark.parametrize("role", KEYS)
 def test_only_inclusive_bounds_are_declared(build, role):
     """Declared bounds are exactly the inclusive bounds of the table; excluded ones are described."""
     from fmpy import read_model_description
 
     md = {v.name: v for v in read_model_description(str(build(role))).modelVariables}
-    for spec in TABLES[role]:
+    for spec in table(role):
         var = md[spec.name]
         for which, bound, excluded in (("min", spec.min, spec.min_open), ("max", spec.max, spec.max_open)):
             declared = getattr(var, which)
@@ -130,20 +128,22 @@ def test_only_inclusive_bounds_are_declared(build, role):
             assert var.description == spec.description, spec.name
 
 
-#: an excluded bound of each kind, per FMU: the FMU refuses it, naming the variable and the range
-EXCLUDED = [
-    ("plant", "m", 0.0, "m = 0 is outside its valid range (0, inf) kg"),
-    ("plant", "theta_x0", math.pi / 2, "theta_x0 = pi/2 is outside its valid range (-pi/2, pi/2) rad"),
-    ("plant", "l0", 0.0, "l0 = 0 is outside its valid range (0, inf) m"),
-    ("controller", "T_s", 0.0, "T_s = 0 is outside its valid range (0, inf) s"),
-    ("controller", "K_el", 0.0, "K_el = 0 is outside its valid range (0, inf) N.m/V"),
-    ("planner", "v_max", 0.0, "v_max = 0 is outside its valid range (0, inf) m/s"),
-]
+def _excluded(role):
+    """(parameter, value, the table's refusal) of every excluded bound of ``role``'s parameters."""
+    return [(spec.name, bound, spec.check(bound)) for spec in rows(role, "parameter")
+            for bound, excluded in ((spec.min, spec.min_open), (spec.max, spec.max_open)) if excluded]
 
 
-@pytest.mark.parametrize("role,name,value,message", EXCLUDED)
-def test_an_excluded_bound_is_refused_at_set_by_name(bound_instances, role, name, value, message):
+def test_the_catalogue_has_excluded_bounds_to_refuse():
+    assert sum(len(_excluded(role)) for role in KEYS) >= 6
+
+
+@pytest.mark.parametrize("role", KEYS)
+def test_every_excluded_bound_of_a_parameter_is_refused_at_set_by_name(bound_instances, role):
     inst = bound_instances(role)
-    statuses = _run(inst, **{name: value})
-    assert statuses[1] == ERROR and statuses[2:] == [OK, OK], statuses
-    assert inst.errors() == [message]
+    for name, value, message in _excluded(role):
+        spec = {v.name: v for v in table(role)}[name]
+        assert message.startswith(f"{name} = ") and f"outside its valid range {spec.range_text()}" in message
+        statuses = _run(inst, **{name: value})
+        assert statuses[1] == ERROR and statuses[2:] == [OK, OK], (name, statuses)
+        assert inst.errors() == [message]

@@ -1,7 +1,7 @@
 """An input is never refused at fmi2Set*: the doStep that would use an invalid value is.
 
 Hosts such as fmu-manipulation-toolbox's fmucontainer and cofmupy set every input (to 0, say)
-before the FMU that feeds it has initialized.  For each of the three FMUs and every input:
+before the FMU that feeds it has initialized.  For every FMU of the catalogue and every input:
 
 * the value is stored, before, during and after initialization, whatever it is (0, NaN);
 * fmi2ExitInitializationMode succeeds (an FMU that computes outputs from its inputs there uses
@@ -9,21 +9,21 @@ before the FMU that feeds it has initialized.  For each of the three FMUs and ev
 * a doStep while an input is invalid (outside its table's range, or not finite) is refused, with
   a log line that says when and names each invalid input and its valid range; nothing changes;
 * once valid values are set, a doStep at the same communication point succeeds.
+
+The inputs, their valid ranges and start values come from each FMU's variable table.
 """
+import inspect
 import math
 
 import pytest
 
-from controller_fmu.variables import VARIABLES as CONTROLLER
-from crane_plant_fmu.variables import VARIABLES as PLANT
 from orchestration.cosim.fmu import ERROR, OK, WARNING, FmuInstance
-from planner_fmu.variables import VARIABLES as PLANNER
+from tests.helpers.catalogue import KEYS, rows, slave_class
 
-ROLES = ("plant", "controller", "planner")
-INPUTS = {role: [v for v in table if v.causality == "input"]
-          for role, table in (("plant", PLANT), ("controller", CONTROLLER), ("planner", PLANNER))}
-#: the FMUs that compute outputs from their inputs at exitInitializationMode
-PREVIEW = {"controller", "planner"}
+INPUTS = {role: rows(role, "input") for role in KEYS}
+#: the FMUs that compute outputs from their inputs at exitInitializationMode: their slave reads
+#: them there through TableSlave.initialization_inputs
+PREVIEW = {role for role in KEYS if "initialization_inputs(" in inspect.getsource(slave_class(role))}
 H = 0.01
 
 
@@ -64,7 +64,7 @@ def _refused_naming(inst, t, problems):
     assert after == before
 
 
-@pytest.mark.parametrize("role", ROLES)
+@pytest.mark.parametrize("role", KEYS)
 def test_zero_placeholders_before_initialization(fmu, role):
     inst = fmu(role)
     inputs = INPUTS[role]
@@ -74,17 +74,17 @@ def test_zero_placeholders_before_initialization(fmu, role):
     assert inst.status_of("exitInitializationMode") == OK and inst.errors() == []
     invalid = [v for v in inputs if v.check(0.0) is not None]
     warnings = [m for s, m in inst.messages if s == WARNING]
-    assert len(warnings) == (len(invalid) if role in PREVIEW else 0), warnings
+    # one warning naming each invalid input, from an FMU that reads its inputs there
+    expected = [v.check(0.0) for v in invalid] if role in PREVIEW else []
+    assert [w.split(": the outputs of initialization")[0] for w in warnings] == expected, warnings
     if invalid:
         _refused_naming(inst, 0.0, [v.check(0.0) for v in invalid])
         assert _set(inst, {v.name: v.start for v in invalid}) == OK
     assert inst.status_of("doStep", 0.0, H) == OK, inst.errors()
     assert inst.status_of("doStep", H, H) == OK, inst.errors()
-    # only the controller's rope length cannot be 0
-    assert {(role, v.name) for v in invalid} <= {("controller", "l_meas")}
 
 
-@pytest.mark.parametrize("role", ROLES)
+@pytest.mark.parametrize("role", KEYS)
 def test_nan_before_initialization_is_refused_by_the_first_step_by_name(fmu, role):
     for v in INPUTS[role]:
         inst = fmu(role)
@@ -99,7 +99,7 @@ def test_nan_before_initialization_is_refused_by_the_first_step_by_name(fmu, rol
         assert inst.status_of("doStep", 0.0, H) == OK, (v.name, inst.errors())
 
 
-@pytest.mark.parametrize("role", ROLES)
+@pytest.mark.parametrize("role", KEYS)
 def test_invalid_input_after_initialization_is_refused_by_the_step_and_repaired(fmu, role):
     # invalid for every input (non-finite), for some (0, 2, pi/2: rope length, angles), or harmless
     hostile = (math.nan, math.inf, -math.inf, 0.0, -1.0, 2.0, math.pi / 2, -math.pi / 2, 0.5)

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 import re
+from typing import Optional
 
 from orchestration.cosim.fmu import DISCARD, ERROR, FATAL, OK, WARNING
 
@@ -166,9 +167,28 @@ class FmuFuzzer:
         (inputs, parameters, h, t): values set before the step (a parameter is fixed once
         initialized), step size, and ``t`` (None: the next communication point).
         """
-        inst, call = self.inst, self.check.call
-        inst.messages.clear()
+        self.inst.messages.clear()
         self.stats["cases"] += 1
+        initialized = self._initialize(params, init_inputs, start_time)
+        t = start_time
+        failed = not initialized
+        for k, (inputs, late_params, h, t_given) in enumerate(steps):
+            where = f"step {k}"
+            for name, value in inputs:
+                self._set(name, value, where)
+            for name, value in late_params:
+                self._set(name, value, where, fixed=initialized)
+            t_k = t if t_given is None else t_given
+            status = self._step(where, t_k, h, initialized, failed)
+            if status is None:
+                continue      # refused for its inputs: the instance is still at t_k, not in error
+            failed = failed or status != OK
+            t = t_k + h
+        return self.stats
+
+    def _initialize(self, params, init_inputs, start_time) -> bool:
+        """Reset, set up, set ``params`` and ``init_inputs`` in initialization mode, leave it: whether it succeeded."""
+        call = self.check.call
         if call("reset", "reset")[0] != OK:
             raise FuzzFailure("fmi2Reset refused")
         self.input_values = {v.name: self._get(v) for v in self.inputs}
@@ -180,61 +200,54 @@ class FmuFuzzer:
         if not math.isfinite(start_time) and status != ERROR:
             raise FuzzFailure(f"setupExperiment with a start time {start_time!r} accepted")
         if call("enterInitializationMode", "enterInitializationMode")[0] != OK:
-            raise FuzzFailure(f"enterInitializationMode refused: {inst.errors()}")
+            raise FuzzFailure(f"enterInitializationMode refused: {self.inst.errors()}")
         for name, value in params + init_inputs:
             self._set(name, value, "initialization mode")
         status, errors = call("exitInitializationMode", "exitInitializationMode")
         self._note(errors)
-        initialized = status == OK
-        if not initialized and not any(self._names_something.search(m) for m in errors):
-            raise FuzzFailure(f"exitInitializationMode refused without naming a variable: {errors}")
-        if initialized:
-            self.stats["initialized"] += 1
-            self._outputs_finite("after exitInitializationMode")
-        else:
+        if status != OK:
+            if not any(self._names_something.search(m) for m in errors):
+                raise FuzzFailure(f"exitInitializationMode refused without naming a variable: {errors}")
             self.stats["init_refused"] += 1
-        t = start_time
-        failed = not initialized
-        for k, (inputs, late_params, h, t_given) in enumerate(steps):
-            where = f"step {k}"
-            for name, value in inputs:
-                self._set(name, value, where)
-            for name, value in late_params:
-                self._set(name, value, where, fixed=initialized)
-            t_k = t if t_given is None else t_given
-            bad_inputs = self.invalid_inputs()
-            status, errors = call(f"{where}: doStep(t = {t_k!r}, h = {h!r})", "doStep", t_k, h)
-            self._note(errors)
-            if failed and status != ERROR:
-                raise FuzzFailure(f"{where}: doStep accepted on an instance in error "
-                                  f"({'initialization refused' if not initialized else 'an earlier step failed'})")
-            if not failed and bad_inputs:
-                # refused for its inputs, before anything else: nothing changed, not in error
-                if status != ERROR:
-                    raise FuzzFailure(f"{where}: doStep accepted with invalid inputs "
-                                      f"{ {n: self.input_values[n] for n in bad_inputs} }")
-                if not any(re.search(rf"\b{n} = ", m) for m in errors for n in bad_inputs):
-                    raise FuzzFailure(f"{where}: doStep refused without naming an invalid input of {bad_inputs}: "
-                                      f"{errors}")
-                self.stats["steps_error"] += 1
-                self.stats["steps_refused_inputs"] += 1
-                self._outputs_finite(f"{where} (refused for its inputs)")
-                continue      # the instance is still at t_k
-            if not (math.isfinite(h) and h > 0.0) and status != ERROR:
-                raise FuzzFailure(f"{where}: doStep with step size h = {h!r} accepted")
-            if not math.isfinite(t_k) and status != ERROR:
-                raise FuzzFailure(f"{where}: doStep at t = {t_k!r} accepted")
-            if status == ERROR and initialized and not any("t = " in m for m in errors):
-                raise FuzzFailure(f"{where}: a refused doStep does not say when: {errors}")
-            if status == OK:
-                self.stats["steps_ok"] += 1
-            else:
-                self.stats["steps_error"] += 1
-                failed = True
-            if initialized:
-                self._outputs_finite(f"{where} (status {LABEL[status]})")
-            t = t_k + h
-        return self.stats
+            return False
+        self.stats["initialized"] += 1
+        self._outputs_finite("after exitInitializationMode")
+        return True
+
+    def _step(self, where: str, t_k: float, h: float, initialized: bool, failed: bool) -> Optional[int]:
+        """One doStep at ``t_k`` checked against the rules: its status, or None when it was
+        refused for its inputs (which leaves the instance at t_k and not in error)."""
+        bad_inputs = self.invalid_inputs()
+        status, errors = self.check.call(f"{where}: doStep(t = {t_k!r}, h = {h!r})", "doStep", t_k, h)
+        self._note(errors)
+        if failed and status != ERROR:
+            raise FuzzFailure(f"{where}: doStep accepted on an instance in error "
+                              f"({'initialization refused' if not initialized else 'an earlier step failed'})")
+        if not failed and bad_inputs:
+            self._check_refused_for_inputs(where, status, errors, bad_inputs)
+            return None
+        if not (math.isfinite(h) and h > 0.0) and status != ERROR:
+            raise FuzzFailure(f"{where}: doStep with step size h = {h!r} accepted")
+        if not math.isfinite(t_k) and status != ERROR:
+            raise FuzzFailure(f"{where}: doStep at t = {t_k!r} accepted")
+        if status == ERROR and initialized and not any("t = " in m for m in errors):
+            raise FuzzFailure(f"{where}: a refused doStep does not say when: {errors}")
+        self.stats["steps_ok" if status == OK else "steps_error"] += 1
+        if initialized:
+            self._outputs_finite(f"{where} (status {LABEL[status]})")
+        return status
+
+    def _check_refused_for_inputs(self, where: str, status: int, errors: list, bad_inputs: list) -> None:
+        """A doStep while inputs are invalid: refused before anything else, naming one, nothing changed."""
+        if status != ERROR:
+            raise FuzzFailure(f"{where}: doStep accepted with invalid inputs "
+                              f"{ {n: self.input_values[n] for n in bad_inputs} }")
+        if not any(re.search(rf"\b{n} = ", m) for m in errors for n in bad_inputs):
+            raise FuzzFailure(f"{where}: doStep refused without naming an invalid input of {bad_inputs}: "
+                              f"{errors}")
+        self.stats["steps_error"] += 1
+        self.stats["steps_refused_inputs"] += 1
+        self._outputs_finite(f"{where} (refused for its inputs)")
 
 
 def _same(a, b) -> bool:
