@@ -333,8 +333,7 @@ class LibcosimMaster:
 
     def _boolean_observer(self, outputs, folder: Path, log_dir: Path):
         """A file observer of the Boolean outputs only (the time-series observer refuses them)."""
-        from libcosimpy._internal import libcosimc, wrap_function  # optional: the libcosim extra
-        from libcosimpy.CosimObserver import CosimObserver  # optional: the libcosim extra
+        from orchestration.interop.compat_libcosimpy import file_observer_from_config
 
         wanted = {comp: [name for name, kind, _ in outs if kind == "Boolean"] for comp, outs in outputs.items()}
         wanted = {comp: names for comp, names in wanted.items() if names}
@@ -350,13 +349,10 @@ class LibcosimMaster:
         lines.append("</simulators>")
         config = folder / "LogConfig.xml"
         config.write_text("\n".join(lines) + "\n")
-        # libcosimpy has this constructor commented out; the C function works
-        create = wrap_function(lib=libcosimc(), funcname="cosim_file_observer_create_from_cfg",
-                               argtypes=[ctypes.c_char_p, ctypes.c_char_p], restype=ctypes.POINTER(CosimObserver))
-        ptr = create(str(log_dir).encode(), str(config).encode())
-        if not ptr:
+        observer = file_observer_from_config(log_dir, config)
+        if observer is None:
             raise ConfigError("libcosim cannot create its file observer for the Boolean outputs")
-        return CosimObserver(CosimObserver._CosimObserver__create_key, ptr)
+        return observer
 
     def _schedule_changes(self, execution, index, n) -> dict[int, list[tuple[int, int, float]]]:
         """{step k: [(slave, vr, value)]}: the schedule values to set before the step from t_k."""
