@@ -44,7 +44,7 @@ def _cmd_compare(args) -> int:
 def _cmd_build(args) -> int:
     from orchestration.crane.fmus import fmu_dir
 
-    out = fmu_dir(args.out)
+    out = fmu_dir(args.fmu_dir)
     if args.examples:
         from orchestration.build.examples import build_examples
 
@@ -68,6 +68,7 @@ def _config_from_args(args):
         trajectory, scenario = args.trajectory or "fast", args.scenario or "III"
         cfg = paper_case(trajectory, scenario)
         name = case_name(trajectory, scenario)
+    cfg = _with_fmu_dir(cfg, getattr(args, "fmu_dir", None))
     swaps = {role: Path(getattr(args, role)).resolve() for role in ("planner", "controller", "plant")
              if getattr(args, role)}
     if swaps:
@@ -87,6 +88,17 @@ def _config_from_args(args):
     name = run_name(name, swaps, args.coupling if args.config else cfg.coupling, getattr(args, "engine", None),
                     explicit_coupling=bool(args.config))
     return name, cfg
+
+
+def _with_fmu_dir(cfg, folder: Optional[str]):
+    """``--fmu-dir``: the project's own FMUs taken from ``folder`` (an FMU named by its path stays)."""
+    if not folder:
+        return cfg
+    from orchestration.crane.scenarios import default_fmus
+
+    default, chosen = default_fmus(), default_fmus(folder)
+    return replace(cfg, components={role: chosen[role] if role in chosen and path == default[role] else path
+                                    for role, path in cfg.components.items()})
 
 
 def _print_metrics(m: dict):
@@ -115,8 +127,8 @@ def _run_and_report(args, name: str, cfg) -> int:
 
 
 def _run_ssp(args) -> int:
-    others = [flag for flag in ("trajectory", "scenario", "config", "plant", "controller", "planner", "rename")
-              if getattr(args, flag)]
+    others = [flag for flag in ("trajectory", "scenario", "config", "plant", "controller", "planner", "rename",
+                                "fmu_dir") if getattr(args, flag)]
     if others:
         raise ConfigError(f"--ssp describes the whole system; drop --{others[0]} (edit the SSD instead)")
     with SspSystem(args.ssp, coupling=args.coupling) as system:
@@ -265,16 +277,20 @@ def make_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="crane", description="3D overhead crane co-simulation "
                                      "(Khatamianfar & Savkin 2019) with FMI 2.0 FMUs", epilog=EXIT_CODES_HELP)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    b = sub.add_parser("build", help="build the three FMUs into fmus/")
-    b.add_argument("--out", help="output folder (default: fmus/ of the checkout)")
+    b = sub.add_parser("build", help="build the project's FMUs into ./fmus of the current folder (or --fmu-dir)")
+    b.add_argument("--fmu-dir", "--out", dest="fmu_dir", metavar="DIR",
+                   help="folder to write the FMUs to (default: ./fmus of the current folder, or $CRANE_FMU_DIR)")
     b.add_argument("--examples", action="store_true",
-                   help="build the third-party examples of examples/ into <out>/examples instead")
+                   help="build the third-party examples of examples/ into <fmu-dir>/examples instead")
     b.set_defaults(func=_cmd_build)
 
     def system_options(p):
         p.add_argument("--trajectory", choices=("fast", "slow"), help="paper trajectory (default fast)")
         p.add_argument("--scenario", choices=("I", "II", "III"), help="paper scenario (default III)")
         p.add_argument("--config", help="TOML scenario file")
+        p.add_argument("--fmu-dir", metavar="DIR", help="folder of the project's own FMUs, as crane build writes "
+                                                        "them (default: ./fmus of the current folder, or "
+                                                        "$CRANE_FMU_DIR)")
         for role in ("plant", "controller", "planner"):
             p.add_argument(f"--{role}", metavar="FMU", help=f"use this FMU as the {role}")
         p.add_argument("--rename", action="append", metavar="ROLE.NAME=CONTRACT",

@@ -196,7 +196,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--points", type=int, default=6, help="values per robustness axis (default 6)")
     parser.add_argument("--no-robustness", action="store_true", help="only the table, no robustness sweep")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    parser.add_argument("--fmu-dir", help="folder of the FMUs (default: fmus/ of the checkout)")
+    parser.add_argument("--fmu-dir", help="folder of the FMUs (default: ./fmus of the current folder, or $CRANE_FMU_DIR)")
 
 
 def run_benchmark_command(args: argparse.Namespace) -> int:
