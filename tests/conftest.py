@@ -14,26 +14,30 @@ def fmu_dir(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def build(fmu_dir):
-    """``build(role)`` -> path of the freshly built FMU of that role (cached per session)."""
+    """``build(key)`` -> path of the freshly built FMU of that catalogue entry (cached per session).
+
+    The keys are those of :data:`orchestration.crane.fmus.CATALOGUE` (``tests.helpers.catalogue.KEYS``):
+    a suite parametrized over them covers every FMU the build makes.
+    """
     cache = {}
 
-    def _build(role: str) -> Path:
-        if role not in cache:
-            cache[role] = build_fmu(CATALOGUE[role], fmu_dir)
-        return cache[role]
+    def _build(key: str) -> Path:
+        if key not in cache:
+            cache[key] = build_fmu(CATALOGUE[key], fmu_dir)
+        return cache[key]
 
     return _build
 
 
 @pytest.fixture
 def instances(build):
-    """``instances(role, name)`` -> a fresh FmuInstance of that role's FMU, closed after the test."""
+    """``instances(key, name)`` -> a fresh FmuInstance of that catalogue entry's FMU, closed after the test."""
     from orchestration.cosim.fmu import FmuInstance
 
     made = []
 
-    def make(role: str, name: str = "instance"):
-        inst = FmuInstance(build(role), name)
+    def make(key: str, name: str = "instance"):
+        inst = FmuInstance(build(key), name)
         made.append(inst)
         return inst
 
@@ -44,7 +48,7 @@ def instances(build):
 
 @pytest.fixture(scope="session")
 def fmus(build):
-    """{role: path} of the freshly built FMUs of the three roles."""
+    """{role: path} of the freshly built FMUs of the paper's three roles (planner, controller, plant)."""
     from orchestration.crane.scenarios import ROLES
 
     return {role: build(role) for role in ROLES}
