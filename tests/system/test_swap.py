@@ -43,8 +43,9 @@ from controller_fmu.variables import INPUTS as CONTROLLER_INPUTS
 from controller_fmu.variables import OUTPUTS as CONTROLLER_OUTPUTS
 from controller_fmu.variables import VARIABLES as CONTROLLER_VARIABLES
 from cranefmi.variables import defaults
-from orchestration.build.fmus import FmuRecipe, build_fmu
+from orchestration.build.fmus import build_fmu
 from orchestration.cosim.master import Master
+from orchestration.crane.fmus import FmuEntry
 from orchestration.crane.scenarios import PAPER_CASES, TRAJECTORIES, paper_case
 from orchestration.store.folder import read_csv
 from orchestration.viz import plots
@@ -243,7 +244,7 @@ def replay_open_loop(results, coupling="gauss-seidel"):
 @pytest.fixture(scope="session")
 def linear_fmu(tmp_path_factory):
     """LinearCranePlant.fmu built from ``tests/system/linear_crane_plant`` with the project's plumbing."""
-    recipe = FmuRecipe("LinearCranePlant", str(PACKAGE), "linear_crane_plant.slave:LinearCranePlant")
+    recipe = FmuEntry("LinearCranePlant", str(PACKAGE), "linear_crane_plant.slave:LinearCranePlant")
     return build_fmu(recipe, tmp_path_factory.mktemp("linear_fmu"))
 
 
