@@ -4,42 +4,9 @@
 * :mod:`.folder`: one run per folder (:class:`RunFolder`), results CSV written and read back;
 * :mod:`.recorder`: the rows of a running master streamed into the folder (:class:`Recorder`).
 """
-from orchestration.store.files import (
-    TEMPORARY_GLOB,
-    commit,
-    commit_all,
-    discard,
-    remove_temporaries,
-    stage_bytes,
-    stage_text,
-    staged_file,
-    staged_path,
-    write_bytes,
-    write_text,
-)
-from orchestration.store.folder import (
-    ERROR,
-    LOCK,
-    METRICS,
-    PARTIAL,
-    PARTIAL_FIGURE_PREFIX,
-    RESULTS,
-    CsvSink,
-    RunFolder,
-    commit_file,
-    read_csv,
-    write_csv,
-    write_json,
-)
+from orchestration.store import files, folder
+from orchestration.store.files import *  # noqa: F403  (the names of files.__all__)
+from orchestration.store.folder import *  # noqa: F403  (the names of folder.__all__)
 from orchestration.store.recorder import Recorder, output_every, parse_record, recorded_columns
 
-__all__ = [
-    # staged writes
-    "staged_path", "stage_text", "stage_bytes", "staged_file", "commit", "commit_all", "write_text", "write_bytes",
-    "discard", "remove_temporaries", "TEMPORARY_GLOB",
-    # the run folder
-    "RunFolder", "commit_file", "write_csv", "write_json", "read_csv", "CsvSink", "RESULTS", "METRICS", "PARTIAL",
-    "ERROR", "LOCK", "PARTIAL_FIGURE_PREFIX",
-    # the recorder
-    "Recorder", "parse_record", "recorded_columns", "output_every",
-]
+__all__ = [*files.__all__, *folder.__all__, "Recorder", "parse_record", "recorded_columns", "output_every"]
