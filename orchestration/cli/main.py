@@ -18,7 +18,7 @@ from orchestration.cosim.pacing import Pacer, check_factor, summary_line
 from orchestration.cosim.progress import Progress
 from orchestration.crane.naming import case_name, run_name
 from orchestration.crane.overrides import parse_rename, parse_set, with_parameters, with_renames
-from orchestration.crane.scenarios import load_scenario_file, paper_case
+from orchestration.crane.scenarios import default_fmus, load_scenario_file, paper_case
 from orchestration.interop.ssp import SspSystem
 from orchestration.store.recorder import parse_record
 from orchestration.studies.experiments import ENGINES, PostProcessingError, RefusedError, compare, run_case
@@ -94,8 +94,6 @@ def _with_fmu_dir(cfg, folder: Optional[str]):
     """``--fmu-dir``: the project's own FMUs taken from ``folder`` (an FMU named by its path stays)."""
     if not folder:
         return cfg
-    from orchestration.crane.scenarios import default_fmus
-
     default, chosen = default_fmus(), default_fmus(folder)
     return replace(cfg, components={role: chosen[role] if role in chosen and path == default[role] else path
                                     for role, path in cfg.components.items()})

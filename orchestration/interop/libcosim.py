@@ -51,6 +51,7 @@ from orchestration.cosim.fmu import open_instance
 from orchestration.cosim.master import Master
 from orchestration.cosim.observers import Observer, Observers, Run
 from orchestration.cosim.results import Results
+from orchestration.interop.compat_libcosimpy import file_observer_from_config
 from orchestration.interop.osp import export_osp
 from orchestration.interop.ssp import export_ssp, resolved_parameters
 
@@ -333,8 +334,6 @@ class LibcosimMaster:
 
     def _boolean_observer(self, outputs, folder: Path, log_dir: Path):
         """A file observer of the Boolean outputs only (the time-series observer refuses them)."""
-        from orchestration.interop.compat_libcosimpy import file_observer_from_config
-
         wanted = {comp: [name for name, kind, _ in outs if kind == "Boolean"] for comp, outs in outputs.items()}
         wanted = {comp: names for comp, names in wanted.items() if names}
         if not wanted:
