@@ -24,9 +24,10 @@ import numpy as np
 from cranefmi import contract
 from orchestration.analysis import compute
 from orchestration.cosim.config import SystemConfig
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
 from orchestration.cosim.results import Results
-from orchestration.cosim.system import ConfigError
+from orchestration.crane.overrides import with_parameters, with_renames
 from orchestration.crane.scenarios import load_scenario_file, paper_case
 from orchestration.studies.experiments import run_case
 
@@ -43,11 +44,15 @@ def scenario(path: str | Path) -> SystemConfig:
     return load_scenario_file(path)[1]
 
 
-def _split(dotted: str, what: str) -> tuple[str, str]:
-    component, dot, name = dotted.partition(".")
-    if not dot or not component or not name:
-        raise ConfigError(f"{what} {dotted!r}: write COMPONENT.NAME, e.g. plant.m")
-    return component, name
+def _nested(flat: Mapping[str, Any], what: str) -> dict[str, dict[str, Any]]:
+    """``{"plant.m": 1.2}`` -> ``{"plant": {"m": 1.2}}``."""
+    out: dict[str, dict[str, Any]] = {}
+    for dotted, value in flat.items():
+        component, dot, name = dotted.partition(".")
+        if not dot or not component or not name:
+            raise ConfigError(f"{what} {dotted!r}: write COMPONENT.NAME, e.g. plant.m")
+        out.setdefault(component, {})[name] = value
+    return out
 
 
 def _with(config: SystemConfig, fmus: Optional[Mapping[str, str | Path]],
@@ -60,17 +65,9 @@ def _with(config: SystemConfig, fmus: Optional[Mapping[str, str | Path]],
             raise ConfigError(f"fmus: no component {unknown[0]!r} (components: {', '.join(config.components)})")
         config = replace(config, components={**config.components, **{k: Path(v) for k, v in fmus.items()}})
     if parameters:
-        params = {c: dict(v) for c, v in config.parameters.items()}
-        for dotted, value in parameters.items():
-            component, name = _split(dotted, "parameter")
-            params.setdefault(component, {})[name] = value
-        config = replace(config, parameters=params)
+        config = with_parameters(config, _nested(parameters, "parameter"))
     if renames:
-        names = {c: dict(v) for c, v in config.renames.items()}
-        for dotted, system_name in renames.items():
-            component, own = _split(dotted, "rename")
-            names.setdefault(component, {})[own] = system_name
-        config = replace(config, renames=names)
+        config = with_renames(config, _nested(renames, "rename"))
     if stop_time is not None:
         config = replace(config, stop_time=stop_time, stop_when=None)
     if coupling is not None:

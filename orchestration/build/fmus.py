@@ -29,6 +29,7 @@ from pythonfmu import FmuBuilder
 
 from cranefmi.compat_pythonfmu import entry_margin
 from orchestration.crane.fmus import CATALOGUE, FmuEntry, fmu_dir
+from orchestration.interop.python_runtime import host_python
 
 SHIM_SOURCE = Path(__file__).resolve().parent / "native" / "fmi2_status_shim.c"
 #: file under the FMU's resources/ recording the building Python, read by the shim
@@ -182,28 +183,6 @@ def requirements_text(packages: list[Path]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def building_python() -> dict:
-    """The Python running this build, as a C/C++ importer needs it to host the FMUs.
-
-    Returns ``{"version", "libpython", "prefix", "exec_prefix", "paths"}``: the shared libpython
-    (None when this Python has none, i.e. was built without ``--enable-shared``), the prefixes
-    of its installation and the site-packages folders of this environment (a virtual
-    environment's own, not the base installation's).
-    """
-    import sysconfig
-
-    libdir = sysconfig.get_config_var("LIBDIR")
-    soname = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY")
-    libpython = Path(libdir) / soname if libdir and soname else None
-    if not sysconfig.get_config_var("Py_ENABLE_SHARED") or libpython is None or not libpython.exists():
-        libpython = None
-    paths = sysconfig.get_paths()
-    return {"version": f"{sys.version_info.major}.{sys.version_info.minor}",
-            "libpython": str(libpython) if libpython else None,
-            "prefix": sys.base_prefix, "exec_prefix": sys.base_exec_prefix,
-            "paths": list(dict.fromkeys([paths["purelib"], paths["platlib"]]))}
-
-
 def python_record_text() -> str:
     """``resources/python_runtime.txt``: what the status shim needs to start Python by itself.
 
@@ -213,7 +192,7 @@ def python_record_text() -> str:
     FMU cannot start Python by itself (no shared libpython, or a path that PYTHONHOME and
     PYTHONPATH cannot carry), the record has no ``libpython`` line and a comment saying why.
     """
-    py = building_python()
+    py = host_python()
     lines = ["# The Python that built this FMU.  binaries/linux64/*.so loads it when the importing",
              "# process has no Python of its own (a process that has one is left alone): libpython",
              "# with RTLD_GLOBAL, the interpreter started with home as PYTHONHOME and the path",

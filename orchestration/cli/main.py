@@ -16,12 +16,20 @@ from orchestration.cosim import interrupts
 from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
 from orchestration.cosim.pacing import Pacer, check_factor, summary_line
 from orchestration.cosim.progress import Progress
+from orchestration.crane.fmus import fmu_dir
 from orchestration.crane.naming import case_name, run_name
 from orchestration.crane.overrides import parse_rename, parse_set, with_parameters, with_renames
 from orchestration.crane.scenarios import default_fmus, load_scenario_file, paper_case
-from orchestration.interop.ssp import SspSystem
+from orchestration.interop.osp import export_osp
+from orchestration.interop.python_runtime import host_python
+from orchestration.interop.ssp import SspSystem, export_ssp
+from orchestration.store import folder as output
 from orchestration.store.recorder import parse_record
+from orchestration.studies.benchmark import add_arguments as benchmark_arguments
+from orchestration.studies.benchmark import run_benchmark_command
 from orchestration.studies.experiments import ENGINES, PostProcessingError, RefusedError, compare, run_case
+from orchestration.studies.sweep import run_sweep
+from orchestration.viz import animate, plots
 
 DEFAULT_OUT = Path("results")
 
@@ -42,14 +50,14 @@ def _cmd_compare(args) -> int:
 
 # -- commands ---------------------------------------------------------------------------------
 def _cmd_build(args) -> int:
-    from orchestration.crane.fmus import fmu_dir
-
     out = fmu_dir(args.fmu_dir)
     if args.examples:
+        # the builder (pythonfmu's) is dev-time: only `crane build` loads it
         from orchestration.build.examples import build_examples
 
         paths = build_examples(out / "examples")
     else:
+        # the builder (pythonfmu's) is dev-time: only `crane build` loads it
         from orchestration.build.fmus import build_all
 
         paths = build_all(out)
@@ -140,8 +148,6 @@ def _run_ssp(args) -> int:
 
 
 def _cmd_export_ssp(args) -> int:
-    from orchestration.interop.ssp import export_ssp
-
     name, cfg = _config_from_args(args)
     path = export_ssp(cfg, Path(args.out), name=name)
     print(path)
@@ -149,8 +155,6 @@ def _cmd_export_ssp(args) -> int:
 
 
 def _cmd_export_osp(args) -> int:
-    from orchestration.interop.osp import export_osp
-
     name, cfg = _config_from_args(args)
     path = export_osp(cfg, Path(args.out))
     print(path)
@@ -159,38 +163,26 @@ def _cmd_export_osp(args) -> int:
 
 def _cmd_sweep(args) -> int:
     """``crane sweep``: the command's options go to :func:`orchestration.studies.sweep.run_sweep`."""
-    from orchestration.studies.sweep import run_sweep
-
     return run_sweep(args.config, workers=args.workers, scheduler=args.scheduler, out=args.out)
 
 
 def _cmd_benchmark(args) -> int:
-    from orchestration.studies.benchmark import run_benchmark_command
-
     return run_benchmark_command(args)
 
 
 def _cmd_env(args) -> int:
     """What a non-Python FMI tool needs in its environment to load these FMUs."""
-    import sysconfig
-
-    libdir = sysconfig.get_config_var("LIBDIR")
-    soname = sysconfig.get_config_var("INSTSONAME") or sysconfig.get_config_var("LDLIBRARY")
-    libpython = Path(libdir) / soname
-    if not sysconfig.get_config_var("Py_ENABLE_SHARED") or not libpython.exists():
+    py = host_python()
+    if py["libpython"] is None:
         raise ConfigError(f"this Python ({sys.executable}) has no shared libpython to preload; "
                           "FMI tools written in C/C++ need a Python built with --enable-shared")
-    site = sysconfig.get_paths()["purelib"]
-    print(f"export LD_PRELOAD={libpython}")
-    print(f"export PYTHONPATH={site}")
+    print(f"export LD_PRELOAD={py['libpython']}")
+    print(f"export PYTHONPATH={py['paths'][0]}")
     return 0
 
 
 def _cmd_plot(args) -> int:
     """Redraw the figures of a run folder; a failed run's partial results are drawn as such."""
-    from orchestration.store import folder as output
-    from orchestration.viz import plots
-
     folder = Path(args.dir)
     complete, partial = folder / output.RESULTS, folder / output.PARTIAL
     if not complete.exists() and not partial.exists():
@@ -239,9 +231,6 @@ def _components_of(folder: Path):
 
 def _cmd_animate(args) -> int:
     """``crane animate RUN_DIR``: a 3D view of the rig from a run's results, as GIF or MP4."""
-    from orchestration.store import folder as output
-    from orchestration.viz import animate
-
     folder = Path(args.dir)
     with output.RunFolder(folder) as run_folder:
         bar = Progress(f"animate {folder.name}", unit="frames")
@@ -344,7 +333,6 @@ def make_parser() -> argparse.ArgumentParser:
     sw.add_argument("--scheduler", help="address of an existing Dask scheduler (instead of a local cluster)")
     sw.add_argument("--out", help="output folder (default results/sweep-<name>)")
     sw.set_defaults(func=_cmd_sweep)
-    from orchestration.studies.benchmark import add_arguments as benchmark_arguments
 
     bm = sub.add_parser("benchmark", help="anti-sway strategies (paper I-III, ZV/ZVD/EI fixed and scheduled, "
                                           "LQR) on one plant: table, figures, robustness curves on Dask")
@@ -385,6 +373,3 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"crane: error: {type(err).__name__}: {err}", file=sys.stderr)
         return 1
 
-
-if __name__ == "__main__":
-    sys.exit(main())

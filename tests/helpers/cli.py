@@ -9,7 +9,7 @@ from tests.helpers.repo import ROOT
 
 def crane(*args, cwd=ROOT, timeout: float = 300) -> tuple[int, str, str]:
     """Run ``crane ARGS`` in a fresh process; returns (exit code, stdout, stderr)."""
-    proc = subprocess.run([sys.executable, "-m", "orchestration.cli.main", *map(str, args)], cwd=cwd,
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *map(str, args)], cwd=cwd,
                           capture_output=True, text=True, timeout=timeout)
     return proc.returncode, proc.stdout, proc.stderr
 

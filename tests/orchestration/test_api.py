@@ -11,8 +11,8 @@ import pytest
 
 import orchestration as crane
 from orchestration.analysis import compute
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
-from orchestration.cosim.system import ConfigError
 from orchestration.crane.scenarios import paper_case
 from tests.helpers import cli
 

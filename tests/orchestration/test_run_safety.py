@@ -143,7 +143,7 @@ def test_sigint_after_the_run_completed_keeps_its_results(fmus, earlier, capsys,
 
 def test_a_real_sigint_to_a_crane_process(fmus, tmp_path):
     out = tmp_path / "long"
-    proc = subprocess.Popen([sys.executable, "-m", "orchestration.cli.main", "run", "--stop-time", "600",
+    proc = subprocess.Popen([sys.executable, "-m", "orchestration.cli", "run", "--stop-time", "600",
                              "--no-figures", "--out", str(out), *map(str, fmu_args(fmus))],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     lock = out / output.LOCK
@@ -229,7 +229,7 @@ def test_two_concurrent_runs_into_one_folder(fmus, tmp_path, offset):
         if i:
             time.sleep(offset)
         runs.append((stop, subprocess.Popen(
-            [sys.executable, "-m", "orchestration.cli.main", "run", "--stop-time", stop, "--no-figures", "--out", str(out),
+            [sys.executable, "-m", "orchestration.cli", "run", "--stop-time", stop, "--no-figures", "--out", str(out),
              *map(str, fmu_args(fmus))], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
     outcomes = []
     for stop, proc in runs:

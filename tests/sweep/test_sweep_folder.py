@@ -196,7 +196,7 @@ def test_crane_sweep_stops_on_a_signal_and_shuts_its_cluster_down(fmus, tmp_path
     SIGTERM the driver alone."""
     path = write_sweep(tmp_path, fmus, BODY.format(runs=40, stop_time=18.0))
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "orchestration.cli.main", "sweep", "--config", str(path),
+    proc = subprocess.Popen([sys.executable, "-m", "orchestration.cli", "sweep", "--config", str(path),
                              "--workers", "1", "--out", str(out)], cwd=ROOT, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:

@@ -129,7 +129,7 @@ def runs(fmus, example_checkout, tmp_path_factory):
     def run(name: str) -> Run:
         if name not in cache:
             out = tmp_path_factory.mktemp(f"example_{name}") / name
-            proc = subprocess.run([sys.executable, "-m", "orchestration.cli.main", "run", "--out", str(out),
+            proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "run", "--out", str(out),
                                    "--no-figures", *map(str, commands[name])],
                                   cwd=ROOT, capture_output=True, text=True, timeout=300)
             cache[name] = Run(proc, out)
@@ -348,7 +348,7 @@ def test_an_ssp_with_a_strangers_connector_names_runs_end_to_end(runs, fmus, exa
     ``plant.u_x``; the SSP run maps it back to the contract and post-processes it whole."""
     root, _ = example_checkout
     ssp = tmp_path / "renamed.ssp"
-    proc = subprocess.run([sys.executable, "-m", "orchestration.cli.main", "export-ssp", "--out", str(ssp),
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "export-ssp", "--out", str(ssp),
                            "--config", str(root / "examples" / "renamed_controller" / "scenario.toml"),
                            "--planner", str(fmus["planner"]), "--plant", str(fmus["plant"])],
                           cwd=ROOT, capture_output=True, text=True, timeout=300)
@@ -358,7 +358,7 @@ def test_an_ssp_with_a_strangers_connector_names_runs_end_to_end(runs, fmus, exa
     assert ('startElement="controller" startConnector="voltage_x" endElement="plant" endConnector="u_x"'
             in ssd)
     out = tmp_path / "ssp-run"
-    proc = subprocess.run([sys.executable, "-m", "orchestration.cli.main", "run", "--ssp", str(ssp), "--no-figures",
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "run", "--ssp", str(ssp), "--no-figures",
                            "--out", str(out)], cwd=ROOT, capture_output=True, text=True, timeout=300)
     run = Run(proc, out)
     check_run(run, PD_TOLERANCE)
@@ -381,7 +381,7 @@ def run_as_written(commands: list[str]) -> None:
     """Run each command in the checkout, exactly as a new user types it, and check what it wrote."""
     for command in commands:
         argv = command.split()
-        proc = subprocess.run([sys.executable, "-m", "orchestration.cli.main", *argv[1:]], cwd=ROOT,
+        proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *argv[1:]], cwd=ROOT,
                               capture_output=True, text=True, timeout=900)
         assert proc.returncode == 0, (command, proc.stderr)
         if argv[1] == "run":
