@@ -8,7 +8,6 @@ which libcosim validates the file against when it loads it.
 """
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Optional
 from xml.etree import ElementTree as ET
@@ -16,6 +15,7 @@ from xml.etree import ElementTree as ET
 from orchestration.cosim.config import SystemConfig
 from orchestration.cosim.master import Master
 from orchestration.interop.ssp import resolved_parameters, value_text
+from orchestration.store import files
 
 __all__ = ["OSP_NS", "system_structure", "export_osp"]
 
@@ -84,7 +84,4 @@ def export_osp(cfg: SystemConfig, path: str | Path, resolved: Optional[tuple[dic
     ET.indent(root)
     xml = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_bytes(xml)
-    os.replace(tmp, path)
-    return path
+    return files.write_bytes(path, xml)

@@ -11,7 +11,6 @@ that this module reads back.
 """
 from __future__ import annotations
 
-import os
 import shutil
 import zipfile
 from pathlib import Path
@@ -27,6 +26,7 @@ from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
 from orchestration.cosim.system import safe_name
 from orchestration.crane.rules import CRANE_RULES
+from orchestration.store import files
 
 __all__ = ["SSD", "SSC", "SSV", "OSP", "NS", "OSP_ANNOTATION", "FMU_TYPE", "value_text", "sources_first",
            "resolved_parameters", "system_description", "export_ssp", "SspSystem"]
@@ -159,13 +159,12 @@ def export_ssp(cfg: SystemConfig, path: str | Path, name: str = "crane",
     ET.indent(root)
     xml = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
+    tmp = files.staged_path(path)
     with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as z:
         z.writestr("SystemStructure.ssd", xml)
         for comp, fmu in cfg.components.items():
             z.write(fmu, sources[comp])
-    os.replace(tmp, path)
-    return path
+    return files.commit(tmp, path)
 
 
 def _attribute(node: ET.Element, name: str, where: str) -> str:
