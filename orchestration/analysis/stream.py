@@ -38,7 +38,8 @@ class MetricStream(TransitionStream):
     ``results``, whose rows it does not read.  The memory is a few rows of the columns the
     metrics read, plus a few values per transition.
 
-    It is also a sink for ``Master.run(sink=...)`` (then the times are ``start_time + k h``).
+    It can also take the rows of a run as they come (``Master.run(observers=[RowSink(stream)])``; then the
+    times are ``start_time + k h``).
     """
 
     def __init__(self, columns: Iterable[str], step_size: float = 0.01, g: float = G, v_rest: float = V_REST,

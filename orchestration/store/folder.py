@@ -156,7 +156,7 @@ def read_csv(path: Path) -> Results:
 
 
 class CsvSink:
-    """Streams a run's rows into a CSV under a temporary name (``Master.run(sink=...)``).
+    """Streams a run's rows into a CSV under a temporary name (wrapped as an observer, :class:`orchestration.cosim.observers.RowSink`).
 
     ``finish()`` renames it to its final name; an unfinished stream never looks complete.
     """

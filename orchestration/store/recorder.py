@@ -34,7 +34,6 @@ the figure copy.  Nothing grows with the number of steps.
 from __future__ import annotations
 
 import math
-import os
 from fnmatch import fnmatchcase
 from pathlib import Path
 from typing import Optional, Sequence, TextIO
@@ -46,6 +45,8 @@ from orchestration.cosim.engine import Engine
 from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.observers import Observer
 from orchestration.cosim.results import Results
+from orchestration.crane.signals import G
+from orchestration.store import files
 
 #: at most this many rows in the copy kept for the figures
 MAX_FIGURE_ROWS = 20_000
@@ -103,10 +104,6 @@ def recorded_columns(engine: Engine) -> list[str]:
     return list(engine.columns())
 
 
-def _tmp(path: Path) -> Path:
-    return path.with_name(f".{path.name}.tmp")
-
-
 class _Decimated:
     """Rows 0, k, 2k, ... of a stream, at most ``capacity`` of them; k doubles when full."""
 
@@ -153,11 +150,11 @@ class Recorder(Observer):
 
     def __init__(self, path: str | Path, step_size: float, start_time: float = 0.0,
                  output_interval: Optional[float] = None,
-                 record: Optional[Sequence[str]] = None, g: float = 9.81, figures: bool = True,
+                 record: Optional[Sequence[str]] = None, g: float = G, figures: bool = True,
                  max_figure_rows: int = MAX_FIGURE_ROWS, window: Optional[int] = None):
         self.path = Path(path)
         self.window = window
-        self.tmp = _tmp(self.path)
+        self.tmp = files.staged_path(self.path)
         self.h, self.t0, self.g = float(step_size), float(start_time), g
         self.every = output_every(output_interval, self.h)
         self.patterns = _patterns(record)
@@ -266,7 +263,7 @@ class Recorder(Observer):
         try:
             self._write_last()
             self.file.close()
-            os.replace(self.tmp, final)
+            files.commit(self.tmp, final)
         except BaseException:
             self.abandon(None)
             raise
@@ -290,7 +287,7 @@ class Recorder(Observer):
                 finally:
                     self.file.close()
             if partial_path is not None and self.rows_written and self.tmp.exists():
-                os.replace(self.tmp, partial_path)
+                files.commit(self.tmp, partial_path)
                 return Path(partial_path)
             return None
         finally:
