@@ -27,6 +27,7 @@ from orchestration.cosim.config import SystemConfig
 from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
 from orchestration.cosim.results import Results
+from orchestration.crane.naming import case_name
 from orchestration.crane.overrides import with_parameters, with_renames
 from orchestration.crane.scenarios import load_scenario_file, paper_case
 from orchestration.studies.experiments import run_case
@@ -152,7 +153,7 @@ def run(config: Optional[SystemConfig | str | Path] = None, *, trajectory: str =
         A component failed, or the run was interrupted (both carry the partial results).
     """
     if config is None:
-        cfg, label = case(trajectory, scenario), f"{trajectory}-{scenario}"
+        cfg, label = case(trajectory, scenario), case_name(trajectory, scenario)
     elif isinstance(config, SystemConfig):
         cfg, label = config, "run"
     else:

@@ -29,12 +29,13 @@ from pathlib import Path
 from typing import Callable, Iterable, NamedTuple, Optional, Sequence
 
 from cranefmi import contract
+from orchestration.crane.naming import case_name
 
 ROOT = Path(__file__).resolve().parents[2]
 #: the golden results the results tables are generated from
 GOLDEN = ROOT / "tests" / "golden"
 #: the paper's six cases, in the order of ``crane compare``
-PAPER_CASES = tuple(f"{t}-{s}" for t in ("slow", "fast") for s in ("I", "II", "III"))
+PAPER_CASES = tuple(case_name(t, s) for t in ("slow", "fast") for s in ("I", "II", "III"))
 
 
 def contract_table() -> str:

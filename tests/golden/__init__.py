@@ -14,11 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
+from orchestration.crane.naming import case_name
+
 FOLDER = Path(__file__).resolve().parent
 #: relative tolerance of every comparison (absolute RTOL * 1e-9 around zero)
 RTOL = 1e-9
 #: cases: file stem -> (trajectory, scenario, coupling)
-CASES = {f"{t}-{s}": (t, s, "gauss-seidel") for t in ("slow", "fast") for s in ("I", "II", "III")}
+CASES = {case_name(t, s): (t, s, "gauss-seidel") for t in ("slow", "fast") for s in ("I", "II", "III")}
 CASES["fast-III-jacobi"] = ("fast", "III", "jacobi")
 #: metrics that measure the machine, not the run
 MACHINE_KEYS = {"wall_time_s", "startup_s", "us_per_step", "real_time_factor"}
