@@ -40,6 +40,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Optional
 
+import pythonfmu
+from pythonfmu.osutil import get_lib_extension, get_platform
+
 __all__ = ["ENTRY_MARGIN", "BinaryFindings", "entry_margin", "own_do_step", "probe_binary", "returned_references",
            "settle_entry_globals"]
 
@@ -191,9 +194,6 @@ _PROBES: list[types.ModuleType] = []
 
 def installed_library() -> Optional[Path]:
     """pythonfmu's binary for this platform in the installed package, or None (an FMU ships none there)."""
-    import pythonfmu
-    from pythonfmu.osutil import get_lib_extension, get_platform
-
     folder = Path(pythonfmu.__file__).parent / "resources" / "binaries" / get_platform()
     found = sorted(folder.glob(f"*.{get_lib_extension()}")) if folder.is_dir() else []
     return found[0] if found else None

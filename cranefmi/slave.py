@@ -1,15 +1,14 @@
 """``TableSlave``: an ``Fmi2Slave`` that registers itself from a variable table.
 
-Each FMU of the project subclasses it, names its table and its model, and
-implements :meth:`TableSlave.initialize` and :meth:`TableSlave.step`.  Everything
-FMI-specific is here: registration, range-checked setters, units and ranges in
-the model description, and turning a model error into ``fmi2Error`` with a log
-line that says what went wrong.
+Each FMU of the project subclasses it, names its table and its model, and implements
+:meth:`TableSlave.initialize` and :meth:`TableSlave.step`.  Everything FMI-specific is here
+(the model description in :mod:`cranefmi.description`): range-checked setters, and turning a
+model error into ``fmi2Error`` with a log line that says what went wrong.
 
 No exception may leave a callback: pythonfmu answers one with fmi2Fatal and releases
 the Python instance, after which any call on it (even fmi2FreeInstance) crashes the
 host.  A refusal is therefore *logged* with status fmi2Error and the callback returns
-normally; the status shim in front of pythonfmu's binary (``orchestration/native``)
+normally; the status shim in front of pythonfmu's binary (``orchestration/build/native``)
 turns "an error was logged during this call" into the return value fmi2Error.
 
 When a value is checked:
@@ -49,25 +48,18 @@ import uuid
 from functools import partial
 from operator import getitem, itemgetter
 from typing import Any, Callable, ClassVar, Optional, Sequence
-from xml.etree.ElementTree import Element, SubElement
+from xml.etree.ElementTree import Element
 
-from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability
+from pythonfmu import Fmi2Slave
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
-from pythonfmu.variables import Boolean, Integer, Real
+from pythonfmu.variables import Boolean, Integer
 
 from . import __version__
 from .compat_pythonfmu import own_do_step, settle_entry_globals
+from .description import complete_model_description, pythonfmu_variable
 from .errors import ModelError
-from .units import UNITS
 from .variables import Variable, validate_table
-
-_CAUSALITY = {
-    "parameter": Fmi2Causality.parameter,
-    "input": Fmi2Causality.input,
-    "output": Fmi2Causality.output,
-}
-_TYPE = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
 
 #: namespace of the deterministic GUIDs: same model, same version -> same GUID
 _GUID_NAMESPACE = uuid.UUID("5b1c3a8e-2f4d-4f6b-9a57-0c2e8d7f1a11")
@@ -202,22 +194,8 @@ class TableSlave(Fmi2Slave, _SlaveState):
 
     # -- registration -------------------------------------------------------
     def _make_variable(self, index: int, spec: Variable):
-        kw = dict(causality=_CAUSALITY[spec.causality], description=spec.declared_description)
-        if spec.causality == "parameter":
-            kw["variability"] = Fmi2Variability.fixed
-        elif spec.causality == "output":
-            kw["initial"] = Fmi2Initial.exact
-            kw["variability"] = (
-                Fmi2Variability[self.OUTPUT_VARIABILITY]
-                if spec.type == "Real" else Fmi2Variability.discrete
-            )
-        else:
-            kw["variability"] = (
-                Fmi2Variability.continuous if spec.type == "Real" else Fmi2Variability.discrete
-            )
-        getter = partial(getitem, self.values, index)
-        setter = partial(self._set_checked, index, spec)
-        return _TYPE[spec.type](spec.name, getter=getter, setter=setter, **kw)
+        return pythonfmu_variable(spec, partial(getitem, self.values, index), partial(self._set_checked, index, spec),
+                                  self.OUTPUT_VARIABILITY)
 
     def _set_checked(self, index: int, spec: Variable, value):
         """Store ``value`` of a parameter if it is valid (else log why and keep the old one);
@@ -519,37 +497,4 @@ class TableSlave(Fmi2Slave, _SlaveState):
     # -- model description ------------------------------------------------------
     def to_xml(self, model_options: Optional[dict[str, str]] = None) -> Element:
         root = super().to_xml(model_options if model_options is not None else {})
-        # reproducible builds: no time stamp, a GUID derived from the model
-        root.attrib.pop("generationDateAndTime", None)
-        root.set("generationTool", f"crane-cosim {__version__} (pythonfmu)")
-        used = sorted({v.unit for v in self.VARIABLES if v.unit})
-        if used:
-            unit_defs = Element("UnitDefinitions")
-            for name in used:
-                unit = SubElement(unit_defs, "Unit", name=name)
-                exps = UNITS[name]
-                if exps:
-                    SubElement(unit, "BaseUnit", {k: str(e) for k, e in exps.items()})
-            # schema order: CoSimulation, UnitDefinitions, TypeDefinitions, LogCategories, ...
-            position = list(root).index(root.find("CoSimulation")) + 1
-            root.insert(position, unit_defs)
-        by_name = {v.name: v for v in self.VARIABLES}
-        for node in root.find("ModelVariables"):
-            spec = by_name[node.get("name")]
-            typed = node[0]
-            if spec.type == "Real" and spec.unit:
-                typed.set("unit", spec.unit)
-            if spec.type in ("Real", "Integer"):
-                # FMI 2.0 bounds are inclusive: an excluded bound is not declared (the description states it)
-                lo, hi = spec.declared_min, spec.declared_max
-                if lo is not None:
-                    typed.set("min", repr(float(lo)) if spec.type == "Real" else str(int(lo)))
-                if hi is not None:
-                    typed.set("max", repr(float(hi)) if spec.type == "Real" else str(int(hi)))
-            if spec.type == "Boolean":
-                typed.set("start", "true" if spec.start else "false")
-            # FMI wants start after the other attributes only by convention; move it last
-            if "start" in typed.attrib:
-                start = typed.attrib.pop("start")
-                typed.set("start", start)
-        return root
+        return complete_model_description(root, self.VARIABLES, f"crane-cosim {__version__} (pythonfmu)")

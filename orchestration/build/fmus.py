@@ -11,6 +11,8 @@ a folder is named (:func:`orchestration.crane.fmus.fmu_dir`).
 """
 from __future__ import annotations
 
+import ast
+import importlib.metadata
 import os
 import re
 import shutil
@@ -24,6 +26,7 @@ from typing import Iterable, Optional
 # Imported now, while ``pythonfmu`` still resolves to the installed package: once an FMU
 # built with it is loaded in this process, its resources folder (which ships pythonfmu's
 # Python files without the binaries) comes first on sys.path.
+import fmpy
 import pythonfmu
 from pythonfmu import FmuBuilder
 
@@ -127,9 +130,6 @@ def imported_distributions(packages: list[Path]) -> dict[str, str]:
     Standard-library modules, the shipped packages themselves and pythonfmu (which every
     pythonfmu FMU ships) are left out.
     """
-    import ast
-    import importlib.metadata
-
     shipped = {p.name for p in packages} | {"pythonfmu"}
     found: set[str] = set()
     for package in packages:
@@ -158,8 +158,6 @@ def declared_requirements() -> dict[str, str]:
 
     Read from the metadata of the installed distribution that provides ``orchestration``.
     """
-    import importlib.metadata
-
     providers = importlib.metadata.packages_distributions().get("orchestration")
     if not providers:
         raise BuildError("the distribution of this project is not installed: its dependency pins are unknown")
@@ -218,8 +216,6 @@ def python_record_text() -> str:
 
 def _compile_shim(model_name: str, inner_name: str, work: Path) -> Path:
     """Compile the fmi2Error status shim for Linux (see ``native/fmi2_status_shim.c``)."""
-    import fmpy
-
     headers = Path(fmpy.__file__).parent / "c-code"
     out = work / f"{model_name}.so"
     cc = os.environ.get("CC", "cc")

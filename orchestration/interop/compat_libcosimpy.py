@@ -25,7 +25,7 @@ _CREATE_FROM_CONFIG = "cosim_file_observer_create_from_cfg"
 
 def has_file_observer_from_config() -> bool:
     """Whether libcosimpy itself creates a file observer from a LogConfig (``CosimObserver.from_cfg``)."""
-    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimObserver import CosimObserver  # optional: the libcosim extra
 
     return callable(getattr(CosimObserver, "from_cfg", None))
 
@@ -50,7 +50,7 @@ def file_observer_from_config(log_dir: Path, config: Path) -> Optional[Any]:
     FileNotFoundError
         If ``config`` is not a file: libcosim would abort the whole process.
     """
-    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimObserver import CosimObserver  # optional: the libcosim extra
 
     if not Path(config).is_file():
         raise FileNotFoundError(f"no LogConfig file {config}")
@@ -58,7 +58,7 @@ def file_observer_from_config(log_dir: Path, config: Path) -> Optional[Any]:
     if has_file_observer_from_config():
         observer = CosimObserver.from_cfg(str(config), str(log_dir))
         return observer if observer.ptr() else None
-    from libcosimpy._internal import libcosimc, wrap_function
+    from libcosimpy._internal import libcosimc, wrap_function  # optional: the libcosim extra
 
     create = wrap_function(lib=libcosimc(), funcname=_CREATE_FROM_CONFIG,
                            argtypes=[ctypes.c_char_p, ctypes.c_char_p], restype=ctypes.POINTER(CosimObserver))
