@@ -210,7 +210,8 @@ def main():
     VERBOSE = args.verbose
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bench.toml"
-        fmus = "\n".join(f'{role} = "{p}"' for role, p in default_fmus().items())
+        # absolute paths: a sweep file resolves relative ones from its own folder
+        fmus = "\n".join(f'{role} = "{p.resolve()}"' for role, p in default_fmus().items())
         path.write_text(SWEEP.format(runs=args.runs, fmus=fmus))
         tasks = make_tasks(load_sweep_file(path))
     n = len(tasks)

@@ -162,7 +162,7 @@ class Motion:
             out["zone"] = None
         return out
 
-    def bounds(self):
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) corners [m] of everything that moves, the reference included."""
         pts = [self.trolley]
         if self.load is not None:

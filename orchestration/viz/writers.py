@@ -10,7 +10,7 @@ so memory stays constant and the file small.  MP4 (:class:`Mp4Writer`): matplotl
 from __future__ import annotations
 
 import subprocess
-from typing import BinaryIO, Optional, cast
+from typing import Any, BinaryIO, Optional, cast
 
 import numpy as np
 from matplotlib.animation import AbstractMovieWriter, FFMpegWriter
@@ -75,7 +75,7 @@ class GifWriter(AbstractMovieWriter):
         self._previous: Optional[np.ndarray] = None
         self._cs = 0                             # centiseconds written so far
 
-    def setup(self, fig, outfile, dpi=None):
+    def setup(self, fig: Any, outfile: Any, dpi: Optional[float] = None) -> None:
         super().setup(fig, outfile, dpi=dpi)
         self._file = open(outfile, "wb")
 
@@ -118,13 +118,13 @@ class GifWriter(AbstractMovieWriter):
             self._file.write(block)
         self._previous = idx
 
-    def finish(self):
+    def finish(self) -> None:
         if self._file is not None:
             self._file.write(b";")
             self._file.close()
             self._file = None
 
-    def abandon(self):
+    def abandon(self) -> None:
         if self._file is not None:
             self._file.close()
             self._file = None
@@ -148,7 +148,7 @@ class Mp4Writer(FFMpegWriter):
         assert stdin is not None                        # MovieWriter opens a pipe
         stdin.write(cast("FigureCanvasAgg", self.fig.canvas).buffer_rgba())
 
-    def abandon(self):
+    def abandon(self) -> None:
         proc = getattr(self, "_proc", None)
         if proc is not None and proc.poll() is None:
             proc.kill()
