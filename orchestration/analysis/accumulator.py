@@ -1,7 +1,7 @@
 """What every metric is: an accumulator that reads the samples in windows and writes its keys at the end.
 
 :class:`Accumulator` is the protocol (``rows`` per window of samples, ``finish`` once the run is
-over), :class:`Run` what ``finish`` is given, and the small rules every metric shares: the key
+over), :class:`RunContext` what ``finish`` is given, and the small rules every metric shares: the key
 of a metric from the encoders (:func:`metric_key`), a running maximum that propagates NaN as
 numpy does (:func:`running_max`), and a value the stream sets with its first sample
 (:func:`known`).
@@ -18,7 +18,7 @@ if TYPE_CHECKING:                       # for the annotations only: these module
     from orchestration.analysis.stream import MetricStream
     from orchestration.analysis.transitions import Chunk, Transition
 
-__all__ = ["Accumulator", "Run", "metric_key", "running_max", "known"]
+__all__ = ["Accumulator", "RunContext", "metric_key", "running_max", "known"]
 
 _T = TypeVar("_T")
 
@@ -47,7 +47,7 @@ def running_max(old: Optional[Any], chunk_values: np.ndarray) -> Optional[Any]:
     return new if old is None else np.maximum(old, new)
 
 
-class Run:
+class RunContext:
     """What the accumulators' ``finish`` share: the run's facts, the step, the transitions."""
 
     def __init__(self, stream: MetricStream, results: Results):
@@ -74,6 +74,6 @@ class Accumulator:
     def rows(self, chunk: Chunk) -> None:
         """Read the samples of one window (most metrics read none: they finish from kept rows)."""
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         """Write the metric's keys into ``out``."""
         raise NotImplementedError

@@ -6,7 +6,7 @@ from typing import Optional
 
 import numpy as np
 
-from orchestration.analysis.accumulator import Accumulator, Run, known, running_max
+from orchestration.analysis.accumulator import Accumulator, RunContext, known, running_max
 from orchestration.analysis.columns import AXES, REPLAN_BRANCH, REPLAN_COUNT, T_B_REPLAN, VOLTAGE, ZONE_DECEL
 from orchestration.analysis.transitions import Chunk
 
@@ -16,7 +16,7 @@ __all__ = ["RunFacts", "TransitionList", "Voltages", "Replanning", "ReplanCount"
 class RunFacts(Accumulator):
     """Simulated time [s], steps, and whether the run completed."""
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         r, stream = run.results, run.stream
         out["simulated_time_s"] = float(known(stream.t_last) - known(stream.t_first))
         out["steps"] = int(r.steps)
@@ -26,7 +26,7 @@ class RunFacts(Accumulator):
 class TransitionList(Accumulator):
     """The ``transitions`` list: one item per transition, which the per-transition metrics fill."""
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         run.items = [{"transition": t.index, "start_s": t.first * run.h} for t in run.transitions]
         out["transitions"] = run.items
 
@@ -41,14 +41,14 @@ class Voltages(Accumulator):
         for a in AXES:
             self.largest[a] = running_max(self.largest[a], np.abs(chunk.row(VOLTAGE[a])))
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         out["max_abs_u_V"] = {a: float(known(self.largest[a])) for a in AXES}
 
 
 class Replanning(Accumulator):
     """t_b' and the Fig. 6 branch of every decelerating zone, from its first sample."""
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         for t, item in zip(run.transitions, run.items):
             if ZONE_DECEL in t.zones:
                 row = t.zones[ZONE_DECEL][0] + 1              # the decelerating zone's first sample
@@ -59,14 +59,14 @@ class Replanning(Accumulator):
 class ReplanCount(Accumulator):
     """The decelerating zones the planner re-planned, from the last row."""
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         out["replan_count"] = int(run.last(REPLAN_COUNT))
 
 
 class Cost(Accumulator):
     """Wall time, start-up, microseconds per step and the real-time factor."""
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         r = run.results
         out["wall_time_s"] = float(r.wall_time)
         startup = r.meta.get("startup_s")

@@ -20,7 +20,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from orchestration.analysis.accumulator import Run
+from orchestration.analysis.accumulator import RunContext
 from orchestration.analysis.metrics import plan
 from orchestration.analysis.transitions import V_REST, Chunk, TransitionStream, feed_results, step_size
 from orchestration.cosim.results import Results
@@ -65,7 +65,7 @@ class MetricStream(TransitionStream):
         self.close()
         if self.rows_seen < 2:
             raise ValueError("the metrics need at least one step (two rows)")
-        run = Run(self, results)
+        run = RunContext(self, results)
         out: dict = {}
         for _metric, accumulator in self.accumulators:
             accumulator.finish(run, out)

@@ -11,7 +11,7 @@ from typing import Any, Optional
 
 import numpy as np
 
-from orchestration.analysis.accumulator import Accumulator, Run, known, metric_key, running_max
+from orchestration.analysis.accumulator import Accumulator, RunContext, known, metric_key, running_max
 from orchestration.analysis.columns import OMEGA, PENDULUM, ROPE, SWING_AXES, THETA, ZONE_CONST
 from orchestration.analysis.transitions import Chunk
 from orchestration.cosim.results import Results
@@ -53,7 +53,7 @@ class PeakSwing(Accumulator):
         for a in SWING_AXES:
             self.peak[a] = running_max(self.peak[a], np.abs(chunk.rows(self.theta[a])))
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         both = np.maximum(known(self.peak["x"]), known(self.peak["y"]))
         out[metric_key("peak_swing_deg", self.measured)] = float(np.degrees(both))
         for a in SWING_AXES:
@@ -72,7 +72,7 @@ class ObserverError(Accumulator):
             err = np.abs(chunk.row(self.estimate[a]) - chunk.row(self.truth[a]))
             self.largest[a] = running_max(self.largest[a], err)
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         worst = max(known(self.largest[a]) for a in SWING_AXES)
         out[self.key] = float(np.degrees(worst))
 
@@ -114,7 +114,7 @@ class TransitionPeakSwing(Accumulator):
             self.blocks.append([index, block_max])
             self.last_block[index] = len(self.blocks) - 1
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         key = metric_key("peak_swing_deg", self.measured)
         for t, item in zip(run.transitions, run.items):
             item[key] = float(np.degrees(self.peak[t.index]))
@@ -124,7 +124,7 @@ class SwingAmplitudeEndConstant(Accumulator):
     """The swing amplitude (the larger of X and Y) at the end of every constant-velocity zone,
     with the pendulum's length from the load's position where it is recorded."""
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         with_load = all(c in run.stream.captured_at for c in PENDULUM)
         for t, item in zip(run.transitions, run.items):
             if ZONE_CONST in t.zones:

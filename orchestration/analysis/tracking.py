@@ -12,7 +12,7 @@ from typing import Optional
 
 import numpy as np
 
-from orchestration.analysis.accumulator import Accumulator, Run, known, metric_key, running_max
+from orchestration.analysis.accumulator import Accumulator, RunContext, known, metric_key, running_max
 from orchestration.analysis.columns import AXES, REFERENCE
 from orchestration.analysis.exact import ExactSum
 from orchestration.analysis.transitions import Chunk
@@ -38,7 +38,7 @@ class Tracking(Accumulator):
             self.squares[a].add(tracking_error(chunk, self.position, a) ** 2)
         self.count += chunk.k1 - chunk.k0
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         out[metric_key("rms_tracking_error_mm", self.measured)] = {
             a: float(1e3 * math.sqrt(self.squares[a].mean(self.count))) for a in AXES}
 
@@ -61,7 +61,7 @@ class TrackingMoving(Accumulator):
             self.largest[a] = running_max(self.largest[a], np.abs(err))
         self.count += int(np.count_nonzero(moving))
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         moved = self.count > 0
         out[metric_key("rms_tracking_error_moving_mm", self.measured)] = {
             a: float(1e3 * math.sqrt(self.squares[a].mean(self.count))) if moved else 0.0 for a in AXES}
@@ -75,7 +75,7 @@ class EndError(Accumulator):
     def __init__(self, position: dict[str, str], measured: bool = False):
         self.position, self.measured = position, measured
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         key, key_xy = metric_key("end_error_mm", self.measured), metric_key("end_error_xy_mm", self.measured)
         for t, item in zip(run.transitions, run.items):
             if t.end is None:
@@ -95,7 +95,7 @@ class DwellError(Accumulator):
     def __init__(self, position: dict[str, str], measured: bool = False):
         self.position, self.measured = position, measured
 
-    def finish(self, run: Run, out: dict) -> None:
+    def finish(self, run: RunContext, out: dict) -> None:
         key = metric_key("dwell_end_error_mm", self.measured)
         key_xy = metric_key("dwell_end_error_xy_mm", self.measured)
         for t, item in zip(run.transitions, run.items):

@@ -29,13 +29,13 @@ from orchestration.cosim.errors import (
 )
 from orchestration.cosim.fmu import FmuInstance, open_instance
 from orchestration.cosim.master import Master, Session
-from orchestration.cosim.observers import Observer, RowSink, Run
+from orchestration.cosim.observers import Observer, RowSink, RunInfo
 from orchestration.cosim.pacing import LiveStatus, Pacer, StatusLine
 from orchestration.cosim.progress import Progress
 from orchestration.cosim.results import Results
 from orchestration.cosim.rules import NO_RULES, Rules
 
-__all__ = ["Master", "Session", "SystemConfig", "Schedule", "Results", "Engine", "Observer", "Run", "RowSink",
+__all__ = ["Master", "Session", "SystemConfig", "Schedule", "Results", "Engine", "Observer", "RunInfo", "RowSink",
            "Progress", "Pacer", "LiveStatus", "StatusLine", "Rules", "NO_RULES", "FmuInstance", "open_instance",
            "errors", "ConfigError", "SimulationError", "DeadlineMissed", "RunInterrupted", "Interrupted",
            "COUPLINGS", "MAX_STEPS"]

@@ -41,7 +41,7 @@ from orchestration.cosim import interrupts
 from orchestration.cosim.config import SystemConfig, coerce
 from orchestration.cosim.errors import ConfigError, Interrupted, RunInterrupted, SimulationError
 from orchestration.cosim.fmu import FATAL, FmuInstance, open_instance
-from orchestration.cosim.observers import Observer, Observers, Run
+from orchestration.cosim.observers import Observer, Observers, RunInfo
 from orchestration.cosim.results import Results
 from orchestration.cosim.stepper import Component, Hooks, Stepper
 from orchestration.cosim.system import ComponentInfo
@@ -162,7 +162,7 @@ class Master:
         stepper.buffer.allocate((watch.window if watch.window is not None else n_max) + 1)
         self.startup_time = _time.perf_counter() - started
         columns = stepper.buffer.columns + stepper.buffer.disc_columns
-        watch.started(Run(tuple(dict.fromkeys(columns)), cfg.start_time, cfg.step_size, n_max, stepper.reader))
+        watch.started(RunInfo(tuple(dict.fromkeys(columns)), cfg.start_time, cfg.step_size, n_max, stepper.reader))
         return stepper
 
     def _hooks(self, stepper: Stepper, watch: Observers) -> Hooks:

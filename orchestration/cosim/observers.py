@@ -1,7 +1,7 @@
 """The observers of a run: what records it, shows it or paces it, apart from the stepping.
 
 As in libcosim, a master steps and its observers watch: ``Master(config).run(observers=[...])``
-tells each :class:`Observer` that the run started (:class:`Run`: its columns, its time grid, a
+tells each :class:`Observer` that the run started (:class:`RunInfo`: its columns, its time grid, a
 way to read the latest row), hands the recording ones the rows in blocks, tells them every
 simulated second how far it got, calls the per-step ones around every step, and ends with the
 :class:`~orchestration.cosim.results.Results`, complete or partial.  The CSV recorder
@@ -43,7 +43,7 @@ def _no_reader(column: str) -> Optional[Reader]:
 
 
 @dataclass(frozen=True)
-class Run:
+class RunInfo:
     """What an observer learns when a run starts, after its components initialized.
 
     Attributes
@@ -86,7 +86,7 @@ class Observer(Protocol):
     #: called before and after every step
     per_step: bool = False
 
-    def started(self, run: Run) -> None:
+    def started(self, run: RunInfo) -> None:
         """The components are initialized; step 0 comes next."""
         return None
 
@@ -159,7 +159,7 @@ class Observers:
         self.before = _each([o.before_step for o in per_step])
         self.after = _each([o.after_step for o in per_step])
 
-    def started(self, run: Run) -> None:
+    def started(self, run: RunInfo) -> None:
         for o in self.all:
             o.started(run)
 
@@ -176,4 +176,4 @@ class Observers:
             o.finished(results)
 
 
-__all__ = ["Observer", "Observers", "Run", "RowSink", "Reader", "WINDOW"]
+__all__ = ["Observer", "Observers", "RunInfo", "RowSink", "Reader", "WINDOW"]

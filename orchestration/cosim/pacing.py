@@ -62,7 +62,7 @@ from typing import Callable, Optional, Protocol, Sequence
 
 from orchestration.cosim import interrupts
 from orchestration.cosim.errors import ConfigError, DeadlineMissed, Interrupted
-from orchestration.cosim.observers import Observer, Run
+from orchestration.cosim.observers import Observer, RunInfo
 from orchestration.cosim.results import Results
 
 #: the real-time factors accepted: slower than 1/1000 a 0.01 s step would last over 10 s of wall
@@ -365,7 +365,7 @@ class LiveStatus(Observer):
         self.refresh_ns = int(refresh_s * _NS)
         self._shown_ns: Optional[int] = None
 
-    def started(self, run: Run) -> None:
+    def started(self, run: RunInfo) -> None:
         for gauge in self.gauges:
             gauge.started(run)
 

@@ -5,7 +5,7 @@ import sys
 import time
 from typing import Optional, TextIO
 
-from orchestration.cosim.observers import Observer, Run
+from orchestration.cosim.observers import Observer, RunInfo
 from orchestration.cosim.results import Results
 
 
@@ -46,7 +46,7 @@ class Progress(Observer):
             self.stream.flush()
 
     # -- as an observer of a run ------------------------------------------------------------------
-    def started(self, run: Run) -> None:
+    def started(self, run: RunInfo) -> None:
         self.total = run.horizon
 
     def stepped(self, k: int, t: float) -> None:

@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from typing import Optional
 
-from orchestration.cosim.observers import Observer, Reader, Run
+from orchestration.cosim.observers import Observer, Reader, RunInfo
 from orchestration.crane.signals import SWING
 
 
@@ -18,7 +18,7 @@ class SwingGauge(Observer):
     def __init__(self) -> None:
         self._readers: Optional[tuple[Reader, Reader]] = None
 
-    def started(self, run: Run) -> None:
+    def started(self, run: RunInfo) -> None:
         x, y = (run.latest(column) for column in SWING)
         self._readers = (x, y) if x is not None and y is not None else None
 

@@ -49,7 +49,7 @@ from orchestration.cosim.config import SystemConfig, coerce
 from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
 from orchestration.cosim.fmu import open_instance
 from orchestration.cosim.master import Master
-from orchestration.cosim.observers import Observer, Observers, Run
+from orchestration.cosim.observers import Observer, Observers, RunInfo
 from orchestration.cosim.results import Results
 from orchestration.interop.compat_libcosimpy import file_observer_from_config
 from orchestration.interop.osp import export_osp
@@ -267,7 +267,7 @@ class LibcosimMaster:
                 execution.add_manipulator(manipulator)
             names = [f"{comp}.{name}" for kind in ("Real", "Integer", "Boolean")
                      for comp, outs in outputs.items() for name, k, _ in outs if k == kind]
-            watch.started(Run(tuple(names), t0, h, n))
+            watch.started(RunInfo(tuple(names), t0, h, n))
             done, error = self._loop(execution, manipulator, changes, n, watch)
             columns, data = self._read_series(series, outputs, index, done + 1)
         finally:

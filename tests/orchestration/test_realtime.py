@@ -16,7 +16,7 @@ from orchestration.cosim import interrupts
 from orchestration.cosim import pacing as realtime
 from orchestration.cosim.errors import ConfigError, DeadlineMissed, SimulationError
 from orchestration.cosim.master import Master
-from orchestration.cosim.observers import Observer, Run
+from orchestration.cosim.observers import Observer, RunInfo
 from orchestration.cosim.pacing import SLICE_NS, SPIN_NS, LatenessHistogram, LiveStatus, Pacer, StatusLine
 from orchestration.cosim.results import Results
 from orchestration.crane.scenarios import paper_case
@@ -343,7 +343,7 @@ def test_status_line_is_shown_every_quarter_second_of_wall_time():
     lines, gauge = [], Steady()
     p = pacer(clock)
     status = LiveStatus(p, lines.append, [gauge])
-    status.started(Run(("plant.x",), 0.0, 0.01, 100))
+    status.started(RunInfo(("plant.x",), 0.0, 0.01, 100))
     assert gauge.run.max_steps == 100                  # the gauges hear of the start through the status line
     run_shown(p, status, clock, [MS] * 100)           # one second at real time
     assert len(lines) == 4                     # after steps 0, 25, 50 and 75
@@ -392,14 +392,14 @@ def test_the_swing_gauge_reads_the_latest_row():
     row = {"planner.x_ref": 9.0, "plant.theta_x": math.radians(1.5), "plant.theta_y": math.radians(-2.5)}
     gauge = SwingGauge()
     assert gauge.degrees() is None and gauge.text() == "swing    -- deg"          # before the run
-    gauge.started(Run(tuple(row), 0.0, 0.01, 10, latest=lambda c: (lambda: row[c]) if c in row else None))
+    gauge.started(RunInfo(tuple(row), 0.0, 0.01, 10, latest=lambda c: (lambda: row[c]) if c in row else None))
     assert gauge.degrees() == pytest.approx(2.5) and gauge.text() == "swing  2.50 deg"
     row["plant.theta_x"] = math.radians(-4.0)                                      # the next row
     assert gauge.text() == "swing  4.00 deg"
     row["plant.theta_y"] = float("nan")
     assert gauge.text() == "swing    -- deg"
     other = SwingGauge()
-    other.started(Run(("plant.x",), 0.0, 0.01, 10, latest=lambda c: (lambda: 0.0) if c == "plant.x" else None))
+    other.started(RunInfo(("plant.x",), 0.0, 0.01, 10, latest=lambda c: (lambda: 0.0) if c == "plant.x" else None))
     assert other.degrees() is None and other.text() == "swing    -- deg"      # a system without a swing
 
 
