@@ -1,11 +1,13 @@
-"""Settling: when the trolley stays within a band of the reference (and the swing within another).
+"""Settling: when the trolley stays within a band (and the swing within another).
 
-One definition (:func:`settling_time`): from a given plant row, the time until the trolley's XY
-position error ``|(x, y) - (x_ref, y_ref)|`` stays within ``position_mm`` -- and, if a swing
-band is given, the swing amplitude within ``swing_deg`` -- at every row through a last row; None
-if the last row is outside the band.  :func:`settling` measures it per transition from the end
-of its decelerating zone through the end of its dwell (``crane sweep``); the benchmark measures
-it from the start of each move.
+One rule (:func:`settling_time`): from a given plant row, the time until the trolley's XY
+position error stays within ``position_mm`` -- and, if a swing band is given, the swing
+amplitude within ``swing_deg`` -- at every row through a last row; None if the last row is
+outside the band.  The error is taken against the reference of each row, or against a fixed
+goal (``goal_row``: the reference of that row).  :func:`settling` (``crane sweep``) measures the
+step response of each move: from its first sample until the trolley stays within
+``position_mm`` of the move's goal through the end of its dwell.  The benchmark measures the
+tracking from the start of each move (the error against the moving reference).
 """
 from __future__ import annotations
 
@@ -25,12 +27,12 @@ _POSITION = (POSITION["x"], POSITION["y"], REFERENCE["x"], REFERENCE["y"])
 _SWING = flat(THETA, OMEGA) + (ROPE,)
 
 
-def position_error_mm(results: Results, rows: np.ndarray) -> np.ndarray:
+def position_error_mm(results: Results, rows: np.ndarray, goal_row: Optional[int] = None) -> np.ndarray:
     """The trolley's XY distance from the reference at plant ``rows`` [mm] (sample k's reference
-    is row k+1; the last row's is its own)."""
+    is row k+1; the last row's is its own), or from the reference of plant row ``goal_row``."""
     n = results.data.shape[0] - 1
     x, y, x_ref, y_ref = (results[c] for c in _POSITION)
-    ref_rows = np.minimum(rows + 1, n)
+    ref_rows = np.minimum(rows + 1, n) if goal_row is None else np.full_like(rows, min(goal_row + 1, n))
     return 1e3 * np.hypot(x[rows] - x_ref[ref_rows], y[rows] - y_ref[ref_rows])
 
 
@@ -44,12 +46,13 @@ def settled_after(ok: np.ndarray, h: float) -> Optional[float]:
 
 
 def settling_time(results: Results, first: int, last: int, position_mm: float, swing_deg: Optional[float] = None,
-                  amplitude_deg: Optional[np.ndarray] = None) -> Optional[float]:
+                  amplitude_deg: Optional[np.ndarray] = None, goal_row: Optional[int] = None) -> Optional[float]:
     """Time [s] from plant row ``first`` until the trolley stays within ``position_mm`` of the
-    reference (and, if ``swing_deg`` is given, the swing amplitude ``amplitude_deg`` per row within
-    ``swing_deg``) at every row through ``last``; None if it is outside at ``last``."""
+    reference (of each row, or of plant row ``goal_row``: a fixed goal), and, if ``swing_deg`` is
+    given, the swing amplitude ``amplitude_deg`` per row within ``swing_deg``, at every row through
+    ``last``; None if it is outside at ``last``."""
     rows = np.arange(first, last + 1)
-    ok = position_error_mm(results, rows) <= position_mm
+    ok = position_error_mm(results, rows, goal_row) <= position_mm
     if swing_deg is not None:
         if amplitude_deg is None:
             raise ValueError("a swing band needs the swing amplitude of every row")
@@ -63,18 +66,20 @@ def _settling_transitions(transitions: list[Transition]) -> list[Transition]:
 
 
 def _measured_rows(t: Transition) -> tuple[int, int]:
-    """(end, dwell end) of a transition :func:`_settling_transitions` chose: the plant rows of its
-    first sample at the goal and after the last sample of its dwell."""
+    """(start, dwell end) of a transition :func:`_settling_transitions` chose: the plant rows of its
+    first sample and after the last sample of its dwell."""
     assert t.end is not None and t.dwell is not None    # the chosen transitions have both
-    return t.end, t.dwell[1] + 1
+    return t.first, t.dwell[1] + 1
 
 
 def settling(results: Results, position_mm: float = 1.0, swing_deg: float | None = None, g: float = G) -> dict:
     """Settling after each transition (used by ``crane sweep``).
 
     For every transition that has a decelerating zone and a dwell after it, the settling time
-    is :func:`settling_time` from the end of the decelerating zone (its first sample at the goal,
-    the sample of the end-of-transition error) through the end of the dwell, with the swing
+    is :func:`settling_time` from its first sample until the trolley stays within
+    ``position_mm`` of the transition's goal (the reference at the end of its dwell) through the
+    end of the dwell, the step response of the move (so it is never shorter than the time the
+    trolley takes to come within the band of the goal), with the swing
     amplitude ``max over X, Y of sqrt(theta^2 + (omega/w)^2)``, ``w = sqrt(g/L)``
     (:func:`~orchestration.analysis.swing.largest_swing_amplitude_deg`) if ``swing_deg`` is given.
     A transition whose last dwell sample is outside the band has not settled (None).
@@ -109,7 +114,8 @@ def settling(results: Results, position_mm: float = 1.0, swing_deg: float | None
         out["residual_swing_deg"] = max(residual) if residual else None
     if not all(r.has(c) for c in _POSITION) or (swing_deg is not None and amp is None):
         return out
-    per = [settling_time(r, *_measured_rows(t), position_mm, swing_deg, amp) for t in chosen]
+    per = [settling_time(r, *_measured_rows(t), position_mm, swing_deg, amp, goal_row=_measured_rows(t)[1] - 1)
+           for t in chosen]
     times = [t for t in per if t is not None]
     out["settling_time_s"] = max(times) if per and len(times) == len(per) else None
     out["per_transition"] = per

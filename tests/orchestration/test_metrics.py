@@ -305,12 +305,13 @@ def test_swing_amplitude_takes_the_pendulum_length_from_the_load_position():
 
 # -- settling ---------------------------------------------------------------------------------------
 def test_settling_with_and_without_zones():
-    # rows 9 and 23 (the ends) are hypot(0.977, 0.244) = 1.007 mm off, the next rows on the goal,
-    # the ends of the dwells 0.546 and 0.488 mm off: settled one sample after the end
-    want = {"settling_time_s": H, "per_transition": [H, H], "residual_swing_deg": 0.0, "missing": []}
+    # the moves start at samples 0 and 15, 250 mm or more from their goals until rows 8 and 22; rows 9
+    # and 23 (the ends) are hypot(0.977, 0.244) = 1.007 mm off, the next rows on the goal, the ends of
+    # the dwells 0.546 and 0.488 mm off: settled after 10 and 9 rows, 9 and 8 in a band of 1.01 mm
+    want = {"settling_time_s": 10 * H, "per_transition": [10 * H, 9 * H], "residual_swing_deg": 0.0, "missing": []}
     assert settling(full(), g=G) == want
     assert settling(results(record(), drop=ZONES), g=G) == want
-    assert settling(full(), position_mm=1.01, g=G)["per_transition"] == [0.0, 0.0]
+    assert settling(full(), position_mm=1.01, g=G)["per_transition"] == pytest.approx([9 * H, 8 * H])
     # a 0.4 mm band: both dwells end outside it
     assert settling(full(), position_mm=0.4, g=G)["per_transition"] == [None, None]
 
@@ -319,7 +320,7 @@ def test_settling_without_the_true_position_or_swing():
     s = settling(results(record(), drop=[c("x")]), g=G)
     assert s == {"settling_time_s": None, "per_transition": [], "residual_swing_deg": 0.0, "missing": [c("x")]}
     s = settling(results(record(), drop=[c("omega_y")]), g=G)
-    assert s == {"settling_time_s": H, "per_transition": [H, H], "residual_swing_deg": None,
+    assert s == {"settling_time_s": 10 * H, "per_transition": [10 * H, 9 * H], "residual_swing_deg": None,
                  "missing": [c("omega_y")]}
     s = settling(results(record(), drop=[c("omega_y")]), swing_deg=1.0, g=G)
     assert s["settling_time_s"] is None and s["per_transition"] == []
@@ -386,7 +387,7 @@ def test_settling_skips_a_transition_whose_rest_begins_before_its_decelerating_z
     zone[0:2] = [0, 0]
     cols[c("zone")] = samples_to_rows(zone)
     s = settling(results(cols), g=G)
-    assert s["per_transition"] == [H]
+    assert s["per_transition"] == [9 * H]                          # from sample 15, as above
     t1 = compute(results(cols), g=G)["transitions"][0]
     assert (t1["end_s"], t1["dwell_end_s"]) == (9 * H, 15 * H)     # the dwell still ends with its rest
 

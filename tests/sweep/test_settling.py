@@ -1,5 +1,6 @@
-"""The settling time of ``orchestration.analysis.settling``, one definition for the sweep (from the end of
-the decelerating zone) and the benchmark (from the start of the move): on hand-made records and on two runs."""
+"""The settling time of ``orchestration.analysis.settling``: one rule (``settling_time``), measured by the
+sweep as each move's step response (from its start, against its goal) and by the benchmark against the
+moving reference: on hand-made records and on two runs."""
 import math
 
 import numpy as np
@@ -34,27 +35,55 @@ def record(err_mm, theta_deg=0.0, l=0.5, decel=20):
                    complete=True, wall_time=0.0, steps=rows - 1, meta={"step_size": H})
 
 
-def test_time_until_the_error_stays_within_the_band():
-    # above 1 mm for the first 3 samples, back in, out once more at sample 6, then in for good
-    err = [3.0, 2.0, 1.5, 0.5, 0.2, 0.9, 1.2, 0.8, 0.1, 0.1, 0.1]
-    s = settling(record(err))
+def move(err_mm, decel=8, track=True):
+    """One move of len(err_mm) - 1 samples whose decelerating zone ends at sample ``decel``, then
+    its dwell: ``err_mm[r]`` is the trolley's X distance from the goal (x = 0) at plant row r.  With
+    ``track`` the reference follows the trolley until the dwell (a perfect tracking: the error
+    against the moving reference is 0 throughout)."""
+    r = record([0.0] * (len(err_mm) - decel), decel=decel)
+    x = 1e-3 * np.asarray(err_mm, float)
+    i = r.columns.index
+    r.data[:, i("plant.x")] = x
+    if track:
+        r.data[1:decel + 1, i("planner.x_ref")] = x[:decel]      # sample k's reference is row k+1
+    return r
+
+
+def test_a_move_settles_when_it_stays_within_the_band_of_its_goal():
+    # the trolley comes in from 100 mm, is in the band at row 5, out at row 6 (overshoot), in for good at 7
+    err = [100.0, 80.0, 50.0, 20.0, 5.0, 0.5, 1.5, 0.8, 0.2, 0.1, 0.1, 0.1]
+    s = settling(move(err))
     assert s["per_transition"] == [pytest.approx(7 * H)]
     assert s["settling_time_s"] == pytest.approx(7 * H)
-    assert settling(record([0.5] * 11))["settling_time_s"] == 0.0       # at the goal on time
-    assert settling(record(err), position_mm=2.5)["settling_time_s"] == pytest.approx(1 * H)
+    # the moving reference is tracked perfectly: against it the error is 0 from the first row
+    assert settling_time(move(err), 0, len(err) - 1, 1.0) == 0.0
+    assert settling(move(err), position_mm=2.0)["settling_time_s"] == pytest.approx(5 * H)
+    assert settling(move(err), position_mm=0.15)["settling_time_s"] == pytest.approx(9 * H)
 
 
 def test_never_settled_when_the_last_dwell_sample_is_outside():
-    s = settling(record([0.1] * 10 + [1.5]))
+    s = settling(move([100.0, 50.0, 10.0, 1.0, 0.5, 0.2, 0.1, 0.1, 0.1, 1.5]))
     assert s["per_transition"] == [None] and s["settling_time_s"] is None
 
 
+def test_a_move_that_never_leaves_the_band_has_settled_at_once():
+    assert settling(move([0.5] * 12))["settling_time_s"] == 0.0
+
+
 def test_swing_band_is_optional_and_the_residual_swing_is_reported():
-    s = settling(record([0.1] * 11, theta_deg=0.7))
-    assert s["settling_time_s"] == 0.0
+    err = [100.0, 80.0, 50.0, 20.0, 5.0, 0.5, 0.5, 0.5, 0.1, 0.1, 0.1]
+    r = move(err)
+    r.data[:, r.columns.index("plant.theta_x")] = math.radians(0.7)
+    s = settling(r)
+    assert s["settling_time_s"] == pytest.approx(5 * H)
     assert s["residual_swing_deg"] == pytest.approx(0.7)
-    assert settling(record([0.1] * 11, theta_deg=0.7), swing_deg=0.5)["settling_time_s"] is None
-    assert settling(record([0.1] * 11, theta_deg=0.3), swing_deg=0.5)["settling_time_s"] == 0.0
+    assert settling(r, swing_deg=0.5)["settling_time_s"] is None
+    assert settling(r, swing_deg=0.8)["settling_time_s"] == pytest.approx(5 * H)
+    # the swing decays into its band after the trolley: the swing sets the time
+    theta = np.full(len(err), 0.3)
+    theta[:9] = 0.9
+    r.data[:, r.columns.index("plant.theta_x")] = np.radians(theta)
+    assert settling(r, swing_deg=0.5)["settling_time_s"] == pytest.approx(9 * H)
 
 
 def test_settled_after_counts_the_rows_before_the_last_time_out():
@@ -97,9 +126,11 @@ def runs(fmus):
 
 
 def test_paper_cases(runs):
-    # III lands within 0.1 mm and stays; I sticks 1.4-1.6 mm away (friction left to the feedback)
+    # III comes within 1 mm of the goal late in the decelerating zone (the move takes t_f = 5 s) and
+    # stays; I sticks 1.4-1.6 mm away (friction left to the feedback)
     s = settling(runs["III"])
-    assert s["per_transition"] == [0.0, 0.0] and s["settling_time_s"] == 0.0
+    assert all(4.0 < t < 5.0 for t in s["per_transition"]) and s["settling_time_s"] == max(s["per_transition"])
+    assert settling(runs["III"], position_mm=10.0)["settling_time_s"] < s["settling_time_s"]
     assert 0.5 < s["residual_swing_deg"] < 2.0
     assert settling(runs["I"])["settling_time_s"] is None
-    assert settling(runs["I"], position_mm=2.0)["settling_time_s"] == 0.0
+    assert 4.0 < settling(runs["I"], position_mm=2.0)["settling_time_s"] < 9.0

@@ -6,6 +6,7 @@ folder rules and the cluster's settings are in ``docs/sweeps.md``.  One job per 
 
 * :mod:`.spec`: the sweep file and its parser (:func:`load_sweep_file` -> :class:`SweepSpec`);
 * :mod:`.sampling`: the samples, each run's system and its :class:`Task` (:func:`make_tasks`);
+* :mod:`.constraints`: the known constraints between parameters, checked on the drawn ranges;
 * :mod:`.worker`: one run (:func:`run_one`: a :class:`Task` in, a :class:`Row` out), on FMU
   instances the worker process keeps from run to run;
 * :mod:`.cluster`: the Dask executor (:func:`execute`), which takes the worker function;
@@ -16,6 +17,7 @@ from orchestration.cosim.config import Schedule, SystemConfig
 from orchestration.cosim.errors import ConfigError
 from orchestration.studies.sweep.cluster import DASK_SETTINGS, SweepRun, check_cluster_args, execute
 from orchestration.studies.sweep.command import SweepInterrupted, default_out, run_sweep
+from orchestration.studies.sweep.constraints import EQ43, check_constraints, eq43_margin
 from orchestration.studies.sweep.distributions import DIST_KINDS, Distribution
 from orchestration.studies.sweep.reports import (
     ERROR_TXT,
@@ -57,6 +59,8 @@ __all__ = [
     "load_sweep_file", "SweepSpec", "Distribution", "DIST_KINDS", "GUST_KEYS", "GUST_TARGETS",
     # samples and tasks
     "draw_samples", "noise_seed_of", "gust_schedules", "run_config", "make_tasks",
+    # the known constraints between parameters
+    "check_constraints", "eq43_margin", "EQ43",
     # the worker
     "Task", "Row", "WorkerFunction", "run_one", "run_fresh", "run_plain", "crashed_row", "worker_session",
     "METRICS", "STATUSES", "TIMING_COLUMNS",

@@ -132,9 +132,9 @@ def summarize(spec: SweepSpec, flat: list[dict], run: Optional[SweepRun] = None)
         "parameters": spec.columns,
         "counts": counts,
         "bounds": spec.bounds,
-        "settling": {**spec.settling, "definition": "per transition: time from the end of the decelerating zone "
-                     "until the XY position error stays within position_mm (and the swing amplitude within "
-                     "swing_deg, if set) through the end of the dwell; max over transitions"},
+        "settling": {**spec.settling, "definition": "per transition: time from its start until the trolley's XY "
+                     "distance from its goal stays within position_mm (and the swing amplitude within swing_deg, "
+                     "if set) through the end of its dwell; max over transitions; empty if one never settles"},
         "metrics": {m: percentiles(_value(r, m) for r in complete) for m in SUMMARISED},
     }
     if run is not None:

@@ -15,6 +15,7 @@ import numpy as np
 
 from orchestration.cosim.config import Schedule, SystemConfig
 from orchestration.cosim.master import Master
+from orchestration.studies.sweep.constraints import check_constraints
 from orchestration.studies.sweep.distributions import Distribution
 from orchestration.studies.sweep.spec import GUST_KEYS, GUST_TARGETS, SweepSpec
 from orchestration.studies.sweep.worker import Task
@@ -65,9 +66,11 @@ def run_config(spec: SweepSpec, sample: dict[str, Any]) -> SystemConfig:
 
 
 def make_tasks(spec: SweepSpec) -> list[Task]:
-    """One task per run, validated: the first run's system is built by the master (names, types,
-    connections, schedules) before any task exists, so a bad system is a ConfigError here."""
+    """One task per run, validated: the drawn ranges are checked against the known constraints
+    between parameters (:mod:`.constraints`), and the first run's system is built by the master
+    (names, types, connections, schedules) before any task exists, so either is a ConfigError here."""
     samples = draw_samples(spec)
+    check_constraints(spec, samples)
     configs = [run_config(spec, s) for s in samples]
     Master(configs[0])                     # raises ConfigError naming the first problem
     return [Task(index=i, config=cfg, parameters=s, settling=dict(spec.settling))
