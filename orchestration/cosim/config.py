@@ -59,6 +59,8 @@ class SystemConfig:
     presets: dict[str, dict[str, object]] = field(default_factory=dict)
     renames: dict[str, dict[str, str]] = field(default_factory=dict)
     free_inputs: tuple[str, ...] = ()
+    #: inputs ("component.input") left at their start value on purpose: no producer is looked for
+    allow_unconnected: tuple[str, ...] = ()
     init_links: tuple[tuple[str, str, str, str], ...] = ()
     #: the domain's rules (the roles, what each must declare, ...); the default knows none
     rules: Rules = NO_RULES

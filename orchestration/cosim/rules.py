@@ -7,13 +7,13 @@ own variable has in the domain's vocabulary.  :class:`Rules` is that knowledge, 
 ``SystemConfig.rules``; the core's default, :data:`NO_RULES`, knows none of it.  The crane's
 rules (its signal contract) are :class:`orchestration.crane.rules.CraneRules`.
 
-A rule set is a class with these four methods; subclass :class:`Rules` and override what the
+A rule set is a class with these five methods; subclass :class:`Rules` and override what the
 domain knows.  It travels with its configuration to sweep workers, so it must pickle (a
 module-level class with plain attributes does).
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, AbstractSet, Optional
+from typing import TYPE_CHECKING, AbstractSet, Optional, Sequence
 
 if TYPE_CHECKING:
     from orchestration.cosim.system import ComponentInfo, Port
@@ -36,6 +36,15 @@ class Rules:
     def quiet(self, info: ComponentInfo, port: Port) -> bool:
         """True if input ``port`` of ``info``, fed by nothing, keeps its start value without a warning."""
         return False
+
+    def unfed_problems(self, info: ComponentInfo, unfed: Sequence[Port],
+                       components: Sequence[ComponentInfo]) -> list[str]:
+        """Why inputs ``unfed`` of ``info``, which nothing feeds, cannot be what the user meant.
+
+        One message per input (empty: they keep their start values, with a warning).  A domain
+        that knows which signal each role reads can tell a misnamed input from a spare one.
+        """
+        return []
 
     def system_name(self, here: ComponentInfo, own: str, there: ComponentInfo, theirs: str) -> Optional[str]:
         """The system name that variable ``own`` of ``here`` takes because an explicit connection

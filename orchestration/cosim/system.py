@@ -6,10 +6,14 @@ connection table is computed from the model descriptions (or read from an SSD), 
 Validation runs before the first step and follows the rules of an FMI importer:
 
 * an input that no other component feeds keeps its start value, with a warning (unless a
-  schedule of the scenario drives it); an output that nothing consumes is simply recorded;
+  schedule of the scenario drives it, or it is *allowed unconnected*: left so on purpose); an
+  output that nothing consumes is simply recorded; a domain may refuse an unfed input that
+  cannot be what the user meant (:meth:`~orchestration.cosim.rules.Rules.unfed_problems`);
 * an input fed by two outputs, a type mismatch, and declared units that differ are errors; a
   missing unit on either side is compatible, with a warning;
-* every problem of a system is reported at once, in one :class:`ConfigError`.
+* every problem of a system is reported at once, in one :class:`ConfigError`; the warnings
+  come most telling first: inputs without a producer, then those allowed so, then one line for
+  the connections whose units could not be checked.
 
 A domain adds its own rules as data (:class:`~orchestration.cosim.rules.Rules`: the roles its
 components fill, what each role must declare, the unfed inputs that need no warning, the names
@@ -21,11 +25,12 @@ import functools
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Iterable, Mapping, Optional
+from typing import TYPE_CHECKING, AbstractSet, Iterable, Mapping, Optional
 
 from fmpy import read_model_description
 
 from orchestration.cosim.errors import ConfigError
+from orchestration.cosim.names import did_you_mean
 from orchestration.cosim.rules import NO_RULES, Rules
 
 if TYPE_CHECKING:
@@ -176,14 +181,16 @@ def apply_renames(components: list[ComponentInfo], renames: Mapping[str, Mapping
     out = list(components)
     for comp, mapping in renames.items():
         if comp not in by_name:
-            problems.append(f"rename: no component {comp!r} (components: {', '.join(by_name)})")
+            problems.append(f"rename: no component {comp!r}{did_you_mean(comp, by_name)} "
+                            f"(components: {', '.join(by_name)})")
             continue
         info = by_name[comp]
         own_names = {v.name for v in info.model_description.modelVariables}
         good = {}
         for own, new in mapping.items():
             if own not in own_names:
-                problems.append(f"rename {comp}.{own} = {new!r}: {info.label} has no variable {own!r}")
+                problems.append(f"rename {comp}.{own} = {new!r}: {info.label} has no variable {own!r}"
+                                + did_you_mean(own, own_names))
             elif not isinstance(new, str) or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.\[\]]*", new):
                 problems.append(f"rename {comp}.{own}: {new!r} is not a variable name")
             else:
@@ -204,10 +211,12 @@ class Wiring:
     """The validated connection table of a system and what a run should report about it."""
 
     connections: list[Connection]
-    #: readable warnings (missing units, inputs kept at their start value)
+    #: readable warnings, most telling first (inputs kept at their start value, then units)
     warnings: list[str] = field(default_factory=list)
     #: inputs no connection feeds, that keep their start value ("component.input")
     unfed: list[str] = field(default_factory=list)
+    #: the unfed inputs among them that were allowed unconnected on purpose
+    allowed: list[str] = field(default_factory=list)
 
 
 def _pair_checks(src: Port, dst: Port, by_name: Mapping[str, ComponentInfo], problems: list[str],
@@ -225,21 +234,20 @@ def _pair_checks(src: Port, dst: Port, by_name: Mapping[str, ComponentInfo], pro
 
 
 def _unit_warnings(unchecked: list[Connection], by_name: Mapping[str, ComponentInfo]) -> list[str]:
-    """One warning per pair of components whose connections could not be unit-checked."""
-    groups: dict[tuple[str, str], list[Connection]] = {}
-    for c in unchecked:
-        groups.setdefault((c.source.component, c.target.component), []).append(c)
-    out = []
-    for conns in groups.values():
-        unitless = sorted({by_name[c.source.component if not c.source.unit else c.target.component].path.name
-                           for c in conns})
-        pairs = ", ".join(f"{c.source} {unit_text(c.source.unit)} -> {c.target} {unit_text(c.target.unit)}"
-                          for c in conns)
-        out.append(f"units not checked, {' and '.join(unitless)} declares none: {pairs}")
-    return out
+    """One line for every connection whose units could not be checked (empty: none)."""
+    if not unchecked:
+        return []
+    unitless = sorted({by_name[c.source.component if not c.source.unit else c.target.component].path.name
+                       for c in unchecked})
+    signals = dict.fromkeys(c.target.key if c.source.key == c.target.key else f"{c.source.key}->{c.target.key}"
+                            for c in unchecked)
+    declare = "declares" if len(unitless) == 1 else "declare"
+    return [f"units not checked on {len(unchecked)} connections, {' and '.join(unitless)} {declare} none: "
+            f"{', '.join(signals)}"]
 
 
-def _unfed_warnings(unfed: list[Port], by_name: Mapping[str, ComponentInfo]) -> list[str]:
+def _unfed_warnings(unfed: list[Port], by_name: Mapping[str, ComponentInfo],
+                    lead: str = "no producer, kept at the start value") -> list[str]:
     """One warning per component whose inputs have no producer and keep their start values."""
     groups: dict[str, list[Port]] = {}
     for port in unfed:
@@ -250,17 +258,50 @@ def _unfed_warnings(unfed: list[Port], by_name: Mapping[str, ComponentInfo]) -> 
         for port in ports:
             start = getattr(by_name[comp].variable(port.key), "start", None)
             values.append(f"{port} = {start if start is not None else '(no start value)'}")
-        out.append(f"no producer, kept at the start value: {', '.join(values)} ({by_name[comp].path.name})")
+        out.append(f"{lead}: {', '.join(values)} ({by_name[comp].path.name})")
     return out
 
 
 def _check_free(components: list[ComponentInfo], free: set[str], problems: list[str]) -> None:
     known = {f"{c.name}.{k}" for c in components for k in c.ports("input")}
     for item in sorted(free - known):
-        problems.append(f"free input {item} does not exist (no such component input)")
+        problems.append(f"free input {item} does not exist (no such component input){did_you_mean(item, known)}")
 
 
-def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), rules: Rules = NO_RULES) -> Wiring:
+def _allowed_labels(components: list[ComponentInfo], allowed: Iterable[str], problems: list[str]) -> set[str]:
+    """The system labels ("component.key") of the inputs ``allowed`` names by either name; the
+    names that are no input go to ``problems``."""
+    labels = {f"{c.name}.{name}": f"{c.name}.{p.key}" for c in components for p in c.ports("input").values()
+              for name in (p.name, p.key)}
+    for item in sorted(set(allowed) - set(labels)):
+        problems.append(f"allowed unconnected input {item} does not exist (no such component input)"
+                        + did_you_mean(item, labels))
+    return {labels[item] for item in allowed if item in labels}
+
+
+@dataclass
+class _Found:
+    """What connecting a system finds, on the way to its :class:`Wiring`."""
+
+    problems: list[str] = field(default_factory=list)
+    connections: list[Connection] = field(default_factory=list)
+    #: Real connections with a unit on one side only
+    unchecked: list[Connection] = field(default_factory=list)
+    #: inputs fed by nothing: with a warning, without one (the domain's rules), allowed so
+    unfed: list[Port] = field(default_factory=list)
+    quiet: list[Port] = field(default_factory=list)
+    allowed: list[Port] = field(default_factory=list)
+
+    def left(self, comp: ComponentInfo, port: Port, allowed: AbstractSet[str], rules: Rules) -> None:
+        """Input ``port`` of ``comp`` has no producer: file it where it belongs."""
+        if f"{comp.name}.{port.key}" in allowed:
+            self.allowed.append(port)
+        else:
+            (self.quiet if rules.quiet(comp, port) else self.unfed).append(port)
+
+
+def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), rules: Rules = NO_RULES,
+            allow_unconnected: Iterable[str] = ()) -> Wiring:
     """The connection table of ``components`` by shared system names, validated.
 
     Parameters
@@ -268,9 +309,13 @@ def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), ru
     components : list of ComponentInfo
         In dataflow order; their ``renames`` already applied.
     free_inputs : iterable of "component.input"
-        Inputs driven by the scenario (schedules) or deliberately left at their start value.
+        Inputs driven by the scenario (schedules): no producer may feed them.
     rules : Rules
-        The domain's rules: what each role must declare, the unfed inputs that need no warning.
+        The domain's rules: what each role must declare, the unfed inputs that need no warning,
+        those that cannot be meant.
+    allow_unconnected : iterable of "component.input"
+        Inputs left at their start value on purpose (by their system or their own name):
+        neither a warning nor a refusal, but a note.
 
     Raises
     ------
@@ -280,35 +325,36 @@ def connect(components: list[ComponentInfo], free_inputs: Iterable[str] = (), ru
     names = [c.name for c in components]
     if len(set(names)) != len(names):
         raise ConfigError(f"component names must be unique: {names}")
-    problems: list[str] = []
+    found = _Found()
     free = set(free_inputs)
-    _check_free(components, free, problems)
+    _check_free(components, free, found.problems)
+    allowed = _allowed_labels(components, allow_unconnected, found.problems)
     by_name = {c.name: c for c in components}
     outputs: dict[str, list[Port]] = {}
     for comp in components:
         for port in comp.ports("output").values():
             outputs.setdefault(port.key, []).append(port)
-    connections: list[Connection] = []
-    unfed: list[Port] = []
-    quiet_unfed: list[Port] = []
-    unchecked: list[Connection] = []
     for comp in components:
         for port in comp.ports("input").values():
             sources = [p for p in outputs.get(port.key, []) if p.component != comp.name]
             label = f"{comp.name}.{port.key}"
-            if label in free:
-                if sources:
-                    problems.append(f"{label} follows the scenario but {sources[0]} feeds it")
+            if sources and (label in free or label in allowed):
+                why = "follows the scenario" if label in free else "is allowed unconnected"
+                found.problems.append(f"{label} {why} but {sources[0]} feeds it")
+            elif label in free:
                 continue
-            if len(sources) > 1:
-                problems.append(f"input {port} is fed twice: by {sources[0]} and {sources[1]}")
-                continue
-            if not sources:
-                (quiet_unfed if rules.quiet(comp, port) else unfed).append(port)
-                continue
-            _pair_checks(sources[0], port, by_name, problems, unchecked)
-            connections.append(Connection(sources[0], port))
-    return _wiring(components, connections, problems, unchecked, unfed, quiet_unfed, rules)
+            elif len(sources) > 1:
+                found.problems.append(f"input {port} is fed twice: by {sources[0]} and {sources[1]}")
+            elif not sources:
+                found.left(comp, port, allowed, rules)
+            else:
+                _pair_checks(sources[0], port, by_name, found.problems, found.unchecked)
+                found.connections.append(Connection(sources[0], port))
+    for comp in components:
+        mine = [p for p in found.unfed if p.component == comp.name]
+        if mine:
+            found.problems += rules.unfed_problems(comp, mine, components)
+    return _wiring(components, found, rules)
 
 
 def infer_renames(components: list[ComponentInfo], connections: Iterable[ExplicitConnection],
@@ -333,17 +379,20 @@ def infer_renames(components: list[ComponentInfo], connections: Iterable[Explici
 
 
 def connect_explicit(components: list[ComponentInfo], connections: Iterable[ExplicitConnection],
-                     free_inputs: Iterable[str] = (), rules: Rules = NO_RULES) -> Wiring:
+                     free_inputs: Iterable[str] = (), rules: Rules = NO_RULES,
+                     allow_unconnected: Iterable[str] = ()) -> Wiring:
     """Validate a given connection list ``(source, output, target, input)`` (an SSD's), by own names.
 
     Every named component and variable must exist with the right causality, type and unit;
     no input may be fed twice.  Inputs that no connection feeds keep their start values
-    (or follow a schedule, ``free_inputs``).  Components that fill a role are checked by
-    ``rules`` under their system names (``renames``, e.g. from :func:`infer_renames`).
+    (or follow a schedule, ``free_inputs``): the connections are the author's, so none is
+    refused.  Components that fill a role are checked by ``rules`` under their system names
+    (``renames``, e.g. from :func:`infer_renames`).
     """
     by_name = {c.name: c for c in components}
     scheduled = set(free_inputs)
     problems: list[str] = []
+    allowed = _allowed_labels(components, allow_unconnected, problems)
     unchecked: list[Connection] = []
     out: list[Connection] = []
     fed: dict[str, Port] = {}
@@ -371,27 +420,30 @@ def connect_explicit(components: list[ComponentInfo], connections: Iterable[Expl
         fed[label] = src
         _pair_checks(src, dst, by_name, problems, unchecked)
         out.append(Connection(src, dst))
-    unfed: list[Port] = []
-    quiet_unfed: list[Port] = []
+    found = _Found(problems, out, unchecked)
     for comp in components:
         for port in comp.ports("input").values():
             label = f"{comp.name}.{port.key}"
             if label not in fed and label not in scheduled:
-                (quiet_unfed if rules.quiet(comp, port) else unfed).append(port)
-    return _wiring(components, out, problems, unchecked, unfed, quiet_unfed, rules)
+                found.left(comp, port, allowed, rules)
+    return _wiring(components, found, rules)
 
 
-def _wiring(components: list[ComponentInfo], connections: list[Connection], problems: list[str],
-            unchecked: list[Connection], unfed: list[Port], quiet_unfed: list[Port], rules: Rules) -> Wiring:
+def _wiring(components: list[ComponentInfo], found: _Found, rules: Rules) -> Wiring:
     """The end of both ways to connect: the domain's checks, every problem at once, the warnings."""
-    connected = {c.source for c in connections} | {c.target for c in connections}
+    connected = {c.source for c in found.connections} | {c.target for c in found.connections}
+    problems = list(found.problems)
     for comp in components:
         problems += rules.problems(comp, connected)
     if problems:
         raise ConfigError(_ordered(problems))
     by_name = {c.name: c for c in components}
-    warnings = _unit_warnings(unchecked, by_name) + _unfed_warnings(unfed, by_name)
-    return Wiring(connections, warnings, [f"{p.component}.{p.key}" for p in unfed + quiet_unfed])
+    warnings = (_unfed_warnings(found.unfed, by_name)
+                + _unfed_warnings(found.allowed, by_name, "allowed unconnected, kept at the start value")
+                + _unit_warnings(found.unchecked, by_name))
+    return Wiring(found.connections, warnings,
+                  [f"{p.component}.{p.key}" for p in found.unfed + found.allowed + found.quiet],
+                  [f"{p.component}.{p.key}" for p in found.allowed])
 
 
 def _ordered(problems: list[str]) -> list[str]:

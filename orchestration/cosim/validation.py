@@ -14,6 +14,7 @@ import numpy as np
 
 from orchestration.cosim.config import COUPLINGS, SystemConfig, check_stop_time, coerce
 from orchestration.cosim.errors import ConfigError
+from orchestration.cosim.names import did_you_mean
 from orchestration.cosim.system import (
     ComponentInfo,
     Connection,
@@ -63,9 +64,9 @@ class System:
         free = set(config.free_inputs) | set(schedule_targets)
         try:
             if config.connections is None:
-                wiring = connect(self.infos, free, rules)
+                wiring = connect(self.infos, free, rules, config.allow_unconnected)
             else:
-                wiring = connect_explicit(self.infos, config.connections, free, rules)
+                wiring = connect_explicit(self.infos, config.connections, free, rules, config.allow_unconnected)
         except ConfigError as err:
             problems += err.problems
             wiring = None
@@ -94,12 +95,13 @@ class System:
                     self.parameters.setdefault(comp, {})[name] = value
         for comp, params in self.config.parameters.items():
             if comp not in by_name:
-                problems.append(f"parameters given for unknown component {comp!r}")
+                problems.append(f"parameters given for unknown component {comp!r}{did_you_mean(comp, by_name)}")
                 continue
             for name, value in params.items():
                 var = by_name[comp].variable(name)
                 if var is None:
-                    problems.append(f"{comp} ({by_name[comp].path.name}) has no variable {name!r}")
+                    problems.append(f"{comp} ({by_name[comp].path.name}) has no variable {name!r}"
+                                    + did_you_mean(name, by_name[comp].ports("parameter")))
                 elif var.causality != "parameter":
                     problems.append(f"{comp}.{name} is a {var.causality}, not a parameter")
                 else:
@@ -147,7 +149,9 @@ class System:
             comp, _, name = s.target.partition(".")
             var = by_name[comp].variable(name) if comp in by_name else None
             if var is None or var.causality != "input" or var.type != "Real":
-                problems.append(f"schedule target {s.target} is not a Real input of a component")
+                inputs = [f"{i.name}.{k}" for i in self.infos for k in i.ports("input")]
+                problems.append(f"schedule target {s.target} is not a Real input of a component"
+                                + did_you_mean(s.target, inputs))
             elif len(s.times) != len(s.values) or not s.times:
                 problems.append(f"schedule for {s.target}: times and values must be non-empty and of equal length")
             elif any(b < a for a, b in zip(s.times, s.times[1:])):

@@ -8,18 +8,35 @@
   the FMU and the signal; a contract signal declared with another causality, another type or
   (unconnected) another unit is an error too;
 * a scenario input (the wind) that nothing feeds keeps its start value without a warning;
+* an input that nothing feeds, under a name that is no contract signal, while a contract signal
+  its role reads goes unconsumed, cannot be what the user meant: it is refused, with the
+  ``--rename`` lines that would connect it (:mod:`orchestration.crane.matching` finds them by
+  name, unit and description), unless it is allowed unconnected; a missing required signal
+  names the FMU's own variable that is closest to it the same way;
 * an explicit connection (an SSD's) from an FMU's own name to a contract name gives that FMU's
   variable the contract name (``controller.voltage_x -> plant.u_x``: the controller's
   ``voltage_x`` is ``u_x``).
 """
 from __future__ import annotations
 
-from typing import AbstractSet, Optional
+from typing import AbstractSet, Optional, Sequence
 
 from cranefmi import contract
 from orchestration.cosim.rules import Rules
 from orchestration.cosim.system import ComponentInfo, Port, unit_text
+from orchestration.crane.matching import Candidate, assign
 from orchestration.crane.signals import ROLES, SCENARIO_INPUTS
+
+
+def candidate(info: ComponentInfo, port: Port) -> Candidate:
+    """What the matching knows of ``port``: its own name, its description, its declared unit."""
+    var = info.variable(port.key)
+    return Candidate(port.name, (var.description or "") if var is not None else "", port.unit, port.type)
+
+
+def rename_option(info: ComponentInfo, own: str, name: str) -> str:
+    """``--rename controller.xm=x_meas``: the command-line option mapping ``own`` to ``name``."""
+    return f"--rename {info.name}.{own}={name}"
 
 
 class CraneRules(Rules):
@@ -37,6 +54,7 @@ class CraneRules(Rules):
         if role is None:
             return []
         problems: list[str] = []
+        hints = self._missing_hints(info, role)
         for sig in contract.for_role(role):
             causality = sig.causality_for(role)
             assert causality is not None            # for_role gives the signals the role produces or consumes
@@ -48,7 +66,7 @@ class CraneRules(Rules):
                                     f"needs an {causality}")
                 elif role in sig.required_by:
                     problems.append(f"{info.label} lacks required {causality} {sig.name!r} of the contract "
-                                    f"(role {role})")
+                                    f"(role {role}){hints.get(sig.name, '')}")
                 continue
             if port.type != sig.type:
                 problems.append(f"type mismatch: {port} is {port.type}, the contract's {sig.name} is {sig.type}")
@@ -56,6 +74,55 @@ class CraneRules(Rules):
                 problems.append(f"unit mismatch: {port} {unit_text(port.unit)}, the contract's {sig.name} is "
                                 f"{unit_text(sig.unit)} ({info.path.name})")
         return problems
+
+    def _missing_hints(self, info: ComponentInfo, role: str) -> dict[str, str]:
+        """``{required signal: "; closest: --rename ..."}`` for the required signals ``info`` lacks,
+        from its variables of that causality whose names are no contract signal."""
+        hints: dict[str, str] = {}
+        for causality in ("input", "output"):
+            missing = [s for s in contract.required(role) if s.causality_for(role) == causality
+                       and info.variable(s.name) is None]
+            spare = [candidate(info, p) for p in info.ports(causality).values() if not contract.is_signal(p.key)]
+            if not missing or not spare:
+                continue
+            for own, names in assign(spare, missing, alternatives=0).items():
+                hints[names[0]] = f"; closest: {rename_option(info, own, names[0])}"
+        return hints
+
+    def unfed_problems(self, info: ComponentInfo, unfed: Sequence[Port],
+                       components: Sequence[ComponentInfo]) -> list[str]:
+        """Inputs of ``info`` under names of their own, fed by nothing, while a contract signal its
+        role reads is produced and goes unconsumed: refused, with the renames that connect them."""
+        role = self._role(info)
+        own = [p for p in unfed if not contract.is_signal(p.key)]
+        offered = self._offered(info, role, components) if role is not None and own else {}
+        chosen = assign([candidate(info, p) for p in own], [contract.signal(n) for n in offered])
+        lines, options = [], []
+        for port in own:
+            names = chosen.get(port.name)
+            if not names:
+                continue
+            options.append(rename_option(info, port.name, names[0]))
+            lines.append(f"{port} has no producer while {offered[names[0]]} goes unconsumed: {options[-1]}"
+                         + (f" (else {', '.join(names[1:])})" if names[1:] else ""))
+        if lines:
+            first = next(p for p in own if p.name in chosen)
+            lines.append(f"to connect them all: {' '.join(options)}; to keep an input at its start value on "
+                         f"purpose: --allow-unconnected {info.name}.{first.name}")
+        return lines
+
+    def _offered(self, info: ComponentInfo, role: str, components: Sequence[ComponentInfo]) -> dict[str, Port]:
+        """``{signal: producer's port}``: the contract signals ``role`` reads that another component
+        produces and ``info`` does not read under that name."""
+        producers = {self._role(c): c for c in components if c is not info}
+        read = set(info.ports("input"))
+        offered: dict[str, Port] = {}
+        for sig in contract.for_role(role):
+            source = producers.get(sig.producer)
+            port = source.ports("output").get(sig.name) if source is not None else None
+            if sig.causality_for(role) == "input" and sig.name not in read and port is not None:
+                offered[sig.name] = port
+        return offered
 
     def quiet(self, info: ComponentInfo, port: Port) -> bool:
         return self._role(info) is not None and port.key in SCENARIO_INPUTS

@@ -45,16 +45,25 @@ def test_our_system_connects_every_contract_signal_once(ours):
     assert wiring.unfed == []           # the wind inputs are the scenario's: free, not unfed
 
 
-def test_a_unitless_fmu_is_accepted_with_one_warning_per_pair(ours, tmp_path):
+def test_a_unitless_fmu_is_accepted_with_one_compact_unit_warning_after_the_unfed_inputs(ours, tmp_path):
     pd = description_fmu(tmp_path, "PD", "controller", keep=PD_ROWS, no_units=True)
     master = Master(paper_case(fmus={**ours, "controller": pd}))
-    assert master.warnings[2] == ("units not checked, PD.fmu declares none: controller.u_x (none) -> "
-                                  "plant.u_x [V], controller.u_y (none) -> plant.u_y [V], "
-                                  "controller.u_l (none) -> plant.u_l [V]")
-    assert master.warnings[0].startswith("units not checked, PD.fmu declares none: plant.x_meas [m] -> "
-                                         "controller.x_meas (none), ")
+    # the inputs kept at their start values first, then every unchecked connection on one line
+    assert master.warnings[0].startswith("no producer, kept at the start value: planner.theta_x_est = 0.0")
+    assert master.warnings[1:] == ["units not checked on 12 connections, PD.fmu declares none: x_meas, y_meas, "
+                                   "l_meas, x_ref, v_x_ref, y_ref, v_y_ref, l_ref, v_l_ref, u_x, u_y, u_l"]
     assert not any("None" in w for w in master.warnings)
     assert {str(c.target) for c in master.connections} >= {"plant.u_x", "controller.x_ref"}
+
+
+def test_two_unitless_fmus_share_the_one_unit_line(ours, tmp_path):
+    plant = description_fmu(tmp_path, "Bare", "plant", no_units=True)
+    zv = description_fmu(tmp_path, "ZV", "planner", no_units=True)
+    master = Master(paper_case(fmus={**ours, "plant": plant, "planner": zv}))
+    assert master.warnings == [
+        "units not checked on 21 connections, Bare.fmu and ZV.fmu declare none: theta_x_est, omega_x_est, "
+        "theta_y_est, omega_y_est, x_meas, y_meas, l_meas, theta_x_meas, theta_y_meas, x_ref, v_x_ref, y_ref, "
+        "v_y_ref, l_ref, v_l_ref, a_x_cmd, a_y_cmd, a_l_cmd, u_x, u_y, u_l"]
 
 
 def test_missing_optional_signals_keep_their_start_values_with_a_warning(ours, tmp_path):
@@ -167,7 +176,9 @@ def test_renames_map_an_fmus_names_to_the_contract(ours, tmp_path):
     volts = description_fmu(tmp_path, "Volts", "controller",
                             rename={"u_x": "voltage_x", "u_y": "voltage_y", "u_l": "voltage_l"})
     cfg = paper_case(fmus={**ours, "controller": volts})
-    assert problems(cfg)[0] == "controller FMU Volts.fmu lacks required output 'u_x' of the contract (role controller)"
+    # refused, and the refusal names the FMU's own variable that is closest to each signal
+    assert problems(cfg) == [f"controller FMU Volts.fmu lacks required output 'u_{a}' of the contract (role "
+                             f"controller); closest: --rename controller.voltage_{a}=u_{a}" for a in "xyl"]
     master = Master(replace(cfg, renames={"controller": {"voltage_x": "u_x", "voltage_y": "u_y", "voltage_l": "u_l"}}))
     feeds = {str(c.target): (c.source.name, c.source.key) for c in master.connections}
     assert feeds["plant.u_x"] == ("voltage_x", "u_x") and feeds["plant.u_l"] == ("voltage_l", "u_l")
