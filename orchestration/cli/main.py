@@ -12,13 +12,21 @@ from pathlib import Path
 from typing import Optional, Sequence
 
 from orchestration.analysis import summary_lines
+from orchestration.cli import describe
+from orchestration.cli.about import version_text
 from orchestration.cosim import interrupts
 from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
 from orchestration.cosim.pacing import Pacer, check_factor, summary_line
 from orchestration.cosim.progress import Progress
 from orchestration.crane.fmus import fmu_dir
 from orchestration.crane.naming import case_name, run_name
-from orchestration.crane.overrides import parse_rename, parse_set, with_parameters, with_renames
+from orchestration.crane.overrides import (
+    parse_rename,
+    parse_set,
+    with_allowed_unconnected,
+    with_parameters,
+    with_renames,
+)
 from orchestration.crane.scenarios import default_fmus, load_scenario_file, paper_case
 from orchestration.interop.osp import export_osp
 from orchestration.interop.python_runtime import host_python
@@ -87,6 +95,8 @@ def _config_from_args(args):
         cfg = with_parameters(cfg, parse_set(args.set))
     if getattr(args, "rename", None):
         cfg = with_renames(cfg, parse_rename(args.rename))
+    if getattr(args, "allow_unconnected", None):
+        cfg = with_allowed_unconnected(cfg, args.allow_unconnected)
     if getattr(args, "stop_time", None) is not None:
         cfg = replace(cfg, stop_time=args.stop_time, stop_when=None)
     cfg = _recording(args, cfg)
@@ -263,6 +273,7 @@ class _Parser(argparse.ArgumentParser):
 def make_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="crane", description="3D overhead crane co-simulation "
                                      "(Khatamianfar & Savkin 2019) with FMI 2.0 FMUs", epilog=EXIT_CODES_HELP)
+    parser.add_argument("--version", action="version", version=version_text())
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     b = sub.add_parser("build", help="build the project's FMUs into ./fmus of the current folder (or --fmu-dir)")
     b.add_argument("--fmu-dir", "--out", dest="fmu_dir", metavar="DIR",
@@ -283,6 +294,9 @@ def make_parser() -> argparse.ArgumentParser:
         p.add_argument("--rename", action="append", metavar="ROLE.NAME=CONTRACT",
                        help="map an FMU's own variable name to the contract's, e.g. controller.voltage_x=u_x "
                             "(repeatable)")
+        p.add_argument("--allow-unconnected", action="append", metavar="ROLE.INPUT",
+                       help="keep this input at its start value on purpose, although a contract signal could "
+                            "feed it under another name (repeatable)")
         p.add_argument("--set", action="append", metavar="ROLE.PARAMETER=VALUE",
                        help="set a parameter, e.g. plant.m=1.2 (repeatable; an error if the FMU lacks it)")
         p.add_argument("--output-interval", type=_seconds, metavar="SECONDS",
@@ -349,6 +363,7 @@ def make_parser() -> argparse.ArgumentParser:
     an.add_argument("--fps", type=float, default=25.0, help="frames per second (default 25; a GIF at most 50)")
     an.add_argument("--out", help="file.gif or file.mp4 (MP4 needs ffmpeg; default <dir>/animation.gif)")
     an.set_defaults(func=_cmd_animate)
+    describe.add_parser(sub)
     return parser
 
 

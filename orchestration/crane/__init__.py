@@ -8,7 +8,14 @@
 """
 from orchestration.crane.fmus import CATALOGUE, ROLE_KEYS, FmuEntry, fmu_dir, fmu_path, fmu_paths
 from orchestration.crane.naming import case_name, run_name
-from orchestration.crane.overrides import merged, parse_rename, parse_set, with_parameters, with_renames
+from orchestration.crane.overrides import (
+    merged,
+    parse_rename,
+    parse_set,
+    with_allowed_unconnected,
+    with_parameters,
+    with_renames,
+)
 from orchestration.crane.rules import CRANE_RULES, CraneRules
 from orchestration.crane.scenarios import PAPER_CASES, TRAJECTORIES, load_scenario_file, paper_case
 from orchestration.crane.signals import ROLES, G, pendulum_length, swing_amplitude
@@ -19,5 +26,5 @@ __all__ = [
     "CATALOGUE", "FmuEntry", "ROLE_KEYS", "fmu_dir", "fmu_path", "fmu_paths",
     "CRANE_RULES", "CraneRules", "SwingGauge",
     "G", "pendulum_length", "swing_amplitude",
-    "parse_set", "parse_rename", "merged", "with_parameters", "with_renames", "case_name", "run_name",
+    "parse_set", "parse_rename", "merged", "with_parameters", "with_renames", "with_allowed_unconnected", "case_name", "run_name",
 ]

@@ -22,12 +22,14 @@ from typing import Iterable, Optional, Sequence
 
 from cranefmi.contract import Signal
 
-__all__ = ["Candidate", "unit_in", "score", "assign"]
+__all__ = ["Candidate", "STRONG", "unit_in", "score", "assign", "fit"]
 
 _STOP = frozenset({"the", "of", "a", "an", "as", "by", "at", "to", "in", "and", "is", "for", "k", "t", "on"})
 _UNIT = re.compile(r"[\[(]\s*([A-Za-z][A-Za-z0-9/.*^]*)\s*[\])]")
 #: how much name, description and unit count in the score (they add up to 1)
 _WEIGHTS = (0.6, 0.3, 0.1)
+#: a score from which a pairing is worth proposing unasked (``crane describe``)
+STRONG = 0.5
 
 
 @dataclass(frozen=True)
@@ -78,6 +80,15 @@ def score(candidate: Candidate, signal: Signal) -> Optional[float]:
     w_name, w_text, w_unit = _WEIGHTS
     return w_name * _name_score(candidate.name, signal) + w_text * described \
         + w_unit * (1.0 if unit and unit == signal.unit else 0.0)
+
+
+def fit(candidates: Sequence[Candidate], signals: Iterable[Signal], strong: float = STRONG) -> int:
+    """How many of ``candidates`` get a distinct signal of ``signals`` with a score of at least ``strong``."""
+    signals = list(signals)
+    chosen = assign(candidates, signals, alternatives=0)
+    by_name = {s.name: s for s in signals}
+    by_own = {c.name: c for c in candidates}
+    return sum(1 for own, names in chosen.items() if (score(by_own[own], by_name[names[0]]) or 0.0) >= strong)
 
 
 def assign(candidates: Sequence[Candidate], signals: Iterable[Signal], alternatives: int = 2

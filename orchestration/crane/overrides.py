@@ -2,7 +2,8 @@
 
 ``--set ROLE.PARAMETER=VALUE`` (:func:`parse_set`, the value a TOML value) and
 ``--rename ROLE.FMU_NAME=CONTRACT_NAME`` (:func:`parse_rename`) are parsed here, once, and
-merged into a configuration by :func:`with_parameters` and :func:`with_renames`; a scenario or
+merged into a configuration by :func:`with_parameters` and :func:`with_renames`;
+``--allow-unconnected ROLE.INPUT`` by :func:`with_allowed_unconnected`; a scenario or
 sweep file's ``[parameters.<role>]`` tables merge the same way (:func:`merged`).  Later values
 win, role by role and name by name.
 """
@@ -15,9 +16,10 @@ from typing import Any, TypeVar
 
 from orchestration.cosim.config import SystemConfig
 from orchestration.cosim.errors import ConfigError
+from orchestration.cosim.names import did_you_mean
 from orchestration.crane.signals import ROLES
 
-__all__ = ["parse_set", "parse_rename", "merged", "with_parameters", "with_renames"]
+__all__ = ["parse_set", "parse_rename", "merged", "with_parameters", "with_renames", "with_allowed_unconnected"]
 
 _V = TypeVar("_V")
 
@@ -30,7 +32,8 @@ def _split(item: str, where: str, form: str, text_needed: bool = False) -> tuple
     if not sep or not dot or not name or (text_needed and not text.strip()):
         raise ConfigError(f"{where} {item!r}: write {form}")
     if role not in ROLES:
-        raise ConfigError(f"{where} {item!r}: unknown role {role!r}; roles are {', '.join(ROLES)}")
+        raise ConfigError(f"{where} {item!r}: unknown role {role!r}{did_you_mean(role, ROLES)}; "
+                          f"roles are {', '.join(ROLES)}")
     return role, name.strip(), text
 
 
@@ -75,3 +78,18 @@ def with_parameters(cfg: SystemConfig, overrides: Mapping[str, Mapping[str, Any]
 def with_renames(cfg: SystemConfig, renames: Mapping[str, Mapping[str, str]]) -> SystemConfig:
     """``cfg`` with the renames ``{role: {FMU name: contract name}}`` added to its own."""
     return replace(cfg, renames=merged(cfg.renames, renames))
+
+
+def with_allowed_unconnected(cfg: SystemConfig, items: Iterable[str],
+                             where: str = "--allow-unconnected") -> SystemConfig:
+    """``cfg`` with the inputs ``["controller.xm", ...]`` kept at their start value on purpose."""
+    labels = []
+    for item in items:
+        role, dot, name = str(item).strip().partition(".")
+        if not dot or not name.strip() or "=" in name:
+            raise ConfigError(f"{where} {item!r}: write ROLE.INPUT, e.g. controller.xm")
+        if role not in ROLES:
+            raise ConfigError(f"{where} {item!r}: unknown role {role!r}{did_you_mean(role, ROLES)}; "
+                              f"roles are {', '.join(ROLES)}")
+        labels.append(f"{role}.{name.strip()}")
+    return replace(cfg, allow_unconnected=tuple(dict.fromkeys(cfg.allow_unconnected + tuple(labels))))

@@ -22,6 +22,7 @@ from typing import Mapping, Optional
 from cranefmi import contract
 from orchestration.cosim.config import COUPLINGS, Schedule, SystemConfig
 from orchestration.cosim.errors import ConfigError
+from orchestration.cosim.names import did_you_mean
 from orchestration.cosim.system import safe_name
 from orchestration.crane.fmus import fmu_paths
 from orchestration.crane.overrides import merged
@@ -76,7 +77,7 @@ def paper_case(trajectory: str = "fast", scenario: str = "III", fmus: Optional[M
 
 # -- TOML scenario files -------------------------------------------------------------------------
 _TOP_KEYS = {"name", "description", "trajectory", "scenario", "coupling", "stop_time", "max_time",
-             "output_interval", "record", "fmus", "parameters", "rename", "schedule"}
+             "output_interval", "record", "fmus", "parameters", "rename", "allow_unconnected", "schedule"}
 _SCHEDULE_KEYS = {"input", "times", "values"}
 
 
@@ -97,7 +98,8 @@ def read_toml(path: Path, what: str, known: set[str]) -> tuple[dict, str]:
         raise ConfigError(f"{what} file {path} is not valid TOML: {err}") from None
     unknown = set(data) - known
     if unknown:
-        raise ConfigError(f"{Path(path).name}: unknown key(s) {', '.join(sorted(unknown))}; "
+        raise ConfigError(f"{Path(path).name}: unknown key(s) "
+                          f"{', '.join(k + did_you_mean(k, known) for k in sorted(unknown))}; "
                           f"known: {', '.join(sorted(known))}")
     return data, text
 
@@ -116,7 +118,8 @@ def _tables(path: Path, data: dict, key: str, problems: list[str]) -> dict[str, 
     out = {}
     for role, values in tables.items():
         if role not in ROLES:
-            problems.append(f"{path.name}: [{key}.{role}] names unknown role {role!r}; roles are {', '.join(ROLES)}")
+            problems.append(f"{path.name}: [{key}.{role}] names unknown role {role!r}{did_you_mean(role, ROLES)}; "
+                            f"roles are {', '.join(ROLES)}")
         elif not isinstance(values, dict):
             problems.append(f"{path.name}: [{key}.{role}] must be a table of name = value")
         else:
@@ -136,7 +139,7 @@ def _schedules(path: Path, entries: object, problems: list[str]) -> list[Schedul
             continue
         bad, missing = set(entry) - _SCHEDULE_KEYS, _SCHEDULE_KEYS - set(entry)
         if bad or missing:
-            problems.append(f"{where}: " + (f"unknown key(s) {', '.join(sorted(bad))}" if bad else
+            problems.append(f"{where}: " + (f"unknown key(s) {', '.join(k + did_you_mean(k, _SCHEDULE_KEYS) for k in sorted(bad))}" if bad else
                                             f"missing {', '.join(sorted(missing))}"))
             continue
         times, values = entry["times"], entry["values"]
@@ -156,6 +159,9 @@ def _check_values(path: Path, data: dict, problems: list[str]) -> None:
     for key in ("stop_time", "max_time", "output_interval"):
         if key in data and not _number(data[key]):
             problems.append(f"{path.name}: {key} must be a number of seconds, got {data[key]!r}")
+    allowed = data.get("allow_unconnected", [])
+    if not (isinstance(allowed, list) and all(isinstance(a, str) and "." in a for a in allowed)):
+        problems.append(f"{path.name}: allow_unconnected must be a list of \"role.input\" strings, got {allowed!r}")
     record = data.get("record")
     if record is not None and not (isinstance(record, str) or (
             isinstance(record, list) and record and all(isinstance(r, str) for r in record))):
@@ -171,7 +177,8 @@ def _fmus(path: Path, data: dict, problems: list[str]) -> dict:
         return {}
     for role, fmu in list(fmus.items()):
         if role not in ROLES:
-            problems.append(f"{path.name}: [fmus] names unknown role {role!r}; roles are {', '.join(ROLES)}")
+            problems.append(f"{path.name}: [fmus] names unknown role {role!r}{did_you_mean(role, ROLES)}; "
+                            f"roles are {', '.join(ROLES)}")
         elif not isinstance(fmu, str):
             problems.append(f"{path.name}: [fmus] {role} must be a path string")
     return fmus
@@ -185,7 +192,8 @@ def load_scenario_file(path: str | Path, base: Optional[SystemConfig] = None) ->
     planner FMU's DefaultExperiment stopTime), ``max_time`` [s], ``output_interval`` [s] and ``record``
     (globs over ``<component>.<variable>``) for what results.csv holds, ``[fmus]`` role = path
     (relative to the file), ``[parameters.<role>]`` name = value, ``[rename.<role>]``
-    fmu_name = "contract_name", and ``[[schedule]]`` tables with ``input`` ("plant.f_wind_x"),
+    fmu_name = "contract_name", ``allow_unconnected`` (``["controller.xm"]``: inputs kept at their
+    start value on purpose), and ``[[schedule]]`` tables with ``input`` ("plant.f_wind_x"),
     ``times`` [s] and ``values`` (held from each time on).  Every problem of the file is
     reported at once.
     """
@@ -213,6 +221,7 @@ def load_scenario_file(path: str | Path, base: Optional[SystemConfig] = None) ->
     stop_time = data.get("stop_time")
     cfg = replace(cfg, components=components, parameters=merged(cfg.parameters, overrides),
                   renames=merged(cfg.renames, renames), schedules=schedules,
+                  allow_unconnected=tuple(dict.fromkeys(cfg.allow_unconnected + tuple(data.get("allow_unconnected", [])))),
                   coupling=coupling, stop_time=float(stop_time) if stop_time is not None else None,
                   stop_when=None if stop_time is not None else cfg.stop_when,
                   max_time=float(data.get("max_time", cfg.max_time)),

@@ -18,6 +18,7 @@ from typing import Optional
 from orchestration.cosim.config import SystemConfig
 from orchestration.cosim.errors import ConfigError, SimulationError
 from orchestration.cosim.master import Master
+from orchestration.cosim.names import did_you_mean
 from orchestration.crane.scenarios import TRAJECTORIES, paper_case
 
 __all__ = ["FMU_KEYS", "Strategy", "STRATEGIES", "BY_NAME", "select", "check_l_design", "strategy_config",
@@ -68,8 +69,8 @@ def select(names: Optional[list[str]] = None) -> list[Strategy]:
         return list(STRATEGIES)
     unknown = [n for n in names if n not in BY_NAME]
     if unknown:
-        raise ConfigError(f"unknown strategy {', '.join(repr(n) for n in unknown)}; strategies are "
-                          f"{', '.join(BY_NAME)}")
+        raise ConfigError(f"unknown strategy {', '.join(repr(n) + did_you_mean(n, BY_NAME) for n in unknown)}; "
+                          f"strategies are {', '.join(BY_NAME)}")
     if not names:
         raise ConfigError("no strategy selected")
     return [BY_NAME[n] for n in dict.fromkeys(names)]
