@@ -9,8 +9,9 @@ import numpy as np
 from orchestration.analysis.accumulator import Accumulator, RunContext, known, running_max
 from orchestration.analysis.columns import AXES, REPLAN_BRANCH, REPLAN_COUNT, T_B_REPLAN, VOLTAGE, ZONE_DECEL
 from orchestration.analysis.transitions import Chunk
+from orchestration.cosim.results import Results
 
-__all__ = ["RunFacts", "TransitionList", "Voltages", "Replanning", "ReplanCount", "Cost"]
+__all__ = ["RunFacts", "TransitionList", "Voltages", "Replanning", "ReplanCount", "Cost", "wall_time_split"]
 
 
 class RunFacts(Accumulator):
@@ -63,15 +64,26 @@ class ReplanCount(Accumulator):
         out["replan_count"] = int(run.last(REPLAN_COUNT))
 
 
+def wall_time_split(results: Results) -> dict[str, Optional[float]]:
+    """The run's wall time in parts [s]: ``startup`` (loading and initializing the FMUs, None if
+    unknown), ``stepping`` (the steps alone), then each observer's share as
+    ``results.meta["observers_s"]`` gives it ({label: seconds}, e.g. recording, pacing, display;
+    :mod:`orchestration.cosim.timing`)."""
+    startup = results.meta.get("startup_s")
+    observers = {str(k): float(v) for k, v in (results.meta.get("observers_s") or {}).items()}
+    stepping = max(0.0, float(results.wall_time) - (startup or 0.0) - sum(observers.values()))
+    return {"startup": float(startup) if startup is not None else None, "stepping": stepping, **observers}
+
+
 class Cost(Accumulator):
-    """Wall time, start-up, microseconds per step and the real-time factor."""
+    """Wall time, start-up, microseconds per step of the stepping alone and the real-time factor."""
 
     def finish(self, run: RunContext, out: dict) -> None:
         r = run.results
+        split = wall_time_split(r)
         out["wall_time_s"] = float(r.wall_time)
-        startup = r.meta.get("startup_s")
-        out["startup_s"] = float(startup) if startup is not None else None
-        # the cost of stepping alone: loading and initializing the FMUs is paid once per run
-        stepping = r.wall_time - (startup or 0.0)
-        out["us_per_step"] = float(1e6 * stepping / max(1, r.steps))
+        out["startup_s"] = split["startup"]
+        # the cost of stepping alone: loading and initializing the FMUs is paid once per run,
+        # writing, pacing and showing the run are its observers'
+        out["us_per_step"] = float(1e6 * (split["stepping"] or 0.0) / max(1, r.steps))
         out["real_time_factor"] = float(out["simulated_time_s"] / r.wall_time) if r.wall_time > 0 else None

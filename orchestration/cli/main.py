@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -19,7 +20,7 @@ from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationEr
 from orchestration.cosim.pacing import Pacer, check_factor, summary_line
 from orchestration.cosim.progress import Progress
 from orchestration.crane.fmus import fmu_dir
-from orchestration.crane.naming import case_name, run_name
+from orchestration.crane.naming import case_name, options_suffix, run_name
 from orchestration.crane.overrides import (
     parse_rename,
     parse_set,
@@ -32,6 +33,7 @@ from orchestration.interop.osp import export_osp
 from orchestration.interop.python_runtime import host_python
 from orchestration.interop.ssp import SspSystem, export_ssp
 from orchestration.store import folder as output
+from orchestration.store.identity import RunIdentity, file_hash
 from orchestration.store.recorder import parse_record
 from orchestration.studies.benchmark import add_arguments as benchmark_arguments
 from orchestration.studies.benchmark import run_benchmark_command
@@ -125,15 +127,31 @@ def _print_metrics(m: dict):
 def _cmd_run(args) -> int:
     if args.ssp:
         return _run_ssp(args)
-    return _run_and_report(args, *_config_from_args(args))
+    name, cfg = _config_from_args(args)
+    return _run_and_report(args, name + _options_suffix(args), cfg)
 
 
-def _run_and_report(args, name: str, cfg) -> int:
-    """Run ``cfg`` into its folder (``--out``, default results/<name>) and print what it gives."""
+def _options_suffix(args, ssp: Optional[bytes] = None) -> str:
+    """The end of a run's name: every option given that changes what it writes (docs/cli.md)."""
+    pacing = args.realtime is not None or args.realtime_strict
+    return options_suffix(stop_time=args.stop_time, output_interval=args.output_interval,
+                          record=parse_record(args.record) if args.record else None, parameters=args.set,
+                          renames=getattr(args, "rename", None), ssp=ssp,
+                          realtime=check_factor(args.realtime if args.realtime is not None else 1.0) if pacing else None,
+                          strict=args.realtime_strict, figures=not args.no_figures)
+
+
+def _run_and_report(args, name: str, cfg, roots: Optional[dict] = None) -> int:
+    """Run ``cfg`` into its folder (``--out``, default results/<name>) and print what it gives;
+    ``roots`` names temporary folders in the configuration by what stays (see RunIdentity)."""
     pacer = _pacer(args, cfg)       # a bad factor is refused here, before the folder is touched
     out = Path(args.out) if args.out else DEFAULT_OUT / name
+    pacing = None if pacer is None else {"factor": pacer.factor, "strict": pacer.strict}
+    identity = RunIdentity.of(cfg, args.engine, pacing, not args.no_figures, roots=roots,
+                              command=getattr(args, "command_line", None))
     _, metrics, written = run_case(name, cfg, out, figures=not args.no_figures, engine=args.engine,
-                                   animate=args.animate, realtime=pacer)
+                                   animate=args.animate, realtime=pacer, identity=identity,
+                                   overwrite=args.overwrite)
     _print_metrics(metrics)
     if pacer is not None:
         print(summary_line(metrics["realtime"]))
@@ -154,7 +172,10 @@ def _run_ssp(args) -> int:
         if args.stop_time is not None:
             cfg = replace(cfg, stop_time=args.stop_time)
         cfg = _recording(args, cfg)
-        return _run_and_report(args, run_name(name, coupling=args.coupling, engine=args.engine), cfg)
+        # the archive is extracted anew every time: it counts by its bytes, not by that folder
+        archive = Path(args.ssp).read_bytes()
+        name = run_name(name, coupling=args.coupling, engine=args.engine) + _options_suffix(args, archive)
+        return _run_and_report(args, name, cfg, roots={system.folder: f"ssp-{file_hash(args.ssp)}"})
 
 
 def _cmd_export_ssp(args) -> int:
@@ -323,6 +344,9 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--realtime", nargs="?", const="1", metavar="FACTOR",
                    help="pace the steps to the wall clock, FACTOR times real time (default 1; from 0.001 to "
                         "1000); metrics.json reports the late steps, the lateness and the load")
+    r.add_argument("--overwrite", action="store_true",
+                   help="replace the output folder's run even if another configuration made it (without it "
+                        "that is refused, exit 2)")
     r.add_argument("--realtime-strict", action="store_true",
                    help="end the run with an error (exit 1, partial results kept) at the first step that ends "
                         "after its slot (implies --realtime 1 unless --realtime is given)")
@@ -370,6 +394,8 @@ def make_parser() -> argparse.ArgumentParser:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = make_parser()
     args = parser.parse_args(argv)
+    # what metrics.json records as the command that made a run
+    args.command_line = shlex.join(["crane", *map(str, sys.argv[1:] if argv is None else argv)])
     try:
         return args.func(args)
     except (ConfigError, RefusedError) as err:

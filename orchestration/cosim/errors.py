@@ -188,18 +188,22 @@ class RunInterrupted(_Fields):
         What the run recorded, marked incomplete (set by the master).
     during_startup : bool
         The signal came before the first step.
+    completed : bool
+        The signal came after the last step: the run completed, what followed it did not.
     """
 
     time: float
     signum: int
     results: Optional[Results]
     during_startup: bool
+    completed: bool
 
     def __init__(self, time: float, signum: int = signal.SIGINT, *, results: Optional[Results] = None,
-                 during_startup: bool = False):
+                 during_startup: bool = False, completed: bool = False):
         self.time, self.signum = time, signum
-        self.results, self.during_startup = results, during_startup
-        super().__init__(f"interrupted at t = {time:.2f} s")
+        self.results, self.during_startup, self.completed = results, during_startup, completed
+        super().__init__(f"interrupted after the run completed at t = {time:.2f} s; its results are complete"
+                         if completed else f"interrupted at t = {time:.2f} s")
 
     @property
     def exit_code(self) -> int:

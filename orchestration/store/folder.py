@@ -8,6 +8,10 @@
   ``results.csv`` is committed as soon as the stepping has completed, before any metric or
   figure; committing it removes the files of earlier runs (metrics, figures, partial results),
   so the folder never mixes two runs' complete files.
+* **One configuration per folder.** A run that knows its :class:`~orchestration.store.identity.RunIdentity`
+  records it in ``<folder>/.crane-run.json`` beside its complete results.  A run of another
+  configuration into a folder that holds one is refused at once (exit code 2) unless it may
+  overwrite it; the same configuration replaces its own earlier run.
 * **Nothing is lost.** A run that fails or is interrupted while stepping leaves
   ``results.partial.csv`` and ``error.txt``, and leaves the earlier complete run's files as they
   were; ``error.txt`` says so.  A refused run changes nothing.  No temporary file is ever left.
@@ -24,25 +28,35 @@ import numpy as np
 
 from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.results import Results
-from orchestration.store.files import commit, commit_all, remove_temporaries, stage_text, staged_path
+from orchestration.store.files import commit, commit_all, remove_temporaries, stage_text, staged_path, write_text
+from orchestration.store.grid import format_rows, time_digits
+from orchestration.store.identity import RunIdentity, describe
 
-__all__ = ["RESULTS", "METRICS", "PARTIAL", "ERROR", "LOCK", "PARTIAL_FIGURE_PREFIX", "RunFolder", "commit_file",
-           "write_csv", "write_json", "read_csv", "CsvSink"]
+__all__ = ["RESULTS", "METRICS", "PARTIAL", "ERROR", "LOCK", "IDENTITY", "PARTIAL_FIGURE_PREFIX", "RunFolder",
+           "commit_file", "write_csv", "write_json", "read_csv", "CsvSink"]
 
 RESULTS = "results.csv"
 METRICS = "metrics.json"
 PARTIAL = "results.partial.csv"
 ERROR = "error.txt"
 LOCK = ".crane.lock"
+#: the configuration of the complete run the folder holds (:class:`RunIdentity`)
+IDENTITY = ".crane-run.json"
 #: figures of a partial run, drawn by ``crane plot`` beside a complete run's
 PARTIAL_FIGURE_PREFIX = "partial-"
 
 
 class RunFolder:
-    """The output folder of one run, locked while the run goes on (a context manager)."""
+    """The output folder of one run, locked while the run goes on (a context manager).
 
-    def __init__(self, path: str | Path):
+    With ``identity``, entering refuses (ConfigError) a folder whose complete run was made by
+    another configuration, unless ``overwrite``; :meth:`record_identity` marks the folder as
+    this run's once its results are committed.
+    """
+
+    def __init__(self, path: str | Path, identity: Optional[RunIdentity] = None, overwrite: bool = False):
         self.path = Path(path)
+        self.identity, self.overwrite = identity, overwrite
         self._lock: Optional[int] = None
 
     def __enter__(self) -> "RunFolder":
@@ -60,8 +74,45 @@ class RunFolder:
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         self._lock = fd
+        try:
+            self._check_identity()
+        except ConfigError:
+            os.close(fd)                # refused: the folder stays as it was, temporaries too
+            self._lock = None
+            raise
         self._clean_temporaries()       # left by a run that was killed: its lock is gone
         return self
+
+    def earlier_identity(self) -> Optional[RunIdentity]:
+        """The configuration of the complete run the folder holds, if it recorded one."""
+        for name in (IDENTITY, METRICS):
+            try:
+                record = json.loads((self.path / name).read_text())
+            except (OSError, ValueError):
+                continue
+            found = RunIdentity.from_record(record) if isinstance(record, dict) else None
+            if found is not None:
+                return found
+        return None
+
+    def _check_identity(self) -> None:
+        """ConfigError if the folder's complete run is another configuration's (and may not be replaced)."""
+        if self.identity is None or self.overwrite or not self.earlier_complete_run():
+            return
+        earlier = self.earlier_identity()
+        if earlier is None or earlier.config_hash == self.identity.config_hash:
+            return
+        changed = self.identity.differences(earlier)
+        what = f" ({describe(changed)} {'differs' if len(changed) == 1 else 'differ'})" if changed else ""
+        by = f", made by `{earlier.command}`" if earlier.command else ""
+        raise ConfigError(f"{self.path} holds the run of another configuration{what}{by}: choose another --out, "
+                          "or add --overwrite to replace it")
+
+    def record_identity(self) -> Optional[Path]:
+        """Mark the folder as the run of :attr:`identity` (after its results were committed)."""
+        if self.identity is None:
+            return None
+        return write_text(self.path / IDENTITY, json.dumps(self.identity.record(), indent=2) + "\n")
 
     def __exit__(self, *exc) -> None:
         self._clean_temporaries()
@@ -128,13 +179,15 @@ def commit_file(staged: Path, final: Path) -> Path:
 
 
 def write_csv(results: Results, path: Path) -> Path:
-    """``time`` plus every recorded output as ``<component>.<variable>``, full precision."""
+    """``time`` (its grid point, :mod:`orchestration.store.grid`) plus every recorded output as
+    ``<component>.<variable>`` at full precision."""
     path = Path(path)
-    data = np.column_stack([results.time, results.data])
+    step = float(results.meta.get("step_size", 0.0) or 0.0)
+    digits = time_digits(step, float(results.time[0])) if step > 0 and len(results.time) else 17
     tmp = staged_path(path)
     with open(tmp, "w") as f:
         f.write(",".join(["time"] + results.columns) + "\n")
-        np.savetxt(f, data, delimiter=",", fmt="%.17g")
+        f.write(format_rows(results.time, results.data, digits))
     return tmp
 
 
@@ -173,7 +226,7 @@ class CsvSink:
             self.file = open(self.tmp, "w")
             self.file.write(",".join(["time"] + list(columns)) + "\n")
         time = self.t0 + self.h * np.arange(first_row, first_row + data.shape[0])
-        np.savetxt(self.file, np.column_stack([time, data]), delimiter=",", fmt="%.17g")
+        self.file.write(format_rows(time, data, time_digits(self.h, self.t0)))
         self.rows += data.shape[0]
 
     def finish(self) -> Path:

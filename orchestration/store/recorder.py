@@ -4,9 +4,10 @@ A :class:`Recorder` is an observer of the run (``master.run(observers=[recorder]
 :mod:`orchestration.cosim.observers`): the stepping does not know what is recorded.  Every row
 of the run reaches it, in windows, and it
 
-* **writes** ``time`` and the selected columns to a CSV at full precision (``%.17g``) under a
-  temporary name: row 0 (the state after initialization), then every n-th step (rows n, 2n,
-  ...; n = ``output_interval`` / step size) and **always the last step**, whatever its number,
+* **writes** ``time`` and the selected columns to a CSV under a temporary name, the values at
+  full precision (``%.17g``), the time as its grid point (:mod:`orchestration.store.grid`):
+  row 0 (the state after initialization), then every n-th step (rows n, 2n, ...;
+  n = ``output_interval`` / step size) and **always the last step**, whatever its number,
   so the file ends with the state the run ended in.  :meth:`Recorder.finish` renames it into
   place; :meth:`Recorder.abandon` renames what was written to the partial name (or removes it
   if no row was written).  Neither leaves a temporary file behind.
@@ -47,6 +48,7 @@ from orchestration.cosim.observers import Observer
 from orchestration.cosim.results import Results
 from orchestration.crane.signals import G
 from orchestration.store import files
+from orchestration.store.grid import format_rows, time_digits
 
 #: at most this many rows in the copy kept for the figures
 MAX_FIGURE_ROWS = 20_000
@@ -157,6 +159,7 @@ class Recorder(Observer):
         self.tmp = files.staged_path(self.path)
         self.h, self.t0, self.g = float(step_size), float(start_time), g
         self.every = output_every(output_interval, self.h)
+        self.digits = time_digits(self.h, self.t0)
         self.patterns = _patterns(record)
         self.keep_figures, self.max_figure_rows = figures, max_figure_rows
         self.selected: Optional[list[str]] = None      # the CSV's columns after time
@@ -199,7 +202,6 @@ class Recorder(Observer):
             self.figure_copy = _Decimated(self.max_figure_rows)
         self.file = open(self.tmp, "w")
         self.file.write(",".join(["time"] + self.selected) + "\n")
-        self._fmt = ",".join(["%.17g"] * (1 + len(self.selected))) + "\n"
 
     # -- the observer ---------------------------------------------------------------------------
     def rows(self, first_row: int, columns: Sequence[str], data: np.ndarray) -> None:
@@ -240,8 +242,8 @@ class Recorder(Observer):
     def _write(self, time: np.ndarray, values: np.ndarray) -> None:
         assert self.file is not None                        # _start opened it
         for i in range(0, time.shape[0], _WRITE_ROWS):
-            block = np.column_stack([time[i:i + _WRITE_ROWS], values[i:i + _WRITE_ROWS]])
-            self.file.write((self._fmt * block.shape[0]) % tuple(block.ravel().tolist()))
+            block = time[i:i + _WRITE_ROWS]
+            self.file.write(format_rows(block, values[i:i + _WRITE_ROWS], self.digits))
             self.rows_written += block.shape[0]
 
     def _write_last(self) -> None:

@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 from typing import Any, Optional, Sequence, TextIO
 
+from orchestration.analysis.facts import wall_time_split
 from orchestration.cosim import interrupts
 from orchestration.cosim.config import SystemConfig
 from orchestration.cosim.engine import Engine
@@ -20,11 +21,13 @@ from orchestration.cosim.observers import Observer
 from orchestration.cosim.pacing import LiveStatus, Pacer, StatusLine
 from orchestration.cosim.progress import Progress
 from orchestration.cosim.results import Results
+from orchestration.cosim.timing import Timed, spent
 from orchestration.crane.naming import case_name
 from orchestration.crane.scenarios import paper_case
 from orchestration.crane.status import SwingGauge
 from orchestration.interop.libcosim import LibcosimMaster
 from orchestration.store import folder as output
+from orchestration.store.identity import RunIdentity
 from orchestration.store.recorder import Recorder, recorded_columns
 from orchestration.viz import animate as draw_animation
 from orchestration.viz import plots
@@ -87,9 +90,14 @@ def report_system(master: Engine, stream: Optional[TextIO] = None) -> None:
 
 
 def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, quiet: bool = False,
-             engine: str = "fmpy", animate: bool = False, realtime: Optional[Pacer] = None
+             engine: str = "fmpy", animate: bool = False, realtime: Optional[Pacer] = None,
+             identity: Optional[RunIdentity] = None, overwrite: bool = True
              ) -> tuple[Results, dict[str, Any], list[Path]]:
     """Run one configuration into ``out_dir``; returns (results, metrics, written paths).
+
+    ``identity`` is the run's configuration (default: made from the arguments); the folder
+    records it, and unless ``overwrite`` a folder holding another configuration's run is
+    refused (ConfigError) before anything in it changes.
 
     The order makes sure that nothing is lost or mixed (see :mod:`orchestration.store.folder`):
 
@@ -116,35 +124,44 @@ def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, 
     recorder = Recorder(Path(out_dir) / output.RESULTS, cfg.step_size, cfg.start_time,
                         output_interval=cfg.output_interval, record=cfg.record)
     recorder.check(recorded_columns(master))
-    with interrupts.deferred(), output.RunFolder(out_dir) as folder:
+    if identity is None:
+        pacing = None if realtime is None else {"factor": realtime.factor, "strict": realtime.strict}
+        identity = RunIdentity.of(cfg, engine, pacing, figures)
+    with interrupts.deferred(), output.RunFolder(out_dir, identity, overwrite) as folder:
         if not quiet:
             report_system(master)
         results = _step(master, _observers(name, recorder, quiet, realtime), recorder, folder)
         folder.remove_earlier_run()
         final = recorder.finish(folder.file(output.RESULTS))
+        folder.record_identity()
         shown, metrics, staged = _post_process(name, cfg, engine, master, results, recorder, folder, final,
                                                figures)
         written = folder.commit(staged) + [final]
         if animate:
             written.append(_animation(name, cfg, folder, shown, quiet))
+        _completed_check(cfg, results)
     return shown, metrics, written
 
 
 def _observers(name: str, recorder: Recorder, quiet: bool, realtime: Optional[Pacer]) -> list[Observer]:
     """The observers of a ``crane run``: the recorder, then the progress bar, or the pacer and its
     status line (simulated time, real-time factor, the load's swing, late steps) instead of it."""
+    # each timed apart, so that the metrics tell the stepping from the writing, pacing, showing
+    timed = Timed(recorder, "recording")
     if realtime is None:
-        return [recorder] if quiet else [recorder, Progress(name)]
+        return [timed] if quiet else [timed, Timed(Progress(name), "display")]
     # the pacer asks for small windows, so that each hand-over of rows to the recorder stays
     # well inside one step's slot
-    shown: list[Observer] = [] if quiet else [LiveStatus(realtime, StatusLine(name), [SwingGauge()])]
-    return [recorder, realtime, *shown]
+    shown: list[Observer] = [] if quiet else [Timed(LiveStatus(realtime, StatusLine(name), [SwingGauge()]),
+                                                    "display")]
+    return [timed, Timed(realtime, "pacing"), *shown]
 
 
 def _step(master: Engine, observers: Sequence[Observer], recorder: Recorder, folder: output.RunFolder) -> Results:
     """The run, its rows in the recorder; what a failure or an interrupt leaves in the folder."""
     try:
         results = master.run(observers)
+        results.meta["observers_s"] = spent(observers)
     except (SimulationError, RunInterrupted) as err:
         if isinstance(err, SimulationError) and err.during_startup:
             recorder.abandon(None)
@@ -155,11 +172,7 @@ def _step(master: Engine, observers: Sequence[Observer], recorder: Recorder, fol
     except BaseException:
         recorder.abandon(None)
         raise
-    signum = interrupts.pending()
-    if signum is not None:                    # the signal came after the last step
-        late = RunInterrupted(_end(recorder), signum)
-        folder.fail(str(late), keep_partial=recorder.abandon(folder.file(output.PARTIAL)) is not None)
-        raise late
+    # a signal after the last step is found by the post-processing: the run itself completed
     return results
 
 
@@ -171,10 +184,14 @@ def _post_process(name: str, cfg: SystemConfig, engine: str, master: Engine, res
     try:
         interrupts.check()
         system = master.report()
-        metrics = {"name": name, "engine": engine, "coupling": results.meta.get("coupling", cfg.coupling),
+        identity = folder.identity
+        metrics = {"name": name, "command": identity.command if identity else None,
+                   "config_hash": identity.config_hash if identity else None,
+                   "engine": engine, "coupling": results.meta.get("coupling", cfg.coupling),
                    "components": {k: str(v) for k, v in cfg.components.items()},
                    "warnings": system["warnings"], "presets_skipped": system["presets_skipped"],
                    "renames": system["renames"], "stop_rule": system["stop"], **recorder.metrics(results)}
+        metrics["time_s"] = wall_time_split(results)
         if "realtime" in results.meta:
             metrics["realtime"] = results.meta["realtime"]
         shown = recorder.figure_results(results)
@@ -189,7 +206,7 @@ def _post_process(name: str, cfg: SystemConfig, engine: str, master: Engine, res
         message = (f"interrupted after the run completed, before its metrics and figures were written; "
                    f"{final} is complete")
         folder.fail(message, earlier_note=False)
-        raise RunInterrupted(_end(recorder), stop.signum) from None
+        raise RunInterrupted(_end(cfg, results), stop.signum, completed=True) from None
     except Exception as err:  # the completed run stays; the failure is reported, not hidden
         message = f"post-processing failed ({type(err).__name__}: {err}); {final} is complete"
         folder.fail(message, earlier_note=False)
@@ -197,9 +214,16 @@ def _post_process(name: str, cfg: SystemConfig, engine: str, master: Engine, res
     return shown, metrics, staged
 
 
-def _end(recorder: Recorder) -> float:
-    """The time of the last row the recorder got [s] (its start time before any)."""
-    return recorder.t0 + recorder.h * max(0, recorder.rows_seen - 1)
+def _end(cfg: SystemConfig, results: Results) -> float:
+    """The time the completed run ended at [s]: t_0 + N h after its N steps."""
+    return cfg.start_time + results.steps * cfg.step_size
+
+
+def _completed_check(cfg: SystemConfig, results: Results) -> None:
+    """:class:`RunInterrupted` (completed) for a signal that came while the run's last files were written."""
+    signum = interrupts.pending()
+    if signum is not None:
+        raise RunInterrupted(_end(cfg, results), signum, completed=True)
 
 
 def _animation(name: str, cfg: SystemConfig, folder: output.RunFolder, shown: Results, quiet: bool) -> Path:

@@ -5,6 +5,7 @@ CLI calls at those moments), so each moment is hit exactly; one test sends a rea
 ``crane`` child process.  No test here sleeps more than a fraction of a second.
 """
 import fcntl
+import json
 import os
 import signal
 import subprocess
@@ -34,13 +35,18 @@ def earlier(fmus, tmp_path):
     return out, snapshot(out)
 
 
+#: the line of a signal that came after the last step of a 3 s run
+COMPLETED_LINE = "crane: interrupted after the run completed at t = 3.00 s; its results are complete"
+
+
 def kill_self(signum=signal.SIGINT, times=1):
     for _ in range(times):
         os.kill(os.getpid(), signum)
 
 
 def run_in_process(fmus, out, *extra):
-    return cli.main(["run", "--stop-time", "3", "--no-figures", "--out", str(out), *extra,
+    """A 3 s run into ``out``: another configuration than ``earlier``'s, so it may overwrite it."""
+    return cli.main(["run", "--stop-time", "3", "--no-figures", "--overwrite", "--out", str(out), *extra,
                      *map(str, fmu_args(fmus))])
 
 
@@ -105,7 +111,8 @@ def test_sigint_while_a_window_of_results_is_streamed(fmus, earlier, capsys, mon
     out, before = earlier
     # 10 000 steps stream in windows of 4096: the signal comes while the first one is written
     interrupt_at(monkeypatch, "orchestration.store.recorder.Recorder.rows", when=lambda self, first, c, d: first == 0)
-    code = cli.main(["run", "--stop-time", "100", "--no-figures", "--out", str(out), *map(str, fmu_args(fmus))])
+    code = cli.main(["run", "--stop-time", "100", "--no-figures", "--overwrite", "--out", str(out),
+                     *map(str, fmu_args(fmus))])
     text = assert_interrupted(out, before, capsys, code)
     assert text.startswith("interrupted at t = 40.97 s")          # the step after the window
     assert read_csv(out / output.PARTIAL).steps == 4097            # every row of the run is kept
@@ -118,7 +125,7 @@ def test_sigint_while_the_results_are_committed_keeps_them(fmus, earlier, capsys
     out, _ = earlier
     interrupt_at(monkeypatch, "orchestration.store.recorder.Recorder.finish", times=times)
     assert run_in_process(fmus, out) == 130
-    assert capsys.readouterr().err.strip().splitlines() == ["crane: interrupted at t = 3.00 s"]
+    assert capsys.readouterr().err.strip().splitlines() == [COMPLETED_LINE]
     assert read_csv(out / output.RESULTS).steps == 300
     assert not (out / output.METRICS).exists() and not (out / output.PARTIAL).exists()
     assert not list(out.glob(".*.tmp"))
@@ -129,10 +136,10 @@ def test_sigint_while_the_results_are_committed_keeps_them(fmus, earlier, capsys
 def test_sigint_after_the_run_completed_keeps_its_results(fmus, earlier, capsys, monkeypatch, target):
     out, _ = earlier
     interrupt_at(monkeypatch, target)
-    code = cli.main(["run", "--stop-time", "3", "--out", str(out), *map(str, fmu_args(fmus))])
+    code = cli.main(["run", "--stop-time", "3", "--overwrite", "--out", str(out), *map(str, fmu_args(fmus))])
     assert code == 130
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["crane: interrupted at t = 3.00 s"]
+    assert err == [COMPLETED_LINE]
     assert read_csv(out / output.RESULTS).steps == 300            # this run's, complete
     assert not (out / output.METRICS).exists() and not list(out.glob("fig*.png"))
     assert not list(out.glob(".*.tmp")) and not (out / output.PARTIAL).exists()
@@ -229,8 +236,8 @@ def test_two_concurrent_runs_into_one_folder(fmus, tmp_path, offset):
         if i:
             time.sleep(offset)
         runs.append((stop, subprocess.Popen(
-            [sys.executable, "-m", "orchestration.cli", "run", "--stop-time", stop, "--no-figures", "--out", str(out),
-             *map(str, fmu_args(fmus))], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
+            [sys.executable, "-m", "orchestration.cli", "run", "--stop-time", stop, "--no-figures", "--overwrite",
+             "--out", str(out), *map(str, fmu_args(fmus))], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
     outcomes = []
     for stop, proc in runs:
         stdout, stderr = proc.communicate(timeout=120)
@@ -245,4 +252,87 @@ def test_two_concurrent_runs_into_one_folder(fmus, tmp_path, offset):
     assert steps in {int(stop) * 100 for stop, *_ in finished}
     if len(finished) == 1:
         assert steps == int(finished[0][0]) * 100 and f"wrote {out / output.RESULTS}" in finished[0][2]
-    assert sorted(p.name for p in out.iterdir()) == sorted([output.LOCK, output.METRICS, output.RESULTS])
+    assert sorted(p.name for p in out.iterdir()) == sorted([output.LOCK, output.IDENTITY, output.METRICS,
+                                                            output.RESULTS])
+
+
+# -- one configuration per folder ------------------------------------------------------------------
+def run_one_second(fmus, out, *extra):
+    return cli.main(["run", "--stop-time", "1", "--no-figures", "--out", str(out), *extra, *map(str, fmu_args(fmus))])
+
+
+def test_the_same_configuration_replaces_its_own_run(fmus, earlier, capsys):
+    out, before = earlier
+    (out / output.ERROR).write_text("left by an older run\n")
+    assert run_one_second(fmus, out) == 0
+    after = snapshot(out)
+    assert sorted(after) == sorted(before) and not (out / output.ERROR).exists()
+    assert read_csv(out / output.RESULTS).steps == 100
+    assert json.loads(after[output.METRICS])["config_hash"] == json.loads(before[output.METRICS])["config_hash"]
+
+
+def test_another_configuration_is_refused_and_changes_nothing(fmus, earlier, capsys):
+    out, before = earlier
+    code = cli.main(["run", "--stop-time", "2", "--set", "plant.m=1.0", "--out", str(out), *map(str, fmu_args(fmus))])
+    assert code == 2
+    line = error_line(capsys.readouterr().err)
+    assert line.startswith(f"{out} holds the run of another configuration (")
+    for setting in ("stop_time", "parameters", "figures"):
+        assert setting in line.split(")")[0]
+    assert "made by `crane run --stop-time 1 --no-figures --out " in line
+    assert line.endswith("choose another --out, or add --overwrite to replace it")
+    assert snapshot(out) == before
+
+
+def test_overwrite_replaces_another_configurations_run(fmus, earlier, capsys):
+    out, before = earlier
+    assert run_one_second(fmus, out, "--set", "plant.m=1.0", "--overwrite") == 0
+    metrics = json.loads((out / output.METRICS).read_text())
+    assert metrics["config_hash"] != json.loads(before[output.METRICS])["config_hash"]
+    assert metrics["command"].startswith("crane run --stop-time 1 --no-figures --out ")
+    assert " --set plant.m=1.0 --overwrite " in metrics["command"]
+    recorded = json.loads((out / output.IDENTITY).read_text())
+    assert recorded["config_hash"] == metrics["config_hash"] and recorded["command"] == metrics["command"]
+    assert recorded["config"]["system"]["parameters"]["plant"] == {"m": 1.0}
+    # the folder now belongs to the new configuration: the first is the other one
+    assert run_one_second(fmus, out) == 2
+    assert "(parameters differs)" in error_line(capsys.readouterr().err)
+
+
+def test_an_interrupted_overwrite_leaves_the_earlier_run_and_its_configuration(fmus, earlier, capsys, monkeypatch):
+    out, before = earlier
+    interrupt_at(monkeypatch, "orchestration.cosim.progress.Progress.stepped", when=lambda self, k, t: t >= 2.0)
+    assert_interrupted(out, before, capsys, run_in_process(fmus, out))
+    assert snapshot(out)[output.IDENTITY] == before[output.IDENTITY]
+    monkeypatch.undo()
+    assert run_one_second(fmus, out) == 0                  # still the earlier configuration's folder
+    assert not (out / output.PARTIAL).exists() and not (out / output.ERROR).exists()
+
+
+def test_a_folder_without_a_recorded_configuration_is_replaced(fmus, tmp_path):
+    out = tmp_path / "older"
+    out.mkdir()
+    (out / output.RESULTS).write_text("time\n0\n")
+    (out / output.METRICS).write_text("{}\n")
+    assert run_one_second(fmus, out) == 0
+    assert read_csv(out / output.RESULTS).steps == 100
+
+
+def test_the_same_ssp_archive_is_the_same_configuration(fmus, tmp_path, capsys):
+    archive = tmp_path / "crane.ssp"
+    assert cli.main(["export-ssp", "--out", str(archive), "--fmu-dir", str(fmus["plant"].parent)]) == 0
+    out = tmp_path / "ssp"
+    for _ in range(2):             # extracted to a new temporary folder each time
+        assert cli.main(["run", "--ssp", str(archive), "--stop-time", "1", "--no-figures", "--out", str(out)]) == 0
+    assert cli.main(["run", "--ssp", str(archive), "--stop-time", "2", "--no-figures", "--out", str(out)]) == 2
+    assert "(stop_time differs)" in error_line(capsys.readouterr().err)
+
+
+def test_a_signal_during_the_animation_says_the_run_completed(fmus, tmp_path, capsys, monkeypatch):
+    out = tmp_path / "anim"
+    interrupt_at(monkeypatch, "orchestration.studies.experiments.draw_animation")
+    code = cli.main(["run", "--stop-time", "3", "--no-figures", "--animate", "--out", str(out),
+                     *map(str, fmu_args(fmus))])
+    assert code == 130
+    assert capsys.readouterr().err.strip().splitlines() == [COMPLETED_LINE]
+    assert read_csv(out / output.RESULTS).steps == 300 and (out / output.METRICS).exists()
