@@ -47,8 +47,8 @@ DEFAULT_OUT = Path("results")
 EXIT_OK, EXIT_FAILED, EXIT_REFUSED = 0, 1, 2
 EXIT_CODES_HELP = ("exit codes: 0 ok; 1 the simulation (or its post-processing) failed; 2 a refused "
                    "configuration (file, FMUs, connections, parameters, stop time; found by crane or by an "
-                   "FMU while it initializes) or a busy output folder; 130 interrupted by SIGINT (Ctrl-C), "
-                   "143 by SIGTERM")
+                   "FMU while it initializes), a busy output folder or one holding another configuration's run; "
+                   "130 interrupted by SIGINT (Ctrl-C), 143 by SIGTERM")
 
 
 def _cmd_compare(args) -> int:
@@ -136,7 +136,7 @@ def _options_suffix(args, ssp: Optional[bytes] = None) -> str:
     pacing = args.realtime is not None or args.realtime_strict
     return options_suffix(stop_time=args.stop_time, output_interval=args.output_interval,
                           record=parse_record(args.record) if args.record else None, parameters=args.set,
-                          renames=getattr(args, "rename", None), ssp=ssp,
+                          ssp=ssp,
                           realtime=check_factor(args.realtime if args.realtime is not None else 1.0) if pacing else None,
                           strict=args.realtime_strict, figures=not args.no_figures)
 

@@ -5,7 +5,9 @@ A name says what ran: the case (:func:`case_name` of a paper case, or a scenario
 SSP system's own name), then every role whose FMU was swapped in, then the coupling and the
 engine when they are not the defaults (:func:`run_name`), then every option that changes what
 the run writes, in a short suffix (:func:`options_suffix`):
-``fast-III-t3600-dt0.1-rec3f2a``.
+``fast-III-t3600-dt0.1-rec3f2a``.  A ``--rename`` is not in the name: it maps the names of an
+FMU the name already gives, and the run folder's configuration (see
+:mod:`orchestration.store.identity`) tells two mappings apart.
 
 ========================  ====================  =================================================
 option                    suffix                example
@@ -14,7 +16,6 @@ option                    suffix                example
 ``--output-interval S``   ``-dt<S>``            ``-dt0.1``
 ``--record PATTERNS``     ``-rec<hash>``        ``-rec3f2a`` (4 hex digits of the patterns' hash)
 ``--set ...``             ``-set<hash>``        ``-set9c01`` (of every ``--set``, in any order)
-``--rename ...``          ``-ren<hash>``        ``-ren07d2`` (of every ``--rename``, in any order)
 ``--ssp FILE``            ``-ssp<hash>``        ``-ssp51e0`` (of the archive's bytes)
 ``--realtime F``          ``-rt<F>``            ``-rt1``, ``-rt0.5strict`` (``--realtime-strict``)
 ``--no-figures``          ``-nofig``            ``-nofig``
@@ -73,13 +74,13 @@ def _number(value: float) -> str:
 
 def options_suffix(stop_time: Optional[float] = None, output_interval: Optional[float] = None,
                    record: Optional[Sequence[str]] = None, parameters: Optional[Sequence[str]] = None,
-                   renames: Optional[Sequence[str]] = None, ssp: Optional[bytes] = None, realtime: Optional[float] = None, strict: bool = False,
+                   ssp: Optional[bytes] = None, realtime: Optional[float] = None, strict: bool = False,
                    figures: bool = True) -> str:
     """The part of a run's name after :func:`run_name`'s: every option given that changes what the
     run writes (see the module's table); ``""`` for none.
 
-    ``record`` are the record patterns, ``parameters`` and ``renames`` the texts of ``--set`` and
-    ``--rename`` (their order does not count), ``ssp`` the bytes of an SSP archive, ``realtime`` the pacing's
+    ``record`` are the record patterns, ``parameters`` the ``ROLE.NAME=VALUE`` texts of ``--set``
+    (their order does not count), ``ssp`` the bytes of an SSP archive, ``realtime`` the pacing's
     factor (``strict``: ``--realtime-strict``) [s, s, -, -, -, -]."""
     parts = []
     if stop_time is not None:
@@ -90,8 +91,6 @@ def options_suffix(stop_time: Optional[float] = None, output_interval: Optional[
         parts.append(f"rec{short_hash(list(record))}")
     if parameters:
         parts.append(f"set{short_hash(sorted(p.replace(' ', '') for p in parameters))}")
-    if renames:
-        parts.append(f"ren{short_hash(sorted(r.replace(' ', '') for r in renames))}")
     if ssp is not None:
         parts.append(f"ssp{short_hash(ssp)}")
     if realtime is not None:

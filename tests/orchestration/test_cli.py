@@ -1,13 +1,20 @@
 """The crane CLI end to end: files written, one-line errors, no complete-looking partial runs."""
 import json
+import os
+import shlex
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 from fmpy import read_model_description
 
+from orchestration.crane.naming import short_hash
 from orchestration.store.folder import read_csv
 from orchestration.viz import plots
 from tests.helpers.cli import crane, fmu_args
 from tests.helpers.fakes import build_fake_plant
+from tests.helpers.repo import ROOT
 
 
 @pytest.fixture(scope="module")
@@ -125,3 +132,79 @@ def test_plot_draws_partial_results_beside_a_complete_run(tmp_path, fmus):
     figure = plots.draw("fig11_swing.png", read_csv(out / "results.partial.csv"), title="(o, partial: 108 steps)")
     assert "partial" in figure.axes[0].get_title() or "partial" in (figure._suptitle.get_text()
                                                                     if figure._suptitle else "")
+
+
+# -- the run folder's commands in docs/cli.md, as written ------------------------------------------
+def run_folder_commands() -> list[tuple[list[str], str]]:
+    """(arguments after ``.venv/bin/crane``, comment) of every command in the code block of
+    docs/cli.md's run folder section."""
+    text = (ROOT / "docs" / "cli.md").read_text()
+    section = text.split("\n## The run folder\n", 1)[1].split("\n## ", 1)[0]
+    block = section.split("```\n", 2)[1]
+    commands = []
+    for line in block.splitlines():
+        command, _, comment = line.partition("  # ")
+        words = shlex.split(command)
+        assert words[0] == ".venv/bin/crane", line
+        commands.append((words[1:], comment.strip()))
+    return commands
+
+
+def snapshot(folder: Path) -> dict:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file() and p.name != ".crane.lock"}
+
+
+@pytest.mark.slow
+def test_the_run_folder_commands_of_the_docs_do_what_they_say(fmus, tmp_path):
+    """Each command runs as written (in a fresh folder, the FMUs from $CRANE_FMU_DIR); its comment
+    says the folder it writes (``-> results/x``) or that it is refused (``refused, exit 2: ...``)."""
+    commands = run_folder_commands()
+    assert len(commands) >= 4 and any(c.startswith("refused") for _, c in commands)
+    env = {**os.environ, "CRANE_FMU_DIR": str(fmus["plant"].parent)}
+    for args, comment in commands:
+        if comment.startswith("refused, exit 2: "):
+            folder = tmp_path / comment.split(": ", 1)[1].split()[0]
+            before = snapshot(folder)
+        proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *args], cwd=tmp_path, env=env,
+                              capture_output=True, text=True, timeout=600)
+        if comment.startswith("refused, exit 2: "):
+            assert proc.returncode == 2, (args, proc.stderr)
+            line = proc.stderr.strip()
+            assert line.startswith(f"crane: error: {folder.relative_to(tmp_path)} holds the run of another "
+                                   "configuration (stop_time differs), made by `crane run ") and "--overwrite" in line
+            assert snapshot(folder) == before
+            continue
+        assert proc.returncode == 0, (args, proc.stderr)
+        assert comment.startswith("-> "), comment
+        folder = tmp_path / comment[3:].split(",")[0]
+        metrics = json.loads((folder / "metrics.json").read_text())
+        assert metrics["command"] == shlex.join(["crane", *args])
+        assert read_csv(folder / "results.csv").time[-1] == float(args[args.index("--stop-time") + 1])
+    assert sorted(p.name for p in (tmp_path / "results").iterdir()) == sorted(
+        {c[3:].split(",")[0].split("/")[1] for _, c in commands if c.startswith("-> ")})
+
+
+def test_the_default_folder_names_every_option_that_changes_the_run(fmus, tmp_path):
+    env = {**os.environ, "CRANE_FMU_DIR": str(fmus["plant"].parent)}
+    args = ["run", "--stop-time", "1.5", "--set", "plant.m=1.0", "--realtime", "2", "--no-figures"]
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *args], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    name = f"fast-III-t1.5-set{short_hash(['plant.m=1.0'])}-rt2-nofig"
+    assert [p.name for p in (tmp_path / "results").iterdir()] == [name]
+    metrics = json.loads((tmp_path / "results" / name / "metrics.json").read_text())
+    assert metrics["name"] == name
+    times = metrics["time_s"]
+    assert set(times) == {"startup", "stepping", "recording", "pacing", "display"}
+    # paced at 2x, 1.5 s take 0.75 s of wall time, most of it waiting: the pacing, not the stepping
+    assert times["pacing"] > 0.3 and times["stepping"] < 0.75 and metrics["us_per_step"] == pytest.approx(1e6 * times["stepping"] / 150)
+    assert sum(times.values()) == pytest.approx(metrics["wall_time_s"], rel=1e-9)
+
+
+def test_the_csv_time_is_the_grid_point(fast_run):
+    *_, out = fast_run
+    lines = (out / "results.csv").read_text().splitlines()
+    times = [line.split(",", 1)[0] for line in lines[1:]]
+    assert times[:4] == ["0.0", "0.01", "0.02", "0.03"] and times[10] == "0.1"
+    assert all(t == repr(round(k * 0.01, 2)) for k, t in enumerate(times))
+    assert "0.050000000000000003" in lines[1]            # the values keep every digit
