@@ -11,7 +11,7 @@ axes and the footnote under it.
 from __future__ import annotations
 
 import textwrap
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Optional
 
@@ -25,8 +25,8 @@ from matplotlib.text import Text
 from cranefmi import contract
 from orchestration.viz.figure import pyplot
 
-__all__ = ["OWN_FMUS", "AXIS_STYLE", "ZONE_STYLE", "MOTION_STYLE", "ZONE_ALPHA", "TIME", "MARGIN", "foreign_fmus",
-           "heading", "new_figure", "lines_over_time", "finish"]
+__all__ = ["OWN_FMUS", "AXIS_STYLE", "ZONE_STYLE", "MOTION_STYLE", "HOIST_STYLE", "ZONE_ALPHA", "TIME", "MARGIN",
+           "foreign_fmus", "heading", "new_figure", "zone_patch", "finish"]
 
 #: the project's own FMU of every role; :func:`foreign_fmus` names the others in the titles
 OWN_FMUS = {"plant": "CranePlant.fmu", "controller": "CraneController.fmu", "planner": "CranePlanner.fmu"}
@@ -38,7 +38,11 @@ AXIS_STYLE = {"x": {"color": "tab:blue", "ls": "-"},
 #: shading of the planner's zones: {zone: (label, colour)}, and of a transition found from the motion
 ZONE_STYLE = {1: ("accelerating", "tab:green"), 2: ("constant velocity", "tab:blue"), 3: ("decelerating", "tab:red")}
 MOTION_STYLE = ("moving (from the reference motion)", "tab:gray")
-ZONE_ALPHA = 0.09
+#: the hoist's own zones (hatched, so that they are not taken for the trolley's): {kind: (label, colour)}
+HOIST_STYLE = {1: ("hoist accelerating", "tab:green"), 2: ("hoist at constant speed", "tab:blue"),
+               3: ("hoist decelerating", "tab:red"), 4: ("hoist moving", "tab:gray")}
+ZONE_ALPHA = 0.16
+_HOIST_LABELS = {label for label, _ in HOIST_STYLE.values()}
 #: the label of every time axis
 TIME = "time [s]"
 #: figure fraction between the bottom edge, the footnote and the legend
@@ -73,14 +77,12 @@ def new_figure(rows: int = 1, cols: int = 1, figsize: tuple[float, float] = (9, 
     return pyplot.subplots(rows, cols, figsize=figsize, layout="constrained", squeeze=False, **kw)
 
 
-def lines_over_time(lines: Iterable[tuple[Any, Any, str, str]]) -> tuple[Figure, Any]:
-    """A figure of one axes with ``lines`` over time: ``(time [s], values, label, axis)``, each in
-    its axis' style (:data:`AXIS_STYLE`); returns the figure and its axes."""
-    fig, axes = new_figure()
-    ax = axes[0, 0]
-    for t, values, label, axis in lines:
-        ax.plot(t, values, lw=1.0, label=label, **AXIS_STYLE[axis])
-    return fig, ax
+def zone_patch(ax: Any, t0: float, t1: float, label: str, colour: str) -> None:
+    """Shade the zone ``label`` from ``t0`` to ``t1`` [s] behind the data (hatched for the hoist's)."""
+    if label in _HOIST_LABELS:
+        ax.axvspan(t0, t1, facecolor=colour, alpha=ZONE_ALPHA, edgecolor=colour, hatch="///", lw=0, zorder=0)
+    else:
+        ax.axvspan(t0, t1, color=colour, alpha=ZONE_ALPHA, lw=0, zorder=0)
 
 
 def _legend(fig: Figure, shaded: list[str], ncols: int) -> Optional[Legend]:
@@ -95,8 +97,11 @@ def _legend(fig: Figure, shaded: list[str], ncols: int) -> Optional[Legend]:
                 labels.append(label)
     styles = dict(ZONE_STYLE.values())
     styles[MOTION_STYLE[0]] = MOTION_STYLE[1]
+    styles.update(HOIST_STYLE.values())
     for label in shaded:
-        handles.append(mpatches.Patch(color=styles[label], alpha=min(1.0, 3 * ZONE_ALPHA), lw=0))
+        hatch = "///" if label in _HOIST_LABELS else None
+        handles.append(mpatches.Patch(facecolor=styles[label], edgecolor=styles[label], alpha=min(1.0, 2.5 * ZONE_ALPHA),
+                                      hatch=hatch, lw=0))
         labels.append(f"{label} zone" if label in dict(ZONE_STYLE.values()) else label)
     if not handles:
         return None

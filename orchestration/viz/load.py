@@ -10,8 +10,10 @@ from matplotlib.figure import Figure
 from orchestration.analysis import find_transitions, pendulum_lengths
 from orchestration.cosim.results import Results
 from orchestration.crane.signals import G, swing_amplitude
+from orchestration.viz import decimate
 from orchestration.viz.figure import pyplot
-from orchestration.viz.layout import lines_over_time, new_figure
+from orchestration.viz.layout import new_figure
+from orchestration.viz.paper import panels
 from orchestration.viz.signals import Signals, column, true_or_encoder
 
 __all__ = ["goals", "fig_load_path_xy", "fig_load_path_3d", "fig_swing_amplitude"]
@@ -66,21 +68,40 @@ def _paths(s: Signals) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
 
 
 def fig_load_path_xy(s: Signals) -> Figure:
-    """Top view of the trolley's and the load's paths, with the goals."""
+    """Top view of the trolley's and the load's paths with the start and the goals, and beside it
+    the load's offset from the trolley in millimetres (a swing of a few mm is invisible at the
+    scale of the path)."""
     r = s.r
     x, y, load = _paths(s)
-    fig, axes = new_figure(figsize=(7.5, 7))
+    fig, axes = new_figure(1, 2 if load is not None else 1, figsize=(12 if load is not None else 7.5, 6.4))
     ax = axes[0, 0]
-    ax.plot(r[column("x_ref")][1:], r[column("y_ref")][1:], color="0.55", ls=":", lw=1.0, label="trolley reference")
-    ax.plot(x, y, color="tab:blue", lw=1.6, label="trolley")
+    ax.plot(*decimate.path(r[column("x_ref")][1:], r[column("y_ref")][1:]), color="0.55", ls=":", lw=1.0,
+            label="trolley reference")
+    ax.plot(*decimate.path(x, y), color="tab:blue", lw=1.6, label="trolley")
     if load is not None:
-        ax.plot(load[:, 0], load[:, 1], color="tab:red", lw=0.8, label="load")
-    ax.plot([x[0]], [y[0]], "o", color="tab:blue", mfc="none", ms=8, label="start")
+        ax.plot(*decimate.path(load[:, 0], load[:, 1]), color="tab:red", lw=0.8, label="load")
     _goal_marks(ax, r)
+    # after the goals, larger: a ring around the cross of a goal at the start
+    ax.plot([x[0]], [y[0]], "o", color="tab:purple", mfc="none", mew=2.0, ms=15, ls="none", label="start", zorder=6)
+    ax.annotate("start", (x[0], y[0]), textcoords="offset points", xytext=(-14, -20), fontsize=8, color="tab:purple")
     ax.set_xlabel("travelling x [m]")
     ax.set_ylabel("traversing y [m]")
+    ax.set_title("paths [m]", fontsize="medium")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True)
+    if load is not None:
+        off = axes[0, 1]
+        dx, dy = 1e3 * (load[:, 0] - x), 1e3 * (load[:, 1] - y)
+        off.plot(*decimate.path(dx, dy), color="tab:red", lw=0.6, label="load's offset from the trolley")
+        off.plot([dx[0]], [dy[0]], "o", color="tab:purple", mfc="none", mew=2.0, ms=15, ls="none", zorder=6)
+        largest = float(np.nanmax(np.hypot(dx, dy)))
+        extent = max(float(np.ptp(x)), float(np.ptp(y)))
+        off.set_title(f"load's offset from the trolley [mm], magnified: 1 mm here is 1 m on the left\n"
+                      f"(largest {largest:.3g} mm; the path spans {extent:.3g} m)", fontsize="medium")
+        off.set_xlabel("x offset [mm]")
+        off.set_ylabel("y offset [mm]")
+        off.set_aspect("equal", adjustable="datalim")
+        off.grid(True)
     return fig
 
 
@@ -90,9 +111,10 @@ def fig_load_path_3d(s: Signals) -> Figure:
     x, y, load = _paths(s)
     fig = pyplot.figure(figsize=(8, 7), layout="constrained")
     ax = fig.add_subplot(projection="3d")
-    ax.plot(x, y, np.zeros_like(x), color="tab:blue", lw=1.6, label="trolley")
+    ax.plot(*decimate.path(x, y, np.zeros_like(x), cells=500), color="tab:blue", lw=1.6, label="trolley")
     if load is not None:
-        ax.plot(load[:, 0], load[:, 1], load[:, 2], color="tab:red", lw=0.8, label="load")
+        ax.plot(*decimate.path(load[:, 0], load[:, 1], load[:, 2], cells=500), color="tab:red", lw=0.8,
+                label="load")
     _goal_marks(ax, r, z="trolley")
     if load is not None:
         _goal_marks(ax, r, z="load")
@@ -110,7 +132,7 @@ def fig_swing_amplitude(s: Signals) -> Figure:
     rope, _ = s.first(*true_or_encoder("l"))
     length = pendulum_lengths(r, rope)
     amplitude = {a: swing_amplitude(r[column(f"theta_{a}")], r[column(f"omega_{a}")], length, G) for a in "xy"}
-    fig, ax = lines_over_time((r.time, np.degrees(amplitude[a]), f"A_{a}", a) for a in "xy")
-    ax.set_ylim(bottom=0.0)
-    s.over_time(ax, "swing amplitude [deg]")
+    fig, axes = panels(s, [(r.time, np.degrees(amplitude[a]), f"A_{a}", a, f"A_{a} [deg]") for a in "xy"])
+    for ax in axes:
+        ax.set_ylim(bottom=0.0)
     return fig

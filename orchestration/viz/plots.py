@@ -20,6 +20,7 @@ its own for each axis (:mod:`orchestration.viz.layout`).  The drawing itself is 
 """
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,6 +29,7 @@ from typing import Callable, Optional, Union
 import numpy as np
 from matplotlib.figure import Figure
 
+from orchestration.analysis.rows import mark_thinned
 from orchestration.cosim.results import Results
 from orchestration.crane.signals import G
 from orchestration.viz import load, paper
@@ -35,7 +37,8 @@ from orchestration.viz.figure import stage_png
 from orchestration.viz.layout import AXIS_STYLE, TIME, finish, heading, new_figure
 from orchestration.viz.signals import Signals, column, true_or_encoder
 
-__all__ = ["Need", "FigureSpec", "FIGURE_SPECS", "FIGURES", "missing", "draw", "figures", "compare_swing"]
+__all__ = ["Need", "FigureSpec", "FIGURE_SPECS", "FIGURES", "missing", "draw", "figures", "compare_swing",
+           "with_run_step"]
 
 Need = Union[str, tuple[str, ...]]
 
@@ -121,7 +124,8 @@ def draw(file: str, results: Results, title: str = "", fmus: Optional[Mapping[st
         raise KeyError(f"{file} needs {', '.join(gone)}")
     signals = Signals(results)
     fig = spec.draw(signals)
-    fig.suptitle(heading(spec.title, title, fmus))
+    thinned = signals.thinned()
+    fig.suptitle(heading(spec.title, title, fmus) + (f"\n{thinned}" if thinned else ""))
     finish(fig, signals.shaded, signals.footnote())
     return fig
 
@@ -147,6 +151,21 @@ def figures(r: Results, out_dir: Path, title: str = "",
             continue
         staged[out / spec.file] = stage_png(draw(spec.file, r, title, fmus), out / spec.file)
     return staged, omitted
+
+
+def with_run_step(results: Results, metrics: Path) -> Results:
+    """``results`` read from a run folder's CSV, marked as thinned (every n-th step, see
+    :func:`orchestration.analysis.rows.mark_thinned`) when the run's ``metrics`` file (its
+    metrics.json: ``steps``, ``simulated_time_s``) shows its step shorter than the rows' spacing.
+    Without that file (a failed run) the rows are taken for every step."""
+    try:
+        m = json.loads(Path(metrics).read_text())
+        steps, span = int(m["steps"]), float(m["simulated_time_s"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return results
+    if steps <= 0:
+        return results
+    return mark_thinned(results, round(span / steps, 12), steps)
 
 
 def compare_swing(runs: dict[str, Results], path: Path) -> Path:

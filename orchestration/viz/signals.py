@@ -5,7 +5,14 @@ Every figure names its columns through :mod:`cranefmi.contract` (:func:`column`)
 for (:func:`true_or_encoder`) and how the load's position was found (:func:`load_position`), for
 the footnote; it also shades the zones on every plot over time: the planner's accelerating,
 constant-velocity and decelerating zones when ``planner.zone`` is recorded, else the transitions
-found from the reference motion (:func:`orchestration.analysis.find_transitions`).
+found from the reference motion (:func:`orchestration.analysis.find_transitions`); the hoist's
+own zones from its reference (:meth:`Signals.hoist_spans`).
+
+Every line over time goes through :meth:`Signals.plot`: drawn from its min/max per pixel column
+(:mod:`orchestration.viz.decimate`), at the time of the sample it holds (the row convention of
+:mod:`orchestration.analysis.rows`: :meth:`Signals.held` for the planner's and the controller's
+outputs), over the moves only when they fill a small part of a long run
+(:meth:`Signals.window`; what lies beyond is named in the footnote if it exceeds what is shown).
 """
 from __future__ import annotations
 
@@ -16,8 +23,17 @@ from matplotlib.axes import Axes
 
 from cranefmi import contract
 from orchestration.analysis import find_transitions
+from orchestration.analysis.rows import held_time, rows_of
 from orchestration.cosim.results import Results
-from orchestration.viz.layout import MOTION_STYLE, TIME, ZONE_ALPHA, ZONE_STYLE
+from orchestration.viz import decimate
+from orchestration.viz.layout import HOIST_STYLE, MOTION_STYLE, TIME, ZONE_STYLE, zone_patch
+
+#: the moves fill less than this fraction of the run: the time axes show the moves only
+ZOOM_BELOW = 0.25
+#: time shown after the last move when zoomed, at least [s] (and a tenth of the moves' span)
+ZOOM_AFTER_S = 5.0
+#: the hoist's reference speed below this is at rest [m/s] (the sum of its accelerations leaves ~1e-17)
+V_HOIST_REST = 1e-9
 
 __all__ = ["column", "true_or_encoder", "load_position", "Signals"]
 
@@ -63,6 +79,8 @@ class Signals:
         self.notes: list[str] = []
         self._spans: Optional[list[tuple[float, float, str, str]]] = None
         self.shaded: list[str] = []                     # zone labels drawn, in order
+        self.rows = rows_of(results)
+        self._window: Optional[tuple[Optional[tuple[float, float]]]] = None
 
     def get(self, name: str) -> Optional[np.ndarray]:
         """The column, or None (noted) if it is not recorded."""
@@ -96,6 +114,45 @@ class Signals:
             self.note(f"load {how}")
         return xyz
 
+    def held(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(time [s], values) of a planner's or a controller's column: row m's value at t_m - h."""
+        return held_time(self.r, self.rows), self.r[name][1:]
+
+    def window(self) -> Optional[tuple[float, float]]:
+        """The time range the axes show when the moves fill less than :data:`ZOOM_BELOW` of the run
+        (from the first move's start to a little after the last's end), else None (all of it)."""
+        if self._window is None:
+            t = self.r.time
+            spans = self.spans()
+            shown = None
+            if spans and t.size > 1:
+                start, end = min(a for a, _, _, _ in spans), max(b for _, b, _, _ in spans)
+                run = float(t[-1] - t[0])
+                if run > 0 and (end - start) < ZOOM_BELOW * run:
+                    after = max(ZOOM_AFTER_S, 0.1 * (end - start))
+                    shown = (max(float(t[0]), start - 0.02 * (end - start)), min(float(t[-1]), end + after))
+                    self.note(f"time axes zoomed to the moves, {shown[0]:g}-{shown[1]:g} s of a run of "
+                              f"{t[0]:g}-{t[-1]:g} s")
+            self._window = (shown,)
+        return self._window[0]
+
+    def plot(self, ax: Axes, t: np.ndarray, y: np.ndarray, **style: Any) -> None:
+        """Draw ``y`` over ``t`` from its min/max per pixel column, over :meth:`window`; a part
+        beyond the window that reaches past what is shown is named in the footnote."""
+        shown = self.window()
+        decimate.line(ax, t, y, xlim=shown, **style)
+        if shown is None:
+            return
+        inside = (t >= shown[0]) & (t <= shown[1])
+        if inside.all() or not inside.any():
+            return
+        outside, within = y[~inside], y[inside]
+        lo, hi = np.nanmin(within), np.nanmax(within)
+        margin = 0.01 * max(hi - lo, 1e-300)
+        if np.nanmin(outside) < lo - margin or np.nanmax(outside) > hi + margin:
+            label = style.get("label") or ax.get_ylabel() or "a line"
+            self.note(f"beyond the zoom, {label} reaches {np.nanmin(outside):.3g} to {np.nanmax(outside):.3g}")
+
     def spans(self) -> list[tuple[float, float, str, str]]:
         """[(t_start, t_end, label, colour)] of the zones to shade (see the module's docstring)."""
         if self._spans is None:
@@ -116,14 +173,50 @@ class Signals:
                     self.note("zones from the reference motion (no planner.zone)")
         return self._spans
 
-    def shade(self, ax: Any) -> None:
-        """Shade the zones on a time axis, behind the data."""
-        for t0, t1, label, colour in self.spans():
-            ax.axvspan(t0, t1, color=colour, alpha=ZONE_ALPHA, lw=0, zorder=0)
+    def hoist_spans(self) -> list[tuple[float, float, str, str]]:
+        """The hoist's own zones, from its reference velocity and commanded acceleration (held
+        values): accelerating where they share a sign, decelerating where they do not, constant
+        speed where it moves without accelerating; "hoist moving" without ``a_l_cmd``."""
+        v_name, a_name = column("v_l_ref"), column("a_l_cmd")
+        if not self.r.has(v_name):
+            return []
+        t, v = self.held(v_name)
+        a = self.r[a_name][1:] if self.r.has(a_name) else None
+        moving = np.abs(v) > V_HOIST_REST
+        if a is None:
+            kind = np.where(moving, 4, 0)
+        else:
+            kind = np.where(a * v > 0, 1, np.where(a * v < 0, 3, 2))
+            kind = np.where(moving, kind, np.where(a != 0.0, 1, 0))     # from rest: accelerating
+        if t.size < 2:
+            return []
+        end = np.r_[t[1:], t[-1] + (t[-1] - t[-2])]
+        edges = np.flatnonzero(np.diff(kind)) + 1
+        return [(float(t[a0]), float(end[b0 - 1]), *HOIST_STYLE[int(kind[a0])])
+                for a0, b0 in zip(np.r_[0, edges], np.r_[edges, kind.size]) if kind[a0] in HOIST_STYLE]
+
+    def shade(self, ax: Any, hoist: bool = False) -> None:
+        """Shade the zones on a time axis, behind the data (the hoist's own zones if ``hoist``),
+        and show :meth:`window` of the run."""
+        spans = self.hoist_spans() if hoist else self.spans()
+        for t0, t1, label, colour in spans:
+            zone_patch(ax, t0, t1, label, colour)
             if label not in self.shaded:
                 self.shaded.append(label)
-        if self.spans() == [] and not self.r.has(column("zone")):
+        shown = self.window()
+        if shown is not None:
+            ax.set_xlim(*shown)
+        if not hoist and self.spans() == [] and not self.r.has(column("zone")):
             self.get(column("zone"))
+
+    def thinned(self) -> Optional[str]:
+        """The title's line for a thinned record (every n-th step), else None."""
+        rows = self.rows
+        if not rows.thinned:
+            return None
+        of = f" of {rows.steps}" if rows.steps else ""
+        return (f"thinned record: every {rows.every}th step{of} ({rows.every * rows.h:g} s), "
+                "min/max per pixel column")
 
     def footnote(self) -> Optional[str]:
         """What the figure did without (the encoders it drew instead, the columns not recorded, the
@@ -136,9 +229,10 @@ class Signals:
         notes += self.notes
         return "; ".join(notes) if notes else None
 
-    def over_time(self, ax: Axes, ylabel: str) -> None:
+    def over_time(self, ax: Axes, ylabel: str, xlabel: bool = True, hoist: bool = False) -> None:
         """The usual end of a plot over time: its labels, the zones shaded, a grid."""
         ax.set_ylabel(ylabel)
-        ax.set_xlabel(TIME)
-        self.shade(ax)
+        if xlabel:
+            ax.set_xlabel(TIME)
+        self.shade(ax, hoist)
         ax.grid(True)

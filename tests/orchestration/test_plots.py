@@ -78,8 +78,8 @@ def test_full_figures_have_no_footnote_and_every_line():
     assert np.array_equal(fig.axes[5].lines[0].get_ydata(), r[c("v_l_ref")][1:])
     assert np.array_equal(fig.axes[8].lines[0].get_ydata(), r[c("a_l_cmd")][1:])
     close(fig)
-    fig = plots.draw("fig10_observer_errors.png", r)
-    assert [labels(ax) for ax in fig.axes] == [["theta_x", "theta_y"], ["omega_x", "omega_y"]]
+    fig = plots.draw("fig10_observer_errors.png", r)                     # one panel per signal
+    assert [labels(ax) for ax in fig.axes] == [[f"{q}_{a} error"] for q in ("theta", "omega") for a in "xy"]
     close(fig)
 
 
@@ -94,7 +94,7 @@ def test_without_swing_estimates_fig10_is_skipped(tmp_path):
 
 def test_without_rate_estimates_fig10_draws_the_angles_only():
     fig = plots.draw("fig10_observer_errors.png", results(record(), drop=[c("omega_x_est"), c("omega_y_est")]))
-    assert len(fig.axes) == 1 and labels(fig.axes[0]) == ["theta_x", "theta_y"]
+    assert [labels(ax) for ax in fig.axes] == [["theta_x error"], ["theta_y error"]]
     assert footnote(fig) == ["not recorded: controller.omega_x_est, controller.omega_y_est"]
     close(fig)
 
@@ -138,10 +138,10 @@ def test_without_the_true_state_the_encoders_are_drawn(tmp_path):
                              "plant.l_meas, plant.theta_x_meas, plant.theta_y_meas"]
     close(fig)
     fig = plots.draw("fig11_swing.png", r)
-    assert labels(fig.axes[0]) == ["theta_x (encoder)", "theta_y (encoder)"]
+    assert [labels(ax) for ax in fig.axes] == [["theta_x (encoder)"], ["theta_y (encoder)"]]
     close(fig)
     fig = plots.draw("fig13_tracking_error.png", r)
-    assert labels(fig.axes[0]) == ["e_x (vs encoder)", "e_y (vs encoder)", "e_l (vs encoder)"]
+    assert [labels(ax) for ax in fig.axes] == [["e_x (vs encoder)"], ["e_y (vs encoder)"], ["e_l (vs encoder)"]]
     # e_x of sample 9 = x_ref(row 10) - x_meas(row 9) = -2**-11 m
     assert fig.axes[0].lines[0].get_ydata()[9] == -1e3 * 2 ** -11
     close(fig)
@@ -184,11 +184,12 @@ OWN = {"planner": "/w/fmus/CranePlanner.fmu", "controller": "fmus/CraneControlle
 LEGENDS = {
     "fig08_trajectories.png": ["actual", "reference", "tracking error d_ref(k) - d(t_k)"] + ZONES,
     "fig09_voltages.png": ["u_x", "u_y", "u_l", "±24 V limit"] + ZONES,
-    "fig10_observer_errors.png": ["theta_x", "theta_y", "omega_x", "omega_y"] + ZONES,
+    "fig10_observer_errors.png": ["theta_x error", "theta_y error", "omega_x error", "omega_y error"] + ZONES,
     "fig11_swing.png": ["theta_x", "theta_y"] + ZONES,
     "fig12_references.png": ["original (planned)", MODIFIED, "hoist reference"] + ZONES,
     "fig13_tracking_error.png": ["e_x", "e_y", "e_l"] + ZONES,
-    "fig_load_path_xy.png": ["trolley reference", "trolley", "load", "start", "goal (transitions)"],
+    "fig_load_path_xy.png": ["trolley reference", "trolley", "load", "goal (transitions)", "start",
+                             "load's offset from the trolley"],
     "fig_load_path_3d.png": ["trolley", "load", "goal"],
     "fig_swing_amplitude.png": ["A_x", "A_y"] + ZONES,
 }
@@ -198,6 +199,8 @@ TITLES = {"fig08_trajectories.png": "Trajectories", "fig09_voltages.png": "Contr
           "fig_load_path_xy.png": "Trolley and load paths, top view",
           "fig_load_path_3d.png": "Trolley and load paths",
           "fig_swing_amplitude.png": "Swing amplitude √(θ² + (θ'/ω)²), ω = √(g/L), g = 9.81 m/s²"}
+#: the y labels of the hoist's panels (shaded with its own zones)
+HOIST = {"rope length l [m]", "e_l [mm]", "u_l [V]", "l_ref [m]", "v_l_ref [m/s]", "a_l [m/s²]"}
 UNIT = re.compile(r"\S \[[^\[\]]+\]$")
 
 
@@ -256,6 +259,8 @@ def test_every_axis_states_its_unit(file):
     xlabels = [ax.get_xlabel() for ax in fig.axes if ax.get_xlabel()]
     if file in TIME_PLOTS:
         assert xlabels and set(xlabels) == {"time [s]"}
+    elif file == "fig_load_path_xy.png":      # the paths, and the load's offset from the trolley
+        assert xlabels == ["travelling x [m]", "x offset [mm]"] and fig.axes[0].get_ylabel() == "traversing y [m]"
     else:
         assert xlabels == ["travelling x [m]"] and fig.axes[0].get_ylabel() == "traversing y [m]"
     close(fig)
@@ -290,14 +295,15 @@ def test_zones_are_shaded_on_every_time_plot(file):
     fig = plots.draw(file, results(record()), "(t)")
     for ax in fig.axes:
         spans = [p for p in ax.patches]
-        assert len(spans) == 6, (file, ax)                 # 2 transitions x 3 zones
+        # the hoist's panels show its own zones: it does not move in this record
+        assert len(spans) == (0 if ax.get_ylabel() in HOIST else 6), (file, ax)      # 2 transitions x 3 zones
         assert all(p.get_alpha() == layout.ZONE_ALPHA and p.get_zorder() == 0 for p in spans)
     first = fig.axes[0].patches[0]                             # samples 0-2 accelerate: [t_0, t_3)
     assert (first.get_x(), first.get_x() + first.get_width()) == pytest.approx((0.0, 3 * H), abs=1e-15)
     close(fig)
     # without the planner's zones: the transitions found from the reference motion
     fig = plots.draw(file, results(record(), drop=ZONES_COLUMNS), "(t)")
-    assert all(len(ax.patches) == 2 for ax in fig.axes)
+    assert all(len(ax.patches) == (0 if ax.get_ylabel() in HOIST else 2) for ax in fig.axes)
     assert legend(fig)[-1] == "moving (from the reference motion)" and not set(ZONES) & set(legend(fig))
     assert "zones from the reference motion (no planner.zone)" in footnote(fig)[0]
     close(fig)
@@ -337,8 +343,8 @@ def test_fig08_shows_the_tracking_error_below_each_axis():
 
 def test_fig09_limit_has_one_legend_entry():
     fig = plots.draw("fig09_voltages.png", results(record()))
-    limits = [line for line in fig.axes[0].lines if list(line.get_ydata()) in ([24, 24], [-24, -24])]
-    assert len(limits) == 2 and [line.get_label() for line in limits] == ["±24 V limit", "_nolegend_"]
+    limits = [line for ax in fig.axes for line in ax.lines if list(line.get_ydata()) in ([24, 24], [-24, -24])]
+    assert len(limits) == 6 and [line.get_label() for line in limits].count("±24 V limit") == 1
     close(fig)
 
 
@@ -346,7 +352,7 @@ def test_swing_amplitude_values():
     r = results(record())
     fig = plots.draw("fig_swing_amplitude.png", r)
     w = np.sqrt(G / r[c("l")])
-    for line, a in zip(fig.axes[0].lines, "xy"):
+    for line, a in zip((ax.lines[0] for ax in fig.axes), "xy"):
         assert np.allclose(line.get_ydata(), np.degrees(np.hypot(r[c(f"theta_{a}")], r[c(f"omega_{a}")] / w)),
                            rtol=1e-15, atol=0)
     close(fig)
@@ -358,7 +364,7 @@ def test_goals_are_where_the_reference_rests():
     fig = plots.draw("fig_load_path_xy.png", results(record()))
     marks = [line for line in fig.axes[0].lines if line.get_marker() == "X"]
     assert [(list(m.get_xdata()), list(m.get_ydata())) for m in marks] == [([0.5], [0.0]), ([0.5], [0.5])]
-    assert [t.get_text() for t in fig.axes[0].texts] == ["1", "2"]
+    assert [t.get_text() for t in fig.axes[0].texts] == ["1", "2", "start"]
     close(fig)
 
 
