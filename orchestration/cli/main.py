@@ -222,7 +222,7 @@ def _cmd_plot(args) -> int:
     use_partial = partial.exists() and (not complete.exists()
                                         or partial.stat().st_mtime >= complete.stat().st_mtime)
     with output.RunFolder(folder) as run_folder:
-        results = output.read_csv(partial if use_partial else complete)
+        results = plots.with_run_step(output.read_csv(partial if use_partial else complete), folder / output.METRICS)
         label = f"({folder.name}, partial: {results.steps} steps)" if use_partial else f"({folder.name})"
         staged, omitted = plots.figures(results, run_folder.path, title=label, fmus=_components_of(folder))
         if use_partial:     # beside a complete run's figures, never in their place
