@@ -194,7 +194,7 @@ def _cmd_export_osp(args) -> int:
 
 def _cmd_sweep(args) -> int:
     """``crane sweep``: the command's options go to :func:`orchestration.studies.sweep.run_sweep`."""
-    return run_sweep(args.config, workers=args.workers, scheduler=args.scheduler, out=args.out)
+    return run_sweep(args.config, workers=args.workers, scheduler=args.scheduler, out=args.out, runs=args.runs)
 
 
 def _cmd_benchmark(args) -> int:
@@ -367,6 +367,8 @@ def make_parser() -> argparse.ArgumentParser:
     o.set_defaults(func=_cmd_export_osp)
     sw = sub.add_parser("sweep", help="Monte Carlo study on Dask: one closed-loop run per sample")
     sw.add_argument("--config", required=True, help="TOML sweep file (format: docs/sweeps.md)")
+    sw.add_argument("--runs", type=int, default=None, help="number of runs instead of the file's (a new draw "
+                                                           "from its seed), e.g. a quick look with --runs 8")
     sw.add_argument("--workers", type=int, default=None, help="local worker processes (default: cores)")
     sw.add_argument("--scheduler", help="address of an existing Dask scheduler (instead of a local cluster)")
     sw.add_argument("--out", help="output folder (default results/sweep-<name>)")

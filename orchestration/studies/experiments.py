@@ -130,7 +130,7 @@ def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, 
     with interrupts.deferred(), output.RunFolder(out_dir, identity, overwrite) as folder:
         if not quiet:
             report_system(master)
-        results = _step(master, _observers(name, recorder, quiet, realtime), recorder, folder)
+        results = _step(master, _observers(name, recorder, quiet, realtime, _end_column(cfg)), recorder, folder)
         folder.remove_earlier_run()
         final = recorder.finish(folder.file(output.RESULTS))
         folder.record_identity()
@@ -143,13 +143,23 @@ def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, 
     return shown, metrics, written
 
 
-def _observers(name: str, recorder: Recorder, quiet: bool, realtime: Optional[Pacer]) -> list[Observer]:
-    """The observers of a ``crane run``: the recorder, then the progress bar, or the pacer and its
-    status line (simulated time, real-time factor, the load's swing, late steps) instead of it."""
+def _end_column(cfg: SystemConfig) -> Optional[str]:
+    """The output that tells when a run that stops on a condition is expected to end (its
+    configuration's ``stop_estimate``, the planner's end of its moves), for the progress bar."""
+    if cfg.stop_time is not None or cfg.stop_estimate is None:
+        return None
+    return ".".join(cfg.stop_estimate)
+
+
+def _observers(name: str, recorder: Recorder, quiet: bool, realtime: Optional[Pacer],
+               end_column: Optional[str] = None) -> list[Observer]:
+    """The observers of a ``crane run``: the recorder, then the progress bar (against the run's
+    expected end, ``end_column``), or the pacer and its status line (simulated time, real-time
+    factor, the load's swing, late steps) instead of it."""
     # each timed apart, so that the metrics tell the stepping from the writing, pacing, showing
     timed = Timed(recorder, "recording")
     if realtime is None:
-        return [timed] if quiet else [timed, Timed(Progress(name), "display")]
+        return [timed] if quiet else [timed, Timed(Progress(name, end_column=end_column), "display")]
     # the pacer asks for small windows, so that each hand-over of rows to the recorder stays
     # well inside one step's slot
     shown: list[Observer] = [] if quiet else [Timed(LiveStatus(realtime, StatusLine(name), [SwingGauge()]),

@@ -22,8 +22,9 @@ from orchestration.studies.sweep import (
 from tests.sweep.crashing import CrashOn, sigint_disposition
 from tests.sweep.helpers import write_sweep
 
-#: faults of every kind; l_low = 0.30 m breaks eq. 43 at initialization (a failed run), and a
-#: sensor dropout under a heavy load can make the swing diverge (another)
+#: faults of every kind; a dwell of 4.005 s is refused by the planner at initialization (not a
+#: whole multiple of its sample time: a failed run), and a sensor dropout under a heavy load can
+#: make the swing diverge (another)
 BODY = """
 name = "mc"
 runs = {runs}
@@ -32,7 +33,7 @@ seed = 11
 "plant.m" = {{ uniform = [0.2, 2.0] }}
 "plant.alpha*" = {{ scale = [0.5, 1.5] }}
 "plant.K_ex" = {{ scale = [0.9, 1.1] }}
-"planner.l_low" = {{ choice = [0.20, 0.20, 0.20, 0.30] }}
+"planner.dwell" = {{ choice = [4.0, 4.0, 4.0, 4.005] }}
 "plant.encoder_noise" = {{ uniform = [0, 2] }}
 "plant.sensor_fault" = {{ choice = [0, 1, 2] }}
 "plant.sensor_fault_start" = {{ uniform = [1.0, 3.0] }}
@@ -61,8 +62,8 @@ def test_same_file_and_seed_same_runs_on_1_and_2_workers_and_in_a_plain_loop(swe
     statuses = [r.status for r in one.rows]
     assert "complete" in statuses and "crashed" not in statuses
     for row in one.rows:
-        if row.parameters["planner.l_low"] == 0.30:
-            assert row.status == "failed" and "eq. 43" in row.cause
+        if row.parameters["planner.dwell"] == 4.005:
+            assert row.status == "failed" and "whole multiple of T_s" in row.cause
         if row.status == "failed":
             assert " failed at t = " in row.cause                      # component, time and message
 
@@ -147,8 +148,8 @@ def test_outputs_are_written(crash_sweep):
         assert r["cause"] or r["missed"]
         if r["status"] == "failed":
             assert " failed at t = " in r["cause"]
-        if r["planner.l_low"] == "0.3" and r["status"] != "crashed":
-            assert r["status"] == "failed" and "eq. 43" in r["cause"]
+        if r["planner.dwell"] == "4.005" and r["status"] != "crashed":
+            assert r["status"] == "failed" and "whole multiple of T_s" in r["cause"]
     assert "runs/s" in stdout and str(out / "runs.csv") in stdout
     assert "sweep mc: 10 runs on a local cluster of 2 worker processes" in stderr
     assert "sweep mc [" in stderr and " of 10 runs" in stderr               # the progress bar

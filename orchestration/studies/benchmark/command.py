@@ -19,6 +19,7 @@ from typing import Optional, TextIO
 from orchestration.cosim import interrupts
 from orchestration.cosim.errors import ConfigError, RunInterrupted
 from orchestration.cosim.master import Master
+from orchestration.cosim.progress import Progress
 from orchestration.crane.fmus import fmu_paths
 from orchestration.crane.scenarios import TRAJECTORIES
 from orchestration.store.files import commit_all, remove_temporaries, stage_text
@@ -154,7 +155,12 @@ def _robustness(tasks: list[Task], trajectory: str, workers: Optional[int], sche
             f"a local cluster of {workers or os.cpu_count()} worker processes"
         print(f"benchmark {trajectory}: {len(tasks)} robustness runs on {where}", file=stream, flush=True)
     started = time.perf_counter()
-    run = execute(tasks, workers=workers, scheduler=scheduler)
+    bar = Progress(f"benchmark {trajectory} robustness", stream=stream, unit="runs") if stream is not None else None
+    try:
+        run = execute(tasks, workers=workers, scheduler=scheduler, progress=bar, stream=stream)
+    finally:
+        if bar is not None:
+            bar.close()
     if run.interrupted:
         raise KeyboardInterrupt
     return run.rows, time.perf_counter() - started, run.workers, run.startup_s

@@ -33,6 +33,7 @@ import numpy as np
 from orchestration.analysis import compute, find_transitions, largest_swing_amplitude_deg, settling_time
 from orchestration.analysis.transitions import Transition, step_size
 from orchestration.cosim.master import Master
+from orchestration.cosim.progress import Progress
 from orchestration.cosim.results import Results
 from orchestration.crane.signals import G
 from orchestration.studies.benchmark.strategies import STRATEGIES, Strategy, strategy_config
@@ -131,15 +132,23 @@ def table_metrics(r: Results, g: float = G) -> dict:
 
 def run_table(strategies: list[Strategy], trajectory: str, fmus: dict, l_design: Optional[float] = None,
               stream: Optional[TextIO] = None) -> dict[str, dict]:
-    """Run every strategy on the paper's experiment in this process: {name: table_metrics}."""
+    """Run every strategy on the paper's experiment in this process: {name: table_metrics}.
+
+    With a ``stream``, one line per strategy as it ends, and on a terminal one progress bar over
+    the whole table (each run against the planner's end of its moves)."""
     out = {}
+    bar = Progress(f"benchmark {trajectory}", stream=stream) if stream is not None else None
     for i, s in enumerate(strategies):
         started = time.perf_counter()
-        r = Master(strategy_config(s, trajectory, fmus, l_design)).run()
+        observers = [bar.part(i, len(strategies), label=f"benchmark {trajectory}: {s.name}")] if bar else []
+        cfg = strategy_config(s, trajectory, fmus, l_design)
+        if bar is not None and cfg.stop_time is None and cfg.stop_estimate is not None:
+            bar.end_column = ".".join(cfg.stop_estimate)
+        r = Master(cfg).run(observers)
         out[s.name] = table_metrics(r)
-        if stream is not None:
-            print(f"benchmark {trajectory}: {s.name:<14} {i + 1}/{len(strategies)} "
-                  f"({time.perf_counter() - started:.1f} s)", file=stream, flush=True)
+        if bar is not None:
+            bar.note(f"benchmark {trajectory}: {s.name:<14} {i + 1}/{len(strategies)} "
+                     f"({time.perf_counter() - started:.1f} s)")
     return out
 
 

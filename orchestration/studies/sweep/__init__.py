@@ -10,7 +10,8 @@ folder rules and the cluster's settings are in ``docs/sweeps.md``.  One job per 
 * :mod:`.worker`: one run (:func:`run_one`: a :class:`Task` in, a :class:`Row` out), on FMU
   instances the worker process keeps from run to run;
 * :mod:`.cluster`: the Dask executor (:func:`execute`), which takes the worker function;
-* :mod:`.reports`: runs.csv, failures.csv, summary.json, the figures and the locked folder;
+* :mod:`.reports`: runs.csv, failures.csv, summary.json and the locked folder;
+* :mod:`.figures`: the histograms and scatters, every run on them, categories as categories;
 * :mod:`.command`: the command as a function (:func:`run_sweep`) and its options.
 """
 from orchestration.cosim.config import Schedule, SystemConfig
@@ -19,13 +20,12 @@ from orchestration.studies.sweep.cluster import DASK_SETTINGS, SweepRun, check_c
 from orchestration.studies.sweep.command import SweepInterrupted, default_out, run_sweep
 from orchestration.studies.sweep.constraints import EQ43, check_constraints, eq43_margin
 from orchestration.studies.sweep.distributions import DIST_KINDS, Distribution
+from orchestration.studies.sweep.figures import LABELS, SUMMARISED, categories
 from orchestration.studies.sweep.reports import (
     ERROR_TXT,
     FAILURES_CSV,
-    LABELS,
     PARTIAL_CSV,
     RUNS_CSV,
-    SUMMARISED,
     SUMMARY_JSON,
     SWEEP_TOML,
     SweepFolder,
@@ -68,7 +68,7 @@ __all__ = [
     "execute", "SweepRun", "check_cluster_args", "DASK_SETTINGS",
     # the outputs
     "judge", "flat_rows", "percentiles", "summarize", "stage_outputs", "write_outputs", "write_interrupted",
-    "prepare", "SweepFolder", "SUMMARISED", "LABELS", "RUNS_CSV", "FAILURES_CSV", "SUMMARY_JSON", "SWEEP_TOML",
+    "prepare", "SweepFolder", "categories", "SUMMARISED", "LABELS", "RUNS_CSV", "FAILURES_CSV", "SUMMARY_JSON", "SWEEP_TOML",
     "PARTIAL_CSV", "ERROR_TXT",
     # the command
     "run_sweep", "default_out", "SweepInterrupted",

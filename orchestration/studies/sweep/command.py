@@ -1,4 +1,4 @@
-"""``crane sweep --config FILE [--workers N] [--scheduler ADDRESS] [--out DIR]``.
+"""``crane sweep --config FILE [--runs N] [--workers N] [--scheduler ADDRESS] [--out DIR]``.
 
 :func:`run_sweep` is the whole command as a function, with the rules of ``crane run``
 (``docs/sweeps.md``):
@@ -20,14 +20,17 @@ from __future__ import annotations
 
 import os
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Callable, Optional, TextIO, Union
 
 from orchestration.cosim import interrupts
+from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.progress import Progress
 from orchestration.studies.experiments import PostProcessingError
 from orchestration.studies.sweep.cluster import check_cluster_args, execute
-from orchestration.studies.sweep.reports import LABELS, SUMMARISED, SweepFolder, flat_rows, stage_outputs, summarize
+from orchestration.studies.sweep.figures import LABELS, SUMMARISED
+from orchestration.studies.sweep.reports import SweepFolder, flat_rows, stage_outputs, summarize
 from orchestration.studies.sweep.sampling import make_tasks
 from orchestration.studies.sweep.spec import load_sweep_file
 from orchestration.studies.sweep.worker import Row, WorkerFunction
@@ -55,8 +58,11 @@ def run_sweep(config: Union[str, Path], workers: Optional[int] = None, scheduler
               out: Union[str, Path, None] = None, *, worker: Optional[WorkerFunction] = None,
               stream: Optional[TextIO] = None,
               on_row: Optional[Callable[[Row], None]] = None,
-              on_output: Optional[Callable[[Path], None]] = None) -> int:
+              on_output: Optional[Callable[[Path], None]] = None, runs: Optional[int] = None) -> int:
     """Run the sweep file ``config`` into ``out`` (default ``results/sweep-<name>``); returns 0.
+
+    ``runs`` replaces the file's number of runs: a draw of that many samples from the file's seed
+    (not the first samples of the file's own draw: each column is drawn ``runs`` values at a time).
 
     Prints the summary on stdout, the start and the crashes on ``stream`` (default stderr).
     ``worker`` replaces the function each task runs (tests inject a crashing one);
@@ -70,7 +76,11 @@ def run_sweep(config: Union[str, Path], workers: Optional[int] = None, scheduler
     stream = stream if stream is not None else sys.stderr
     with interrupts.deferred():
         check_cluster_args(workers, scheduler)
+        if runs is not None and runs < 1:
+            raise ConfigError(f"--runs must be at least 1; got {runs}")
         spec = load_sweep_file(config)
+        if runs is not None:
+            spec = replace(spec, runs=runs)
         tasks = make_tasks(spec)
         interrupts.check()                       # nothing has started: nothing to leave
         folder_path = Path(out) if out is not None else default_out(spec.name)

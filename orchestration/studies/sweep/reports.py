@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import Callable, Iterable, Optional
 
 import numpy as np
-from matplotlib.ticker import MaxNLocator
 
 from orchestration.store.files import (
     commit,
@@ -29,9 +28,10 @@ from orchestration.store.files import (
 )
 from orchestration.store.folder import RunFolder
 from orchestration.studies.sweep.cluster import SweepRun
+from orchestration.studies.sweep.figures import SUMMARISED, draw_figures
+from orchestration.studies.sweep.figures import value_of as _value
 from orchestration.studies.sweep.spec import SweepSpec
 from orchestration.studies.sweep.worker import METRICS, Row
-from orchestration.viz.figure import pyplot, stage_png
 
 RUNS_CSV, FAILURES_CSV, SUMMARY_JSON, SWEEP_TOML = "runs.csv", "failures.csv", "summary.json", "sweep.toml"
 PARTIAL_CSV, ERROR_TXT = "runs.partial.csv", "error.txt"
@@ -39,19 +39,7 @@ PARTIAL_CSV, ERROR_TXT = "runs.partial.csv", "error.txt"
 SWEEP_FILES = (RUNS_CSV, FAILURES_CSV, SUMMARY_JSON, SWEEP_TOML, PARTIAL_CSV, ERROR_TXT)
 FIGURE_GLOBS = ("hist_*.png", "scatter_*.png")
 
-#: the metrics summarised with percentiles (and drawn)
-SUMMARISED = METRICS[:5]
-LABELS = {"peak_swing_deg": "peak swing [deg]", "max_end_of_transition_error_mm": "end-of-transition error [mm]",
-          "max_abs_u_V": "max |u| [V]", "settling_time_s": "settling time [s]",
-          "residual_swing_deg": "residual swing [deg]"}
-
-
 # -- the rows ----------------------------------------------------------------------------------------
-def _value(row, key: str) -> float:
-    v = row.get(key)
-    return float(v) if v is not None else math.nan
-
-
 def judge(row: Row, bounds: dict) -> tuple[Optional[bool], str]:
     """(within_bounds, missed) of a row: None and "" unless it is complete."""
     if row.status != "complete":
@@ -146,60 +134,8 @@ def summarize(spec: SweepSpec, flat: list[dict], run: Optional[SweepRun] = None)
 
 # -- the figures -------------------------------------------------------------------------------------
 def figures(spec: SweepSpec, flat: list[dict], out: Path) -> dict[Path, Path]:
-    """``hist_metrics.png`` and ``scatter_<metric>.png``, staged: {final: temporary}."""
-    plt = pyplot
-    staged = {}
-    complete = [r for r in flat if r["status"] == "complete"]
-    fig, axes = plt.subplots(2, 3, figsize=(12, 7))
-    for ax, m in zip(axes.flat, SUMMARISED):
-        v = [x for x in (_value(r, m) for r in complete) if math.isfinite(x)]
-        if v:
-            ax.hist(v, bins=min(40, max(5, int(math.sqrt(len(v))) * 2)), color="tab:blue", alpha=0.8)
-        if m == "max_end_of_transition_error_mm":
-            ax.axvline(spec.bounds["end_error_mm"], color="tab:red", ls="--", label="bound")
-        if m == "max_abs_u_V":
-            ax.axvline(spec.bounds["u_V"], color="tab:red", ls="--", label="limit")
-        ax.set_xlabel(LABELS[m])
-        ax.set_ylabel("runs")
-        ax.set_title(f"{len(v)} of {len(flat)} runs", fontsize=9)
-    counts = summarize(spec, flat)["counts"]
-    axes.flat[-1].axis("off")
-    axes.flat[-1].text(0.05, 0.95, "\n".join(f"{k}: {v}" for k, v in counts.items()), va="top", family="monospace")
-    fig.suptitle(f"sweep {spec.name}: {len(flat)} runs, seed {spec.seed}")
-    fig.subplots_adjust(left=0.06, right=0.98, top=0.9, bottom=0.08, hspace=0.4, wspace=0.3)
-    staged[out / "hist_metrics.png"] = stage_png(fig, out / "hist_metrics.png")
-    # the drawn columns that vary (a fixed gust entry or the noise seed tells nothing here)
-    params = [c for c in spec.columns if c != "plant.noise_seed"
-              and len({r[c] for r in flat if r[c] is not None}) > 1]
-    if not params:
-        return staged
-    ncols = min(4, len(params))
-    nrows = math.ceil(len(params) / ncols)
-    for m in SUMMARISED:
-        fig, axes = plt.subplots(nrows, ncols, figsize=(3.2 * ncols, 2.8 * nrows), squeeze=False)
-        for ax, p in zip(axes.flat, params):
-            for group, color, label in ((lambda r: r["within_bounds"], "tab:blue", "within bounds"),
-                                        (lambda r: not r["within_bounds"], "tab:red", "missed a bound")):
-                pts = [(float(r[p]), _value(r, m)) for r in complete if group(r) and r[p] is not None]
-                if pts:
-                    ax.scatter(*zip(*pts), s=8, color=color, label=label)
-            if m == "max_end_of_transition_error_mm":
-                ax.axhline(spec.bounds["end_error_mm"], color="tab:red", ls="--", lw=0.8)
-            if m == "max_abs_u_V":
-                ax.axhline(spec.bounds["u_V"], color="tab:red", ls="--", lw=0.8)
-            ax.set_xlabel(p, fontsize=8)
-            ax.set_ylabel(LABELS[m], fontsize=8)
-            ax.xaxis.set_major_locator(MaxNLocator(4))
-            ax.tick_params(labelsize=7)
-        for ax in list(axes.flat)[len(params):]:
-            ax.axis("off")
-        fig.suptitle(f"sweep {spec.name}: {LABELS[m]} against the drawn parameters (red: missed a bound)",
-                     fontsize=10)
-        fig.subplots_adjust(left=0.08, right=0.98, top=1 - 0.6 / (2.8 * nrows), bottom=0.5 / (2.8 * nrows),
-                            hspace=0.55, wspace=0.4)
-        name = f"scatter_{m}.png"
-        staged[out / name] = stage_png(fig, out / name)
-    return staged
+    """``hist_metrics.png`` and ``scatter_<metric>.png`` (:mod:`.figures`), staged: {final: temporary}."""
+    return draw_figures(spec, flat, summarize(spec, flat)["counts"], out)
 
 
 # -- staging -----------------------------------------------------------------------------------------
