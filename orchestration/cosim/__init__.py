@@ -13,7 +13,8 @@ and :mod:`~orchestration.cosim.validation` (connections and every check before a
 domain's :mod:`~orchestration.cosim.rules`), :mod:`~orchestration.cosim.plan` and
 :mod:`~orchestration.cosim.stepper` (the communication steps), :mod:`~orchestration.cosim.master`
 (the run and its instances), :mod:`~orchestration.cosim.observers` (what records, shows or paces a
-run: :mod:`~orchestration.cosim.progress`, :mod:`~orchestration.cosim.pacing`),
+run: :mod:`~orchestration.cosim.progress`, :mod:`~orchestration.cosim.pacing`; each timed apart
+by :mod:`~orchestration.cosim.timing`),
 :mod:`~orchestration.cosim.engine` (what every master offers) and
 :mod:`~orchestration.cosim.errors`.
 """
@@ -34,8 +35,9 @@ from orchestration.cosim.pacing import LiveStatus, Pacer, StatusLine
 from orchestration.cosim.progress import Progress
 from orchestration.cosim.results import Results
 from orchestration.cosim.rules import NO_RULES, Rules
+from orchestration.cosim.timing import Timed, spent
 
 __all__ = ["Master", "Session", "SystemConfig", "Schedule", "Results", "Engine", "Observer", "RunInfo", "RowSink",
-           "Progress", "Pacer", "LiveStatus", "StatusLine", "Rules", "NO_RULES", "FmuInstance", "open_instance",
+           "Progress", "Pacer", "LiveStatus", "StatusLine", "Timed", "spent", "Rules", "NO_RULES", "FmuInstance", "open_instance",
            "errors", "ConfigError", "SimulationError", "DeadlineMissed", "RunInterrupted", "Interrupted",
            "COUPLINGS", "MAX_STEPS"]

@@ -42,7 +42,8 @@ def test_csv_sink_writes_the_same_results(reference, tmp_path):
     back = read_csv(sink.finish())
     assert back.columns == full.columns
     np.testing.assert_array_equal(back.data, full.data)
-    np.testing.assert_array_equal(back.time, full.time)
+    # the time as its grid point (orchestration.store.grid): t_0 + k h to the step's decimal places
+    np.testing.assert_array_equal(back.time, [round(t, 2) for t in full.time.tolist()])
 
 
 def test_time_grid_is_exact(reference):

@@ -6,6 +6,7 @@ import filecmp
 import json
 import subprocess
 import sys
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -14,12 +15,15 @@ import pytest
 
 from cranefmi import contract
 from orchestration.analysis import ExactSum, MetricStream, compute
+from orchestration.analysis.facts import wall_time_split
 from orchestration.cosim.config import Schedule
 from orchestration.cosim.errors import ConfigError, RunInterrupted, SimulationError
 from orchestration.cosim.master import Master
 from orchestration.cosim.observers import Observer
+from orchestration.cosim.timing import Timed, spent
 from orchestration.crane.scenarios import paper_case
 from orchestration.store import folder as output
+from orchestration.store.identity import RunIdentity
 from orchestration.store.recorder import Recorder, _Decimated, output_every, parse_record, recorded_columns
 from tests.helpers.results import ESTIMATES, TRUE_STATE, ZONES, G, N, c, record, reference, results
 
@@ -416,3 +420,99 @@ def test_a_long_run_keeps_its_memory(fmus, tmp_path):
     assert long["steps"] == 200_000 and long["csv_rows"] == 20_001 and base["csv_rows"] == 541
     assert long["figure_rows"] <= 20_000 and long["decimated"] == {"every": 16, "steps": 200_000}
     assert long["peak_rss_mb"] - base["peak_rss_mb"] <= 100, (base, long)
+
+
+# -- the time column --------------------------------------------------------------------------------
+@pytest.mark.parametrize("h,t0,expected", [
+    (0.1, 0.0, ["0.0", "0.1", "0.2", "0.3", "0.4"]),                 # 3 * 0.1 = 0.30000000000000004
+    (0.25, 0.5, ["0.5", "0.75", "1.0", "1.25", "1.5"]),
+    (0.01, 0.005, ["0.005", "0.015", "0.025", "0.035", "0.045"]),   # t_0 has more decimal places than h
+])
+def test_the_time_is_written_as_its_grid_point(tmp_path, h, t0, expected):
+    data = np.column_stack([np.arange(5) * 0.1, np.full(5, 1 / 3)])
+    rec = Recorder(tmp_path / "results.csv", h, start_time=t0)
+    rec.rows(0, ["a.x", "a.third"], data)
+    rec.finish()
+    lines = (tmp_path / "results.csv").read_text().splitlines()[1:]
+    assert [line.split(",")[0] for line in lines] == expected
+    assert lines[3].split(",")[1:] == ["0.30000000000000004", "0.33333333333333331"]   # values: every digit
+
+
+def test_a_step_without_a_short_decimal_form_keeps_every_digit(tmp_path):
+    h = 1 / 3
+    rec = Recorder(tmp_path / "results.csv", h)
+    rec.rows(0, ["a.x"], np.zeros((4, 1)))
+    rec.finish()
+    times = [float(line.split(",")[0]) for line in (tmp_path / "results.csv").read_text().splitlines()[1:]]
+    assert times == [round(k * h, 16) for k in range(4)] and times[3] == pytest.approx(1.0, abs=1e-15)
+
+
+def test_write_csv_and_the_recorder_write_the_same_time(tmp_path):
+    r = results(record())
+    rec = Recorder(tmp_path / "results.csv", H, record=["plant.x"])
+    feed(rec, r, [7])
+    rec.finish()
+    whole = output.write_csv(r, tmp_path / "whole.csv")
+    first = [line.split(",")[0] for line in (tmp_path / "results.csv").read_text().splitlines()]
+    assert first == [line.split(",")[0] for line in whole.read_text().splitlines()]
+    assert first[1:4] == ["0.0", "0.01", "0.02"]
+
+
+# -- each observer timed apart ----------------------------------------------------------------------
+class Sleeper(Observer):
+    """A per-step observer that takes a known time at every step."""
+
+    per_step = True
+
+    def __init__(self, seconds):
+        self.seconds, self.calls = seconds, 0
+
+    def before_step(self, k):
+        self.calls += 1
+        time.sleep(self.seconds)
+
+
+def test_each_observer_is_timed_apart_and_runs_as_without_the_wrapper(fmus, tmp_path):
+    cfg = replace(paper_case("fast", "III", fmus=fmus), stop_time=0.5, stop_when=None)
+    plain = Recorder(tmp_path / "plain.csv", H)
+    Master(cfg).run([plain])
+    plain.finish()
+    rec, sleeper = Recorder(tmp_path / "timed.csv", H), Sleeper(0.002)
+    observers = [Timed(rec, "recording"), Timed(sleeper, "pacing"), Timed(Sleeper(0.0), "pacing")]
+    assert [o.records for o in observers] == [True, False, False] and observers[1].per_step
+    results = Master(cfg).run(observers)
+    rec.finish()
+    assert filecmp.cmp(tmp_path / "plain.csv", tmp_path / "timed.csv", shallow=False)
+    took = spent(observers)
+    assert set(took) == {"recording", "pacing"} and sleeper.calls == 50
+    assert 50 * 0.002 <= took["pacing"] < results.wall_time and 0 < took["recording"] < results.wall_time
+    results.meta["observers_s"] = took
+    split = wall_time_split(results)
+    assert split["stepping"] == pytest.approx(results.wall_time - results.meta["startup_s"] - sum(took.values()))
+    assert rec.metrics(results)["us_per_step"] == pytest.approx(1e6 * split["stepping"] / 50)
+
+
+# -- the configuration a folder holds -----------------------------------------------------------------
+def test_the_identity_tells_configurations_apart_and_names_what_differs(fmus, tmp_path):
+    cfg = paper_case("fast", "III", fmus=fmus)
+    one, again = RunIdentity.of(cfg), RunIdentity.of(paper_case("fast", "III", fmus=fmus), command="crane run")
+    assert one.config_hash == again.config_hash and one == again
+    heavier = RunIdentity.of(replace(cfg, parameters={"plant": {"m": 1.0}}, stop_time=3.0))
+    assert heavier.config_hash != one.config_hash
+    assert heavier.differences(one) == ["parameters", "stop_time"]
+    assert RunIdentity.of(cfg, engine="libcosim").differences(one) == ["engine"]
+    assert RunIdentity.of(cfg, realtime={"factor": 1.0, "strict": False}).differences(one) == ["realtime"]
+    assert RunIdentity.from_record(json.loads(json.dumps(again.record()))) == again
+    assert RunIdentity.from_record({"config_hash": "x"}) is None
+
+
+def test_a_temporary_folder_counts_by_its_name_in_roots(fmus, tmp_path):
+    def extracted(folder):
+        return replace(paper_case("fast", "III", fmus=fmus),
+                       components={"plant": folder / "resources" / "plant.fmu"})
+
+    a, b = tmp_path / "crane_ssp_a", tmp_path / "crane_ssp_b"
+    same = [RunIdentity.of(extracted(f), roots={f: "ssp-1234"}) for f in (a, b)]
+    assert same[0].config_hash == same[1].config_hash
+    assert same[0].config["system"]["components"] == {"plant": "ssp-1234/resources/plant.fmu"}
+    assert RunIdentity.of(extracted(a)).config_hash != RunIdentity.of(extracted(b)).config_hash
