@@ -85,8 +85,10 @@ class CraneRules(Rules):
             spare = [candidate(info, p) for p in info.ports(causality).values() if not contract.is_signal(p.key)]
             if not missing or not spare:
                 continue
+            keys = {p.name: p.key for p in info.ports(causality).values()}
             for own, names in assign(spare, missing, alternatives=0).items():
-                hints[names[0]] = f"; closest: {rename_option(info, own, names[0])}"
+                hints[names[0]] = (f"; closest: {rename_option(info, own, names[0])}" if own != names[0] else
+                                   f"; the FMU's {own} is renamed to {keys[own]!r}: drop that rename")
         return hints
 
     def unfed_problems(self, info: ComponentInfo, unfed: Sequence[Port],

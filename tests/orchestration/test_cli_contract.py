@@ -50,7 +50,7 @@ def test_a_rename_that_breaks_the_contract_is_refused(fmus, tmp_path):
     code, _, stderr = crane("run", "--out", tmp_path / "o", "--rename", "controller.u_x=volts_x", *fmu_args(fmus))
     assert code == 2
     assert error_line(stderr) == ("controller FMU CraneController.fmu lacks required output 'u_x' of the contract "
-                                  "(role controller)")
+                                  "(role controller); the FMU's u_x is renamed to 'volts_x': drop that rename")
 
 
 @pytest.mark.parametrize("item,message", [

@@ -401,7 +401,7 @@ def run_as_written(commands: list[str]) -> None:
 def test_the_readme_quick_start_works_as_written():
     """The README's quick start (after ``make run``): writes results/ and fmus/examples in the checkout."""
     commands = quick_start_commands(ROOT / "README.md", "## Quick start")
-    assert [c.split()[1] for c in commands] == ["run", "run", "plot", "build", "run", "compare"]
+    assert [c.split()[1] for c in commands] == ["run", "run", "plot", "build", "run", "describe", "compare"]
     run_as_written(commands)
 
 
