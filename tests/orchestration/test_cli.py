@@ -1,6 +1,7 @@
 """The crane CLI end to end: files written, one-line errors, no complete-looking partial runs."""
 import json
 import os
+import re
 import shlex
 import subprocess
 import sys
@@ -9,7 +10,7 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
-from orchestration.crane.naming import short_hash
+from orchestration.crane.naming import options_suffix, short_hash
 from orchestration.store.folder import read_csv
 from orchestration.viz import plots
 from tests.helpers.cli import crane, fmu_args
@@ -208,3 +209,23 @@ def test_the_csv_time_is_the_grid_point(fast_run):
     assert times[:4] == ["0.0", "0.01", "0.02", "0.03"] and times[10] == "0.1"
     assert all(t == repr(round(k * 0.01, 2)) for k, t in enumerate(times))
     assert "0.050000000000000003" in lines[1]            # the values keep every digit
+
+
+@pytest.mark.parametrize("options,suffix", [
+    ({}, ""),
+    ({"stop_time": 3600.0, "output_interval": 0.1, "record": ["plant.*", "controller.u_*"]},
+     f"-t3600-dt0.1-rec{short_hash(['plant.*', 'controller.u_*'])}"),
+    ({"stop_time": 2.5, "figures": False}, "-t2.5-nofig"),
+    ({"stop_time": 1e22}, "-t1e22"),                                  # no "+" in a folder name
+    ({"realtime": 1.0}, "-rt1"),
+    ({"realtime": 0.5, "strict": True}, "-rt0.5strict"),
+    ({"ssp": b"an archive"}, f"-ssp{short_hash(b'an archive')}"),
+])
+def test_the_options_suffix(options, suffix):
+    assert options_suffix(**options) == suffix
+
+
+def test_the_order_of_the_sets_does_not_count_their_values_do():
+    one = options_suffix(parameters=["plant.m=1.2", "plant.l0=0.5"])
+    assert one == options_suffix(parameters=["plant.l0=0.5", "plant.m=1.2"]) != options_suffix(parameters=["plant.m=1.3"])
+    assert re.fullmatch(r"-set[0-9a-f]{4}", one)
