@@ -202,16 +202,24 @@ class RunInterrupted(_Fields):
                  during_startup: bool = False, completed: bool = False):
         self.time, self.signum = time, signum
         self.results, self.during_startup, self.completed = results, during_startup, completed
-        super().__init__(f"interrupted after the run completed at t = {time:.2f} s; its results are complete"
-                         if completed else f"interrupted at t = {time:.2f} s")
+        super().__init__(self._message())
+
+    def _message(self) -> str:
+        if self.completed:
+            return f"interrupted after the run completed at t = {self.time:.2f} s; its results are complete"
+        if self.during_startup:
+            return f"interrupted at t = {self.time:.2f} s, before the first step (the FMUs were starting)"
+        return f"interrupted at t = {self.time:.2f} s"
 
     @property
     def exit_code(self) -> int:
         return EXIT_CODES.get(self.signum, 130)
 
     def carrying(self, results: Optional[Results], during_startup: bool = False) -> "RunInterrupted":
-        """A copy of this error (same message) with the partial results."""
-        return self._replaced(results=results, during_startup=during_startup)
+        """A copy of this error with the partial results (its message says when it came before the first step)."""
+        err = self._replaced(results=results, during_startup=during_startup)
+        err.args = (err._message(),)
+        return err
 
 
 __all__ = ["ConfigError", "SimulationError", "DeadlineMissed", "Interrupted", "RunInterrupted", "EXIT_CODES"]

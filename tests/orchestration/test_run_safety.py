@@ -77,7 +77,8 @@ def interrupt_at(monkeypatch, target, signum=signal.SIGINT, times=1, when=lambda
 def assert_interrupted(out, before, capsys, code, expected_code=130, partial=True):
     assert code == expected_code
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("crane: interrupted at t = ") and err[0].endswith(" s"), err
+    assert len(err) == 1 and err[0].startswith("crane: interrupted at t = "), err
+    assert err[0].endswith(" s") or err[0].endswith(" s, before the first step (the FMUs were starting)"), err
     files = snapshot(out)
     assert not [n for n in files if n.endswith(".tmp")]
     for name, data in before.items():     # the earlier complete run is untouched
@@ -93,7 +94,8 @@ def test_sigint_during_initialization(fmus, earlier, capsys, monkeypatch):
     out, before = earlier
     interrupt_at(monkeypatch, "orchestration.cosim.master.Master._initialize")
     code = run_in_process(fmus, out)
-    assert assert_interrupted(out, before, capsys, code, partial=False).startswith("interrupted at t = 0.00 s")
+    text = assert_interrupted(out, before, capsys, code, partial=False)
+    assert text.startswith("interrupted at t = 0.00 s, before the first step (the FMUs were starting)\n")
 
 
 @pytest.mark.parametrize("signum,code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
