@@ -37,6 +37,7 @@ from orchestration.store.identity import RunIdentity, file_hash
 from orchestration.store.recorder import parse_record
 from orchestration.studies.benchmark import add_arguments as benchmark_arguments
 from orchestration.studies.benchmark import run_benchmark_command
+from orchestration.studies.compare_runs import compare_runs
 from orchestration.studies.experiments import ENGINES, PostProcessingError, RefusedError, compare, run_case
 from orchestration.studies.sweep import run_sweep
 from orchestration.viz import animate, plots
@@ -52,8 +53,21 @@ EXIT_CODES_HELP = ("exit codes: 0 ok; 1 the simulation (or its post-processing) 
 
 
 def _cmd_compare(args) -> int:
-    out = Path(args.out) if args.out else DEFAULT_OUT / "compare"
-    for path in compare(out, args.coupling or "gauss-seidel", figures=not args.no_figures):
+    """``crane compare``: the paper's six cases, or ``crane compare RUN_DIR RUN_DIR ...`` one's own runs."""
+    if args.runs:
+        if args.coupling:
+            raise ConfigError("--coupling chooses how the paper's six cases run; crane compare RUN_DIR ... "
+                              "runs nothing")
+        bar = Progress("compare", unit="steps")
+        try:
+            table, written = compare_runs(args.runs, out=args.out, figures=not args.no_figures, progress=bar)
+        finally:
+            bar.close()
+        print(table, end="")
+    else:
+        out = Path(args.out) if args.out else DEFAULT_OUT / "compare"
+        written = compare(out, args.coupling or "gauss-seidel", figures=not args.no_figures)
+    for path in written:
         print(f"wrote {path}")
     return 0
 
@@ -221,10 +235,15 @@ def _cmd_plot(args) -> int:
                           "of a crane run?)")
     use_partial = partial.exists() and (not complete.exists()
                                         or partial.stat().st_mtime >= complete.stat().st_mtime)
+    bar = Progress(f"plot {folder.name}", unit="figures")       # reading a long run's rows counts too
     with output.RunFolder(folder) as run_folder:
         results = plots.with_run_step(output.read_csv(partial if use_partial else complete), folder / output.METRICS)
         label = f"({folder.name}, partial: {results.steps} steps)" if use_partial else f"({folder.name})"
-        staged, omitted = plots.figures(results, run_folder.path, title=label, fmus=_components_of(folder))
+        try:
+            staged, omitted = plots.figures(results, run_folder.path, title=label, fmus=_components_of(folder),
+                                            progress=bar)
+        finally:
+            bar.close()
         if use_partial:     # beside a complete run's figures, never in their place
             staged = {final.with_name(output.PARTIAL_FIGURE_PREFIX + final.name): tmp
                       for final, tmp in staged.items()}
@@ -352,7 +371,11 @@ def make_parser() -> argparse.ArgumentParser:
                         "after its slot (implies --realtime 1 unless --realtime is given)")
     run_options(r)
     r.set_defaults(func=_cmd_run)
-    c = sub.add_parser("compare", help="run the paper's six cases and tabulate them beside the paper")
+    c = sub.add_parser("compare", help="run the paper's six cases and tabulate them beside the paper, or "
+                                       "overlay run folders of one's own (RUN_DIR RUN_DIR ...)")
+    c.add_argument("runs", nargs="*", metavar="RUN_DIR",
+                   help="run folders to overlay (swing, tracking error, voltages) with a table of their "
+                        "metrics; nothing runs (default out: results/compare-<run>-vs-<run>)")
     run_options(c)
     c.set_defaults(func=_cmd_compare)
     e = sub.add_parser("export-ssp", help="write the system of a scenario as an SSP 1.0 archive")

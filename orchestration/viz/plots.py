@@ -130,8 +130,8 @@ def draw(file: str, results: Results, title: str = "", fmus: Optional[Mapping[st
     return fig
 
 
-def figures(r: Results, out_dir: Path, title: str = "",
-            fmus: Optional[Mapping[str, object]] = None) -> tuple[dict[Path, Path], list[dict]]:
+def figures(r: Results, out_dir: Path, title: str = "", fmus: Optional[Mapping[str, object]] = None,
+            progress: Optional[Callable[[int, int], None]] = None) -> tuple[dict[Path, Path], list[dict]]:
     """Write the figures of ``FIGURES`` whose signals are recorded, under temporary names.
 
     ``title`` names the run; ``fmus`` ({role: FMU path or file name}, e.g. the configuration's
@@ -140,16 +140,18 @@ def figures(r: Results, out_dir: Path, title: str = "",
     Returns ``(staged, omitted)``: ``staged`` maps each final path to its temporary file (rename
     them to commit); ``omitted`` lists the figures not drawn, in order, as ``{"figure": file,
     "missing": [columns]}``.  A figure drawn without some optional lines is in ``staged`` and
-    names what it lacks in its footnote.
+    names what it lacks in its footnote.  ``progress(done, total)`` is told of each figure.
     """
     out = Path(out_dir)
     staged, omitted = {}, []
-    for spec in FIGURE_SPECS:
+    for i, spec in enumerate(FIGURE_SPECS):
         gone = missing(spec, r)
         if gone:
             omitted.append({"figure": spec.file, "missing": gone})
-            continue
-        staged[out / spec.file] = stage_png(draw(spec.file, r, title, fmus), out / spec.file)
+        else:
+            staged[out / spec.file] = stage_png(draw(spec.file, r, title, fmus), out / spec.file)
+        if progress is not None:
+            progress(i + 1, len(FIGURE_SPECS))
     return staged, omitted
 
 
