@@ -229,3 +229,14 @@ def test_the_order_of_the_sets_does_not_count_their_values_do():
     one = options_suffix(parameters=["plant.m=1.2", "plant.l0=0.5"])
     assert one == options_suffix(parameters=["plant.l0=0.5", "plant.m=1.2"]) != options_suffix(parameters=["plant.m=1.3"])
     assert re.fullmatch(r"-set[0-9a-f]{4}", one)
+
+
+def test_the_readme_names_the_folder_a_run_with_an_option_writes(fmus, tmp_path):
+    found = re.search(r"\(`crane (run [^`]+)` writes\s+`(results/[^`]+)/`\)", (ROOT / "README.md").read_text())
+    assert found, "the README's example of a run folder's name"
+    env = {**os.environ, "CRANE_FMU_DIR": str(fmus["plant"].parent)}
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *shlex.split(found[1])], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert [p.relative_to(tmp_path).as_posix() for p in (tmp_path / "results").iterdir()] == [found[2]]
+    assert (tmp_path / found[2] / "results.csv").exists() and list((tmp_path / found[2]).glob("fig*.png"))
