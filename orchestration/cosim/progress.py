@@ -90,12 +90,17 @@ class Progress(Observer):
         self.stream.flush()
         self.shown = True
 
-    def note(self, line: str) -> None:
-        """Print ``line`` on the stream, in place of the bar's line if it is showing (the bar
-        draws again below it at its next update)."""
+    def clear(self) -> None:
+        """Erase the bar's line if it is showing, for other output to take its place (the bar
+        draws again at its next update)."""
         if self.shown:
             self.stream.write("\r\x1b[K")
+            self.stream.flush()
             self.shown = False
+
+    def note(self, line: str) -> None:
+        """Print ``line`` on the stream, in place of the bar's line if it is showing."""
+        self.clear()
         self.stream.write(line + "\n")
         self.stream.flush()
 

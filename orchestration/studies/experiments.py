@@ -91,9 +91,11 @@ def report_system(master: Engine, stream: Optional[TextIO] = None) -> None:
 
 def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, quiet: bool = False,
              engine: str = "fmpy", animate: bool = False, realtime: Optional[Pacer] = None,
-             identity: Optional[RunIdentity] = None, overwrite: bool = True
-             ) -> tuple[Results, dict[str, Any], list[Path]]:
+             identity: Optional[RunIdentity] = None, overwrite: bool = True,
+             progress: Optional[Progress] = None) -> tuple[Results, dict[str, Any], list[Path]]:
     """Run one configuration into ``out_dir``; returns (results, metrics, written paths).
+
+    ``progress``: the bar to show the run on (a part of a longer command's), instead of its own.
 
     ``identity`` is the run's configuration (default: made from the arguments); the folder
     records it, and unless ``overwrite`` a folder holding another configuration's run is
@@ -130,7 +132,9 @@ def run_case(name: str, cfg: SystemConfig, out_dir: Path, figures: bool = True, 
     with interrupts.deferred(), output.RunFolder(out_dir, identity, overwrite) as folder:
         if not quiet:
             report_system(master)
-        results = _step(master, _observers(name, recorder, quiet, realtime, _end_column(cfg)), recorder, folder)
+        bar = progress if progress is not None else Progress(name)
+        bar.end_column = _end_column(cfg)
+        results = _step(master, _observers(recorder, quiet, realtime, bar, name), recorder, folder)
         folder.remove_earlier_run()
         final = recorder.finish(folder.file(output.RESULTS))
         folder.record_identity()
@@ -151,15 +155,14 @@ def _end_column(cfg: SystemConfig) -> Optional[str]:
     return ".".join(cfg.stop_estimate)
 
 
-def _observers(name: str, recorder: Recorder, quiet: bool, realtime: Optional[Pacer],
-               end_column: Optional[str] = None) -> list[Observer]:
-    """The observers of a ``crane run``: the recorder, then the progress bar (against the run's
-    expected end, ``end_column``), or the pacer and its status line (simulated time, real-time
-    factor, the load's swing, late steps) instead of it."""
+def _observers(recorder: Recorder, quiet: bool, realtime: Optional[Pacer], bar: Progress,
+               name: str) -> list[Observer]:
+    """The observers of a ``crane run``: the recorder, then the progress bar, or the pacer and its
+    status line (simulated time, real-time factor, the load's swing, late steps) instead of it."""
     # each timed apart, so that the metrics tell the stepping from the writing, pacing, showing
     timed = Timed(recorder, "recording")
     if realtime is None:
-        return [timed] if quiet else [timed, Timed(Progress(name, end_column=end_column), "display")]
+        return [timed] if quiet else [timed, Timed(bar, "display")]
     # the pacer asks for small windows, so that each hand-over of rows to the recorder stays
     # well inside one step's slot
     shown: list[Observer] = [] if quiet else [Timed(LiveStatus(realtime, StatusLine(name), [SwingGauge()]),
@@ -283,29 +286,32 @@ def compare(out: Path, coupling: str = "gauss-seidel", figures: bool = True) -> 
 def _paper_cases(out: Path, coupling: str, figures: bool):
     """Run the six cases into ``out/<case>``; returns ({case: Results}, table rows)."""
     runs, rows = {}, []
-    for trajectory in ("slow", "fast"):
-        for scenario in ("I", "II", "III"):
-            name = case_name(trajectory, scenario)
-            cfg = paper_case(trajectory, scenario, coupling=coupling)
-            results, m, _ = run_case(name, cfg, out / name, figures=figures)
-            runs[name] = results
-            paper = PAPER[(trajectory, scenario)]
-            rows.append({
-                "case": name,
-                "paper_peak_swing_deg": paper["peak_swing_deg"],
-                "sim_peak_swing_deg": round(m["peak_swing_deg"], 2),
-                "sim_swing_amplitude_end_constant_deg": round(m["max_swing_amplitude_end_constant_deg"], 2),
-                "paper_end_error_mm": paper["end_error_mm"],
-                "sim_end_error_mm": round(m["max_end_of_transition_error_mm"], 3),
-                "sim_rms_tracking_moving_mm_x": round(m["rms_tracking_error_moving_mm"]["x"], 2),
-                "sim_rms_tracking_moving_mm_y": round(m["rms_tracking_error_moving_mm"]["y"], 2),
-                "paper_max_u_V": "within +-24",
-                "sim_max_u_V": round(max(m["max_abs_u_V"].values()), 1),
-                "paper_observer_error_deg": "+-0.1 (vs encoder)",
-                "sim_observer_error_deg": round(m["max_swing_observer_error_deg"], 3),
-                "sim_observer_error_vs_encoder_deg": round(m["max_swing_observer_error_vs_encoder_deg"], 3),
-                "replanned_zones": m["replan_count"],
-            })
-            print(f"{name}: peak swing {m['peak_swing_deg']:.2f} deg, end error "
-                  f"{m['max_end_of_transition_error_mm']:.3f} mm, max |u| {max(m['max_abs_u_V'].values()):.1f} V")
+    cases = [(trajectory, scenario) for trajectory in ("slow", "fast") for scenario in ("I", "II", "III")]
+    bar = Progress("compare")                 # one bar over the six runs
+    for i, (trajectory, scenario) in enumerate(cases):
+        name = case_name(trajectory, scenario)
+        cfg = paper_case(trajectory, scenario, coupling=coupling)
+        results, m, _ = run_case(name, cfg, out / name, figures=figures,
+                                 progress=bar.part(i, len(cases), label=f"compare {name}"))
+        runs[name] = results
+        paper = PAPER[(trajectory, scenario)]
+        rows.append({
+            "case": name,
+            "paper_peak_swing_deg": paper["peak_swing_deg"],
+            "sim_peak_swing_deg": round(m["peak_swing_deg"], 2),
+            "sim_swing_amplitude_end_constant_deg": round(m["max_swing_amplitude_end_constant_deg"], 2),
+            "paper_end_error_mm": paper["end_error_mm"],
+            "sim_end_error_mm": round(m["max_end_of_transition_error_mm"], 3),
+            "sim_rms_tracking_moving_mm_x": round(m["rms_tracking_error_moving_mm"]["x"], 2),
+            "sim_rms_tracking_moving_mm_y": round(m["rms_tracking_error_moving_mm"]["y"], 2),
+            "paper_max_u_V": "within +-24",
+            "sim_max_u_V": round(max(m["max_abs_u_V"].values()), 1),
+            "paper_observer_error_deg": "+-0.1 (vs encoder)",
+            "sim_observer_error_deg": round(m["max_swing_observer_error_deg"], 3),
+            "sim_observer_error_vs_encoder_deg": round(m["max_swing_observer_error_vs_encoder_deg"], 3),
+            "replanned_zones": m["replan_count"],
+        })
+        bar.clear()                           # the line is the table's, on stdout
+        print(f"{name}: peak swing {m['peak_swing_deg']:.2f} deg, end error "
+              f"{m['max_end_of_transition_error_mm']:.3f} mm, max |u| {max(m['max_abs_u_V'].values()):.1f} V")
     return runs, rows
