@@ -136,12 +136,15 @@ def test_plot_draws_partial_results_beside_a_complete_run(tmp_path, fmus):
 
 
 # -- the run folder's commands in docs/cli.md, as written ------------------------------------------
-def run_folder_commands() -> list[tuple[list[str], str]]:
-    """(arguments after ``.venv/bin/crane``, comment) of every command in the code block of
-    docs/cli.md's run folder section."""
+def run_folder_section() -> str:
     text = (ROOT / "docs" / "cli.md").read_text()
-    section = text.split("\n## The run folder\n", 1)[1].split("\n## ", 1)[0]
-    block = section.split("```\n", 2)[1]
+    return text.split("\n## The run folder\n", 1)[1].split("\n## ", 1)[0]
+
+
+def run_folder_commands() -> list[tuple[list[str], str]]:
+    """(arguments after ``.venv/bin/crane``, comment) of every command in the first code block of
+    docs/cli.md's run folder section."""
+    block = run_folder_section().split("```\n", 2)[1]
     commands = []
     for line in block.splitlines():
         command, _, comment = line.partition("  # ")
@@ -155,41 +158,41 @@ def snapshot(folder: Path) -> dict:
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.is_file() and p.name != ".crane.lock"}
 
 
+def crane_in(folder: Path, fmus: dict, args: list[str]) -> subprocess.CompletedProcess:
+    """``crane ARGS`` in ``folder``, the project's FMUs from $CRANE_FMU_DIR."""
+    env = {**os.environ, "CRANE_FMU_DIR": str(fmus["plant"].parent)}
+    return subprocess.run([sys.executable, "-m", "orchestration.cli", *args], cwd=folder, env=env,
+                          capture_output=True, text=True, timeout=600)
+
+
 @pytest.mark.slow
 def test_the_run_folder_commands_of_the_docs_do_what_they_say(fmus, tmp_path):
-    """Each command runs as written (in a fresh folder, the FMUs from $CRANE_FMU_DIR); its comment
-    says the folder it writes (``-> results/x``) or that it is refused (``refused, exit 2: ...``)."""
+    """Each command runs as written (in a fresh folder) and writes the folder its comment names
+    (``-> results/x``); the one with ``--overwrite``, run without it first, is refused with the
+    error line the section shows, and changes nothing."""
     commands = run_folder_commands()
-    assert len(commands) >= 4 and any(c.startswith("refused") for _, c in commands)
-    env = {**os.environ, "CRANE_FMU_DIR": str(fmus["plant"].parent)}
+    refusal = run_folder_section().split("```text\n", 1)[1].split("\n```", 1)[0]
+    assert len(commands) >= 4 and any("--overwrite" in args for args, _ in commands)
     for args, comment in commands:
-        if comment.startswith("refused, exit 2: "):
-            folder = tmp_path / comment.split(": ", 1)[1].split()[0]
-            before = snapshot(folder)
-        proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *args], cwd=tmp_path, env=env,
-                              capture_output=True, text=True, timeout=600)
-        if comment.startswith("refused, exit 2: "):
-            assert proc.returncode == 2, (args, proc.stderr)
-            line = proc.stderr.strip()
-            assert line.startswith(f"crane: error: {folder.relative_to(tmp_path)} holds the run of another "
-                                   "configuration (stop_time differs), made by `crane run ") and "--overwrite" in line
-            assert snapshot(folder) == before
-            continue
-        assert proc.returncode == 0, (args, proc.stderr)
         assert comment.startswith("-> "), comment
         folder = tmp_path / comment[3:].split(",")[0]
+        if "--overwrite" in args:
+            before = snapshot(folder)
+            refused = crane_in(tmp_path, fmus, [a for a in args if a != "--overwrite"])
+            assert refused.returncode == 2 and refused.stderr.strip() == refusal, refused.stderr
+            assert snapshot(folder) == before
+        proc = crane_in(tmp_path, fmus, args)
+        assert proc.returncode == 0, (args, proc.stderr)
         metrics = json.loads((folder / "metrics.json").read_text())
         assert metrics["command"] == shlex.join(["crane", *args])
         assert read_csv(folder / "results.csv").time[-1] == float(args[args.index("--stop-time") + 1])
     assert sorted(p.name for p in (tmp_path / "results").iterdir()) == sorted(
-        {c[3:].split(",")[0].split("/")[1] for _, c in commands if c.startswith("-> ")})
+        {c[3:].split(",")[0].split("/")[1] for _, c in commands})
 
 
 def test_the_default_folder_names_every_option_that_changes_the_run(fmus, tmp_path):
-    env = {**os.environ, "CRANE_FMU_DIR": str(fmus["plant"].parent)}
     args = ["run", "--stop-time", "1.5", "--set", "plant.m=1.0", "--realtime", "2", "--no-figures"]
-    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *args], cwd=tmp_path, env=env,
-                          capture_output=True, text=True, timeout=300)
+    proc = crane_in(tmp_path, fmus, args)
     assert proc.returncode == 0, proc.stderr
     name = f"fast-III-t1.5-set{short_hash(['plant.m=1.0'])}-rt2-nofig"
     assert [p.name for p in (tmp_path / "results").iterdir()] == [name]
@@ -234,9 +237,7 @@ def test_the_order_of_the_sets_does_not_count_their_values_do():
 def test_the_readme_names_the_folder_a_run_with_an_option_writes(fmus, tmp_path):
     found = re.search(r"\(`crane (run [^`]+)` writes\s+`(results/[^`]+)/`\)", (ROOT / "README.md").read_text())
     assert found, "the README's example of a run folder's name"
-    env = {**os.environ, "CRANE_FMU_DIR": str(fmus["plant"].parent)}
-    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *shlex.split(found[1])], cwd=tmp_path, env=env,
-                          capture_output=True, text=True, timeout=300)
+    proc = crane_in(tmp_path, fmus, shlex.split(found[1]))
     assert proc.returncode == 0, proc.stderr
     assert [p.relative_to(tmp_path).as_posix() for p in (tmp_path / "results").iterdir()] == [found[2]]
     assert (tmp_path / found[2] / "results.csv").exists() and list((tmp_path / found[2]).glob("fig*.png"))
