@@ -4,9 +4,11 @@ An FMU written with pythonfmu runs its Python code in this interpreter.  Python'
 SIGINT handler raises KeyboardInterrupt at the next bytecode, which can be inside an FMU's
 ``do_step``: pythonfmu answers it with fmi2Fatal and frees the instance, and the next call on
 it crashes the process.  So while a run is active the two signals are only *recorded*; the
-master checks between steps (:func:`check`) and stops there, and the CLI checks again before
-it commits its files.  A second signal while the partial results are written changes
-nothing: they are written to the end.
+master checks between steps (:func:`check`) and stops there (``interrupted at t = 12.34 s``).
+A signal after the last step finds the run complete: its results are kept, and what follows
+them (metrics, figures) is stopped at the next check (``interrupted after the run completed at
+t = 54.00 s``).  A second signal while the partial results are written changes nothing: they
+are written to the end.
 
 Handlers can only be installed from the main thread; elsewhere (a Dask worker thread)
 :class:`deferred` does nothing and the host's own handling applies.
