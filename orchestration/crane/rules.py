@@ -78,18 +78,22 @@ class CraneRules(Rules):
     def _missing_hints(self, info: ComponentInfo, role: str) -> dict[str, str]:
         """``{required signal: "; closest: --rename ..."}`` for the required signals ``info`` lacks,
         from its variables of that causality whose names are no contract signal."""
-        hints: dict[str, str] = {}
+        keys = {p.name: p.key for causality in ("input", "output") for p in info.ports(causality).values()}
+        return {signal: (f"; closest: {rename_option(info, own, signal)}" if own != signal else
+                         f"; the FMU's {own} is renamed to {keys[own]!r}: drop that rename")
+                for signal, own in self._closest_for_missing(info, role).items()}
+
+    def _closest_for_missing(self, info: ComponentInfo, role: str) -> dict[str, str]:
+        """``{required signal: own name}``: the closest variable of the same causality, whose name
+        is no contract signal, for each required signal that ``info`` lacks."""
+        out: dict[str, str] = {}
         for causality in ("input", "output"):
             missing = [s for s in contract.required(role) if s.causality_for(role) == causality
                        and info.variable(s.name) is None]
             spare = [candidate(info, p) for p in info.ports(causality).values() if not contract.is_signal(p.key)]
-            if not missing or not spare:
-                continue
-            keys = {p.name: p.key for p in info.ports(causality).values()}
-            for own, names in assign(spare, missing, alternatives=0).items():
-                hints[names[0]] = (f"; closest: {rename_option(info, own, names[0])}" if own != names[0] else
-                                   f"; the FMU's {own} is renamed to {keys[own]!r}: drop that rename")
-        return hints
+            if missing and spare:
+                out.update({names[0]: own for own, names in assign(spare, missing, alternatives=0).items()})
+        return out
 
     def unfed_problems(self, info: ComponentInfo, unfed: Sequence[Port],
                        components: Sequence[ComponentInfo]) -> list[str]:
@@ -108,6 +112,9 @@ class CraneRules(Rules):
             lines.append(f"{port} has no producer while {offered[names[0]]} goes unconsumed: {options[-1]}"
                          + (f" (else {', '.join(names[1:])})" if names[1:] else ""))
         if lines:
+            # the required outputs it lacks too, so that one paste connects the component
+            options += [rename_option(info, own, signal) for signal, own in
+                        self._closest_for_missing(info, role).items() if own != signal] if role else []
             first = next(p for p in own if p.name in chosen)
             lines.append(f"to connect them all: {' '.join(options)}; to keep an input at its start value on "
                          f"purpose: --allow-unconnected {info.name}.{first.name}")

@@ -77,13 +77,19 @@ def test_outputs_alone_mapped_is_refused_with_paste_ready_renames_that_then_run(
     assert not [w for w in err.splitlines() if "no producer" in w and "controller." in w], err
 
 
-def test_nothing_mapped_names_the_closest_output_for_each_voltage(fmus, outsider, tmp_path):
+def test_nothing_mapped_is_refused_with_one_paste_that_maps_both_ways(fmus, outsider, tmp_path):
     code, _, err = run(fmus, outsider, tmp_path / "bare")
     line = error_line(err)
     assert code == 2
     for axis in "xyl":
         assert (f"lacks required output 'u_{axis}' of the contract (role controller); closest: "
                 f"--rename controller.u{axis}=u_{axis}") in line
+    pasted = re.search(r"to connect them all: (.*?); to keep", line).group(1)
+    assert pasted.endswith(" --rename controller.ux=u_x --rename controller.uy=u_y --rename controller.ul=u_l")
+    code, _, err = run(fmus, outsider, tmp_path / "pasted", *shlex.split(pasted))
+    assert code == 0, err
+    metrics = json.loads((tmp_path / "pasted" / "metrics.json").read_text())
+    assert metrics["max_end_of_transition_error_mm"] < 1.0
 
 
 def test_an_input_allowed_unconnected_runs_with_a_note_in_a_scenario_file_too(fmus, outsider, tmp_path):
