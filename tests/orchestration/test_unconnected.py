@@ -13,6 +13,7 @@ from orchestration.cosim.master import Master
 from orchestration.cosim.rules import NO_RULES
 from orchestration.crane.scenarios import paper_case
 from tests.helpers.descriptions import description_fmu
+from tests.helpers.repo import ROOT
 from tests.orchestration.test_contract_rules import PD_ROWS
 
 #: the controller's own names for its inputs and outputs
@@ -102,3 +103,24 @@ def test_an_unfed_input_is_refused_only_while_a_signal_its_role_reads_goes_uncon
     pd = description_fmu(tmp_path, "PD", "controller", keep=PD_ROWS)
     master = Master(paper_case(fmus={**ours, "controller": pd}))
     assert master.warnings[0].startswith("no producer, kept at the start value: planner.theta_x_est")
+
+
+def test_the_messages_quoted_by_the_components_page_are_the_real_ones(tmp_path):
+    """docs/components.md's controller reads pos_x, pos_y and writes voltage_*: its quotes, checked."""
+    ours = {role: description_fmu(tmp_path, f"Our{role.capitalize()}", role) for role in contract.ROLES}
+    theirs = description_fmu(tmp_path, "their_controller", "controller", keep=PD_ROWS,
+                             rename={"x_meas": "pos_x", "y_meas": "pos_y", "u_x": "voltage_x", "u_y": "voltage_y",
+                                     "u_l": "voltage_l"})
+    cfg = paper_case(fmus={**ours, "controller": theirs})
+    page = " ".join((ROOT / "docs" / "components.md").read_text().split())
+    found = problems(cfg)
+    assert ("controller FMU their_controller.fmu lacks required output 'u_x' of the contract (role controller); "
+            "closest: --rename controller.voltage_x=u_x") in found
+    outputs = {"voltage_x": "u_x", "voltage_y": "u_y", "voltage_l": "u_l"}
+    found = problems(replace(cfg, renames={"controller": outputs}))
+    assert found[0] in page and found[-1] in page
+    assert found[0].endswith("--rename controller.pos_x=x_meas (else y_meas)")
+    allowed = Master(replace(cfg, renames={"controller": {**outputs, "pos_y": "y_meas"}},
+                             allow_unconnected=("controller.pos_x",)))
+    assert allowed.warnings[-1].startswith("allowed unconnected, kept at the start value: controller.pos_x = 0.0")
+    assert "allowed unconnected, kept at the start value: controller.pos_x = 0.0" in page
