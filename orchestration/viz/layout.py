@@ -17,8 +17,8 @@ from typing import Any, Optional
 
 import matplotlib.patches as mpatches
 from matplotlib.artist import Artist
+from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
-from matplotlib.layout_engine import ConstrainedLayoutEngine
 from matplotlib.legend import Legend
 from matplotlib.text import Text
 
@@ -26,7 +26,7 @@ from cranefmi import contract
 from orchestration.viz.figure import pyplot
 
 __all__ = ["OWN_FMUS", "AXIS_STYLE", "ZONE_STYLE", "MOTION_STYLE", "HOIST_STYLE", "ZONE_ALPHA", "TIME", "MARGIN",
-           "foreign_fmus", "heading", "new_figure", "zone_patch", "finish"]
+           "foreign_fmus", "heading", "new_figure", "zone_patches", "finish"]
 
 #: the project's own FMU of every role; :func:`foreign_fmus` names the others in the titles
 OWN_FMUS = {"plant": "CranePlant.fmu", "controller": "CraneController.fmu", "planner": "CranePlanner.fmu"}
@@ -73,16 +73,23 @@ def heading(name: str, title: str = "", fmus: Optional[Mapping[str, object]] = N
 
 
 def new_figure(rows: int = 1, cols: int = 1, figsize: tuple[float, float] = (9, 4), **kw: Any) -> tuple[Figure, Any]:
-    """A figure and its grid of axes (always 2D), laid out by matplotlib's constrained layout."""
-    return pyplot.subplots(rows, cols, figsize=figsize, layout="constrained", squeeze=False, **kw)
+    """A figure and its grid of axes (always 2D), laid out by :func:`finish`."""
+    return pyplot.subplots(rows, cols, figsize=figsize, squeeze=False, **kw)
 
 
-def zone_patch(ax: Any, t0: float, t1: float, label: str, colour: str) -> None:
-    """Shade the zone ``label`` from ``t0`` to ``t1`` [s] behind the data (hatched for the hoist's)."""
-    if label in _HOIST_LABELS:
-        ax.axvspan(t0, t1, facecolor=colour, alpha=ZONE_ALPHA, edgecolor=colour, hatch="///", lw=0, zorder=0)
-    else:
-        ax.axvspan(t0, t1, color=colour, alpha=ZONE_ALPHA, lw=0, zorder=0)
+def zone_patches(ax: Any, spans: list[tuple[float, float, str, str]]) -> None:
+    """Shade ``spans`` (``(t0 [s], t1 [s], label, colour)``) behind the data over the axes' height:
+    one collection per zone (gid ``"zone:<label>"``), hatched for the hoist's own zones."""
+    groups: dict[tuple[str, str], list] = {}
+    for t0, t1, label, colour in spans:
+        groups.setdefault((label, colour), []).append([(t0, 0.0), (t0, 1.0), (t1, 1.0), (t1, 0.0)])
+    for (label, colour), boxes in groups.items():
+        hoist = label in _HOIST_LABELS
+        patches = PolyCollection(boxes, transform=ax.get_xaxis_transform(), facecolors=colour, alpha=ZONE_ALPHA,
+                                 edgecolors=colour if hoist else "none", linewidths=0, zorder=0,
+                                 hatch="///" if hoist else None)
+        patches.set_gid(f"zone:{label}")
+        ax.add_collection(patches, autolim=False)
 
 
 def _legend(fig: Figure, shaded: list[str], ncols: int) -> Optional[Legend]:
@@ -126,6 +133,52 @@ def _footnote(fig: Figure, text: Optional[str]) -> Optional[Text]:
     return note
 
 
+#: room [in] for the y tick labels and label left of a panel, the x tick labels and label below
+#: it, the space between panels that share their x axis, and the edges of the figure
+LEFT_IN, BELOW_IN, BETWEEN_IN, EDGE_IN = 0.95, 0.55, 0.16, 0.15
+
+
+def _text_height(fig: Figure, text: Optional[Text], renderer: Any) -> float:
+    """Height [in] of ``text`` (0 if it is None or empty)."""
+    if text is None or not text.get_text():
+        return 0.0
+    return text.get_window_extent(renderer).height / fig.dpi
+
+
+def _place_axes(fig: Figure, bottom: float, renderer: Any) -> None:
+    """Lay the axes out above ``bottom`` (figure fraction) in fixed margins [in]: tick labels and
+    axis labels outside the panels, the title and the panels' own titles above them.  A fixed
+    layout rather than matplotlib's constrained one: it needs no drawing to find the margins,
+    which otherwise costs more than drawing the figure."""
+    width, height = fig.get_size_inches()
+    axes = fig.axes
+    spec = axes[0].get_subplotspec() if axes else None
+    if spec is None:
+        return
+    gridspec = spec.get_gridspec()
+    rows, cols = gridspec.get_geometry()
+    flat = not hasattr(axes[0], "get_zlim")             # a 3D view has its labels inside its box
+    titled = max((_text_height(fig, ax.title, renderer) for ax in axes), default=0.0)
+    title = getattr(fig, "_suptitle", None)
+    if title is not None:                               # its top at the edge, the panels below it
+        title.set_y(1.0 - 0.5 * EDGE_IN / height)
+        title.set_verticalalignment("top")
+    top_in = EDGE_IN + _text_height(fig, title, renderer) + (titled + 0.08 if titled else 0)
+    left_in, below_in = (LEFT_IN, BELOW_IN) if flat else (EDGE_IN, EDGE_IN)
+    tall = height * (1.0 - bottom) - top_in - below_in
+    wide = width - left_in - EDGE_IN
+    between_h = BETWEEN_IN + (titled + 0.08 if titled and rows > 1 and any(ax.get_title() for ax in axes[cols:])
+                              else 0.0)
+    labelled = sum(1 for ax in axes if ax.xaxis.get_label().get_text()) > cols          # x labels inside
+    between_h += BELOW_IN if labelled and rows > 1 else 0.0
+    between_w = LEFT_IN if cols > 1 else 0.0
+    panel_h = (tall - (rows - 1) * between_h) / rows
+    panel_w = (wide - (cols - 1) * between_w) / cols
+    fig.subplots_adjust(left=left_in / width, right=1.0 - EDGE_IN / width, bottom=bottom + below_in / height,
+                        top=1.0 - top_in / height, hspace=between_h / panel_h if rows > 1 else 0.0,
+                        wspace=between_w / panel_w if cols > 1 else 0.0)
+
+
 def finish(fig: Figure, shaded: list[str], footnote: Optional[str] = None, ncols: int = 6) -> None:
     """Legend and footnote below the axes: the footnote at the bottom, the legend above it, and the
     axes (with their labels) laid out above both, so that neither covers any data.
@@ -140,6 +193,4 @@ def finish(fig: Figure, shaded: list[str], footnote: Optional[str] = None, ncols
     if legend is not None:
         legend.set_bbox_to_anchor((0.5, y), transform=fig.transFigure)
         y += legend.get_window_extent(renderer).height / height + 2 * MARGIN
-    engine = fig.get_layout_engine()
-    assert isinstance(engine, ConstrainedLayoutEngine)     # every figure is made with this layout
-    engine.set(rect=(0.0, y, 1.0, 1.0 - y))
+    _place_axes(fig, y, renderer)

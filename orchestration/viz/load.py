@@ -109,7 +109,7 @@ def fig_load_path_3d(s: Signals) -> Figure:
     """The trolley's and the load's paths in 3D, with the goals."""
     r = s.r
     x, y, load = _paths(s)
-    fig = pyplot.figure(figsize=(8, 7), layout="constrained")
+    fig = pyplot.figure(figsize=(8, 7))
     ax = fig.add_subplot(projection="3d")
     ax.plot(*decimate.path(x, y, np.zeros_like(x), cells=500), color="tab:blue", lw=1.6, label="trolley")
     if load is not None:

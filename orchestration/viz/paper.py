@@ -54,7 +54,7 @@ def _tracking(s: Signals, a: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, b
 def fig08(s: Signals) -> Figure:
     """Per axis: actual vs reference, and below it the tracking error that they hide."""
     r = s.r
-    fig = pyplot.figure(figsize=(9, 10), layout="constrained")
+    fig = pyplot.figure(figsize=(9, 10))
     grid = fig.add_gridspec(6, 1, height_ratios=[3, 1.2] * 3)
     axes, first = [], None
     for i, a in enumerate("xyl"):

@@ -26,7 +26,7 @@ from orchestration.analysis import find_transitions
 from orchestration.analysis.rows import held_time, rows_of
 from orchestration.cosim.results import Results
 from orchestration.viz import decimate
-from orchestration.viz.layout import HOIST_STYLE, MOTION_STYLE, TIME, ZONE_STYLE, zone_patch
+from orchestration.viz.layout import HOIST_STYLE, MOTION_STYLE, TIME, ZONE_STYLE, zone_patches
 
 #: the moves fill less than this fraction of the run: the time axes show the moves only
 ZOOM_BELOW = 0.25
@@ -81,6 +81,7 @@ class Signals:
         self.shaded: list[str] = []                     # zone labels drawn, in order
         self.rows = rows_of(results)
         self._window: Optional[tuple[Optional[tuple[float, float]]]] = None
+        self._zoomed: set[int] = set()                  # the axes zoomed to the moves (marked once)
 
     def get(self, name: str) -> Optional[np.ndarray]:
         """The column, or None (noted) if it is not recorded."""
@@ -199,13 +200,16 @@ class Signals:
         """Shade the zones on a time axis, behind the data (the hoist's own zones if ``hoist``),
         and show :meth:`window` of the run."""
         spans = self.hoist_spans() if hoist else self.spans()
-        for t0, t1, label, colour in spans:
-            zone_patch(ax, t0, t1, label, colour)
+        zone_patches(ax, spans)
+        for _, _, label, _ in spans:
             if label not in self.shaded:
                 self.shaded.append(label)
         shown = self.window()
-        if shown is not None:
+        if shown is not None and id(ax) not in self._zoomed:
             ax.set_xlim(*shown)
+            ax.text(1.0, 1.0, f"run goes on to {self.r.time[-1]:g} s ▸", transform=ax.transAxes, ha="right",
+                    va="bottom", fontsize=7, color="0.3")
+            self._zoomed.add(id(ax))
         if not hoist and self.spans() == [] and not self.r.has(column("zone")):
             self.get(column("zone"))
 

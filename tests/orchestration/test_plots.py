@@ -38,6 +38,16 @@ def labels(ax):
     return [line.get_label() for line in ax.lines]
 
 
+def zones(ax):
+    """[(label, t0, t1)] of the zones shaded on ``ax``, in time order."""
+    out = []
+    for coll in ax.collections:
+        gid = coll.get_gid() or ""
+        if gid.startswith("zone:"):
+            out += [(gid[5:], p.vertices[:, 0].min(), p.vertices[:, 0].max()) for p in coll.get_paths()]
+    return sorted(out, key=lambda z: z[1])
+
+
 def footnote(fig):
     return [t.get_text() for t in fig.texts if t is not getattr(fig, "_suptitle", None)]
 
@@ -294,16 +304,16 @@ def test_footnote_stays_clear_of_the_legend():
 def test_zones_are_shaded_on_every_time_plot(file):
     fig = plots.draw(file, results(record()), "(t)")
     for ax in fig.axes:
-        spans = [p for p in ax.patches]
+        shading = zones(ax)
         # the hoist's panels show its own zones: it does not move in this record
-        assert len(spans) == (0 if ax.get_ylabel() in HOIST else 6), (file, ax)      # 2 transitions x 3 zones
-        assert all(p.get_alpha() == layout.ZONE_ALPHA and p.get_zorder() == 0 for p in spans)
-    first = fig.axes[0].patches[0]                             # samples 0-2 accelerate: [t_0, t_3)
-    assert (first.get_x(), first.get_x() + first.get_width()) == pytest.approx((0.0, 3 * H), abs=1e-15)
+        assert len(shading) == (0 if ax.get_ylabel() in HOIST else 6), (file, ax)      # 2 transitions x 3 zones
+        assert all(p.get_alpha() == layout.ZONE_ALPHA and p.get_zorder() == 0 for p in ax.collections)
+    label, t0, t1 = zones(fig.axes[0])[0]                     # samples 0-2 accelerate: [t_0, t_3)
+    assert label == "accelerating" and (t0, t1) == pytest.approx((0.0, 3 * H), abs=1e-15)
     close(fig)
     # without the planner's zones: the transitions found from the reference motion
     fig = plots.draw(file, results(record(), drop=ZONES_COLUMNS), "(t)")
-    assert all(len(ax.patches) == (0 if ax.get_ylabel() in HOIST else 2) for ax in fig.axes)
+    assert all(len(zones(ax)) == (0 if ax.get_ylabel() in HOIST else 2) for ax in fig.axes)
     assert legend(fig)[-1] == "moving (from the reference motion)" and not set(ZONES) & set(legend(fig))
     assert "zones from the reference motion (no planner.zone)" in footnote(fig)[0]
     close(fig)
@@ -312,7 +322,7 @@ def test_zones_are_shaded_on_every_time_plot(file):
 def test_paths_are_not_shaded():
     for file in ("fig_load_path_xy.png", "fig_load_path_3d.png"):
         fig = plots.draw(file, results(record()))
-        assert all(not ax.patches for ax in fig.axes)
+        assert all(not zones(ax) for ax in fig.axes)
         close(fig)
 
 
