@@ -183,6 +183,8 @@ def _run_ssp(args) -> int:
         cfg, name = system.config, system.name
         if args.set:
             cfg = with_parameters(cfg, parse_set(args.set))
+        if args.allow_unconnected:
+            cfg = with_allowed_unconnected(cfg, args.allow_unconnected)
         if args.stop_time is not None:
             cfg = replace(cfg, stop_time=args.stop_time)
         cfg = _recording(args, cfg)
