@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from orchestration.studies.sweep import load_sweep_file, make_tasks
-from tests.helpers.cli import crane
+from tests.helpers.cli import crane, error_line
 from tests.helpers.repo import ROOT
 
 EXAMPLES = ROOT / "examples" / "sweeps"
@@ -64,3 +64,17 @@ def test_paths_in_a_sweep_and_its_scenario_file_are_relative_to_each_file(tmp_pa
     spec = load_sweep_file(Path("../studies/sweep.toml"))
     assert spec.base.components["plant"] == Path(plant).resolve()
     assert spec.base.components["controller"] == (tmp_path / "fmus" / "MyController.fmu").resolve()
+
+
+def test_runs_must_be_a_positive_number(tmp_path):
+    code, _, err = crane("sweep", "--config", SHIPPED[0], "--runs", 0, "--out", tmp_path / "out", cwd=ROOT)
+    assert code == 2 and error_line(err) == "--runs must be at least 1; got 0"
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_range_that_breaks_eq43_is_refused_by_the_command_before_any_run(tmp_path):
+    path = tmp_path / "wide.toml"
+    path.write_text((EXAMPLES / "parameter_study.toml").read_text().replace("[0.12, 0.21]", "[0.15, 0.30]"))
+    code, out, err = crane("sweep", "--config", path, "--out", tmp_path / "out", cwd=ROOT)
+    assert code == 2 and "breaks eq. (43)" in error_line(err) and "drawn runs would be refused" in err
+    assert out == "" and not (tmp_path / "out").exists()
