@@ -219,8 +219,9 @@ class Signals:
         if not rows.thinned:
             return None
         of = f" of {rows.steps}" if rows.steps else ""
-        return (f"thinned record: every {rows.every}th step{of} ({rows.every * rows.h:g} s), "
-                "min/max per pixel column")
+        n = rows.every
+        suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+        return f"thinned record: every {n}{suffix} step{of} ({n * rows.h:g} s), min/max per pixel column"
 
     def footnote(self) -> Optional[str]:
         """What the figure did without (the encoders it drew instead, the columns not recorded, the
