@@ -75,7 +75,7 @@ def main(argv=None) -> int:
             ratio = m["wall"] / m["stepping"]
             within = ratio <= TARGETS[kind]
             ok &= within
-            rows = "every step" if m["every"] == 1 else f"every {m['every']}th step"
+            rows = "every step" if m["every"] == 1 else f"every {m['every']}-th step"
             print(f"{kind}: {m['steps']} steps stepped in {m['stepping']:.2f} s wall ({m['stepping_cpu']:.2f} s CPU, "
                   f"with the recording); 9 figures from {m['rows']} rows ({rows}) in {m['wall']:.2f} s wall, "
                   f"{m['cpu']:.2f} s CPU: {ratio:.2f} x the stepping by the wall clock, "

@@ -35,6 +35,7 @@ def _run(script: str, *args: str) -> str:
     ("bench_libcosim.py", ("--repeat", "1"), ["libcosim / our master, Gauss-Seidel"]),
     ("bench_long_run.py", ("--steps", "6000", "--base", "600"), ["6000 steps: peak RSS", "-> ok"]),
     ("bench_animate.py", ("--fps", "2", "--speed", "8"), ["within the limits"]),
+    ("bench_figures.py", ("--fmus", "{folder}", "--no-long", "--repeat", "1"), ["short: 5400 steps", "9 figures from"]),
     ("bench_realtime.py", ("--factor", "50", "--steps", "600"), ["lateness p99", "wall time"]),
 ])
 def test_the_bench_runs_and_prints_its_figures(fmus, script, args, printed):
