@@ -31,13 +31,13 @@ _LABELS = {"x": "travelling x [m]", "y": "traversing y [m]", "l": "rope length l
 def panels(s: Signals, lines: list[tuple[np.ndarray, np.ndarray, str, str, str]],
            figsize: tuple[float, float] = (9, 0.0)) -> tuple[Figure, list[Axes]]:
     """One panel per line, over a shared time axis: ``(time [s], values, label, axis, ylabel)``,
-    each in its axis' style (:data:`~orchestration.viz.layout.AXIS_STYLE`), so that lines of the
-    same size never hide each other; returns the figure and its axes."""
+    each in its axis' colour (:data:`~orchestration.viz.layout.AXIS_STYLE`), solid, so that lines
+    of the same size never hide each other; returns the figure and its axes."""
     height = figsize[1] or 1.0 + 2.1 * len(lines)
     fig, grid = new_figure(len(lines), 1, figsize=(figsize[0], height), sharex=True)
     axes = list(grid[:, 0])
     for i, (ax, (t, values, label, axis, ylabel)) in enumerate(zip(axes, lines)):
-        s.plot(ax, t, values, lw=1.0, label=label, **AXIS_STYLE[axis])
+        s.plot(ax, t, values, lw=1.0, label=label, **{**AXIS_STYLE[axis], "ls": "-"})    # alone: solid
         s.over_time(ax, ylabel, xlabel=i == len(lines) - 1, hoist=axis == "l")
     return fig, axes
 

@@ -328,14 +328,16 @@ def test_paths_are_not_shaded():
 
 @pytest.mark.parametrize("file", ["fig09_voltages.png", "fig10_observer_errors.png", "fig11_swing.png",
                                   "fig13_tracking_error.png", "fig_swing_amplitude.png"])
-def test_axes_have_distinct_colours_and_styles(file):
+def test_signals_that_coincide_get_a_panel_each(file):
+    """x and y (equal on the symmetric moves) never share an axes; each axis keeps its colour."""
     fig = plots.draw(file, results(record()))
-    for ax in fig.axes:
-        lines = [line for line in ax.lines if not line.get_label().startswith("_")]
-        if file == "fig09_voltages.png":
-            lines = lines[:3]
-        assert len({line.get_color() for line in lines}) == len(lines)
-        assert len({line.get_linestyle() for line in lines}) == len(lines)
+    data = [[line for line in ax.lines if not line.get_label().startswith(("_", "±"))] for ax in fig.axes]
+    assert all(len(lines) == 1 for lines in data), file
+    labels_ = [lines[0].get_label() for lines in data]
+    assert len(set(labels_)) == len(labels_) >= 2
+    for (line,), label in zip(data, labels_):
+        axis = "l" if "_l" in label else ("y" if "_y" in label else "x")
+        assert line.get_color() == layout.AXIS_STYLE[axis]["color"], (file, label)
     close(fig)
 
 
