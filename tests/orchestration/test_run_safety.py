@@ -160,7 +160,11 @@ def test_a_real_sigint_to_a_crane_process(fmus, tmp_path):
     while not (lock.exists() and lock.read_text().strip() == str(proc.pid)):
         assert time.monotonic() < deadline and proc.poll() is None
         time.sleep(0.02)
-    time.sleep(0.5)                      # into the stepping: 60 000 steps take several seconds
+    # into the stepping, however loaded the machine: the recorder's file appears with its first
+    # window of rows (60 000 steps take several seconds more)
+    while not (out / ".results.csv.tmp").exists():
+        assert time.monotonic() < deadline and proc.poll() is None
+        time.sleep(0.02)
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr
