@@ -79,7 +79,7 @@ def test_the_tracking_error_compares_the_same_sample(records):
     assert tracking_error(bare, rows_of(bare), c("x_ref"), csv[c("x")])[2] == "reference one step behind"
 
 
-@pytest.mark.parametrize("file", TIME_PLOTS)
+@pytest.mark.parametrize("file", TIME_PLOTS + ["fig_load_path_xy.png"])
 def test_thinned_figures_draw_the_runs_own_data(records, file):
     full = plots.draw(file, records["full"], "(t)")
     want = extremes(full)
