@@ -171,7 +171,9 @@ def _place_axes(fig: Figure, bottom: float, renderer: Any) -> None:
                               else 0.0)
     labelled = sum(1 for ax in axes if ax.xaxis.get_label().get_text()) > cols          # x labels inside
     between_h += BELOW_IN if labelled and rows > 1 else 0.0
-    between_w = LEFT_IN if cols > 1 else 0.0
+    # y labels beside the first column only (shared y axes): the columns stand close together
+    inner = [ax for ax in axes if (ax.get_subplotspec() or spec).colspan.start > 0]
+    between_w = 0.0 if cols == 1 else (LEFT_IN if any(ax.get_ylabel() for ax in inner) else 0.3)
     panel_h = (tall - (rows - 1) * between_h) / rows
     panel_w = (wide - (cols - 1) * between_w) / cols
     fig.subplots_adjust(left=left_in / width, right=1.0 - EDGE_IN / width, bottom=bottom + below_in / height,

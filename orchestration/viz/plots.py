@@ -171,28 +171,32 @@ def with_run_step(results: Results, metrics: Path) -> Results:
 
 
 def compare_swing(runs: dict[str, Results], path: Path) -> Path:
-    """Fig. 11 across scenarios: one panel per (trajectory, scenario); the encoder angles for a
-    run without the true ones, no lines for a run with neither."""
+    """Fig. 11 across scenarios: for each run (trajectory, scenario) a panel of theta_x above one of
+    theta_y (they coincide on the symmetric moves); the encoder angles for a run without the true
+    ones, no lines for a run with neither."""
     keys = list(runs)
-    fig, axes = new_figure(2, 3, figsize=(13, 6.5), sharey=True)
+    fig, axes = new_figure(4, 3, figsize=(13, 9), sharex=True, sharey=True)
     shaded: list[str] = []
-    for ax, key in zip(axes.flat, keys):
+    for n, key in enumerate(keys[:6]):
         r = runs[key]
         s = Signals(r)
-        for a in "xy":
+        row, col = 2 * (n // 3), n % 3
+        for q, a in enumerate("xy"):
+            ax = axes[row + q, col]
             theta = next((c for c in true_or_encoder(f"theta_{a}") if r.has(c)), None)
-            if theta is None:
-                continue
-            encoder = theta != column(f"theta_{a}")
-            ax.plot(r.time, np.degrees(r[theta]), lw=0.9, label=f"theta_{a}" + (" (encoder)" if encoder else ""),
-                    **AXIS_STYLE[a])
-        s.shade(ax)
+            if theta is not None:
+                encoder = theta != column(f"theta_{a}")
+                s.plot(ax, r.time, np.degrees(r[theta]), lw=0.9, label=f"theta_{a}" + (" (encoder)" if encoder else ""),
+                       **{**AXIS_STYLE[a], "ls": "-"})
+            s.shade(ax)
+            ax.grid(True)
+            if col == 0:
+                ax.set_ylabel(f"theta_{a} [deg]")
         shaded += [label for label in s.shaded if label not in shaded]
-        ax.set_title(key, fontsize="medium")
-        ax.grid(True)
+        thinned = s.thinned(short=True)
+        axes[row, col].set_title(key + (f" ({thinned})" if thinned else ""), fontsize="medium")
+    for ax in axes[-1, :]:
         ax.set_xlabel(TIME)
-    for ax in axes[:, 0]:
-        ax.set_ylabel("swing angle [deg]")
     fig.suptitle("Load swing by scenario")
     if runs:
         finish(fig, shaded, ncols=6)

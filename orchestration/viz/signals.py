@@ -213,14 +213,16 @@ class Signals:
         if not hoist and self.spans() == [] and not self.r.has(column("zone")):
             self.get(column("zone"))
 
-    def thinned(self) -> Optional[str]:
-        """The title's line for a thinned record (every n-th step), else None."""
+    def thinned(self, short: bool = False) -> Optional[str]:
+        """The title's line for a thinned record (every n-th step; ``short``: just that), else None."""
         rows = self.rows
         if not rows.thinned:
             return None
         of = f" of {rows.steps}" if rows.steps else ""
         n = rows.every
         suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+        if short:
+            return f"thinned: every {n}{suffix} step"
         return f"thinned record: every {n}{suffix} step{of} ({n * rows.h:g} s), min/max per pixel column"
 
     def footnote(self) -> Optional[str]:

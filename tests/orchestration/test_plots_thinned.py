@@ -174,3 +174,24 @@ def test_mark_thinned_only_whole_multiples():
     assert mark_thinned(r, 0.03).meta.get("decimated") is None           # 0.1 s is no whole multiple of 0.03 s
     assert mark_thinned(r, 0.1).meta.get("decimated") is None            # every step
     assert mark_thinned(r, 0.01, 100).meta["decimated"] == {"every": 10, "steps": 100}
+
+
+def test_the_scenario_comparison_draws_x_and_y_apart(records, tmp_path, monkeypatch):
+    """Fig. 11 by scenario: theta_x above theta_y for each run, a thinned run named so, its extremes kept."""
+    drawn = {}
+
+    def keep(fig, path):
+        drawn["fig"] = fig
+        return tmp_path / "kept.png"
+
+    monkeypatch.setattr(plots, "stage_png", keep)
+    runs = {"full": records["full"], "thinned": records["csv"]}
+    plots.compare_swing(runs, tmp_path / "fig11_swing_by_scenario.png")
+    fig = drawn["fig"]
+    grid = fig.axes
+    assert [line.get_label() for line in grid[0].lines] == ["theta_x"]          # row 0: theta_x of run 1
+    assert [line.get_label() for line in grid[3].lines] == ["theta_y"]          # row 1: theta_y of run 1
+    assert grid[0].get_title() == "full" and grid[1].get_title() == "thinned (thinned: every 10th step)"
+    full_y = np.degrees(records["full"][c("theta_y")])
+    assert grid[3].lines[0].get_ydata().max() == full_y.max()                   # min/max per pixel column
+    pyplot.close(fig)
