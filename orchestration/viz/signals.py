@@ -207,8 +207,8 @@ class Signals:
         shown = self.window()
         if shown is not None and id(ax) not in self._zoomed:
             ax.set_xlim(*shown)
-            ax.text(1.0, 1.0, f"run goes on to {self.r.time[-1]:g} s ▸", transform=ax.transAxes, ha="right",
-                    va="bottom", fontsize=7, color="0.3")
+            ax.text(0.995, 0.96, f"run goes on to {self.r.time[-1]:g} s ▸", transform=ax.transAxes, ha="right",
+                    va="top", fontsize=7, color="0.25", bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
             self._zoomed.add(id(ax))
         if not hoist and self.spans() == [] and not self.r.has(column("zone")):
             self.get(column("zone"))
