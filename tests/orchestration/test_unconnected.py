@@ -12,6 +12,7 @@ from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.master import Master
 from orchestration.cosim.rules import NO_RULES
 from orchestration.crane.scenarios import paper_case
+from tests.helpers.cli import crane, error_line
 from tests.helpers.descriptions import description_fmu
 from tests.helpers.repo import ROOT
 from tests.orchestration.test_contract_rules import PD_ROWS
@@ -124,3 +125,18 @@ def test_the_messages_quoted_by_the_components_page_are_the_real_ones(tmp_path):
                              allow_unconnected=("controller.pos_x",)))
     assert allowed.warnings[-1].startswith("allowed unconnected, kept at the start value: controller.pos_x = 0.0")
     assert "allowed unconnected, kept at the start value: controller.pos_x = 0.0" in page
+
+
+def test_an_ssp_run_takes_allowed_inputs_too(fmus, tmp_path):
+    """An SSP's connections are its author's: nothing is refused, and an allowed input is noted."""
+    ssp = tmp_path / "crane.ssp"
+    code, _, err = crane("export-ssp", "--out", ssp, "--fmu-dir", fmus["plant"].parent)
+    assert code == 0, err
+    code, _, err = crane("run", "--ssp", ssp, "--no-figures", "--stop-time", "0.5", "--out", tmp_path / "run",
+                         "--allow-unconnected", "plant.f_wind_x")
+    assert code == 0, err
+    assert "crane: warning: allowed unconnected, kept at the start value: plant.f_wind_x = 0" in err
+    code, _, err = crane("run", "--ssp", ssp, "--no-figures", "--stop-time", "0.5", "--out", tmp_path / "bad",
+                         "--allow-unconnected", "plant.f_wnd_x")
+    assert code == 2 and error_line(err) == ("allowed unconnected input plant.f_wnd_x does not exist (no such "
+                                             "component input) (did you mean 'plant.f_wind_x' or 'plant.f_wind_y'?)")
