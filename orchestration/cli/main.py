@@ -59,8 +59,10 @@ def _cmd_build(args) -> int:
     else:
         # the builder (pythonfmu's) is dev-time: only `crane build` loads it
         from orchestration.build.fmus import build_all
+        from orchestration.build.fmus3 import build_all3
 
-        paths = build_all(out)
+        # the FMI 2.0 builds in <fmu-dir>, the FMI 3.0 builds of the same FMUs in <fmu-dir>/fmi3
+        paths = build_all(out) + build_all3(out)
     for path in paths:
         print(path)
     return 0
@@ -264,7 +266,7 @@ def make_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="crane", description="3D overhead crane co-simulation "
                                      "(Khatamianfar & Savkin 2019) with FMI 2.0 FMUs", epilog=EXIT_CODES_HELP)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    b = sub.add_parser("build", help="build the project's FMUs into ./fmus of the current folder (or --fmu-dir)")
+    b = sub.add_parser("build", help="build the project's FMUs into ./fmus of the current folder (or --fmu-dir), their FMI 3.0 builds into its fmi3/")
     b.add_argument("--fmu-dir", "--out", dest="fmu_dir", metavar="DIR",
                    help="folder to write the FMUs to (default: ./fmus of the current folder, or $CRANE_FMU_DIR)")
     b.add_argument("--examples", action="store_true",

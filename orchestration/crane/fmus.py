@@ -6,7 +6,9 @@ FMUs of a default system; :mod:`orchestration.build` builds exactly these.
 
 Where the FMUs are
     ``./fmus`` of the current folder, unless a caller names another folder (the command line's
-    ``--fmu-dir``) or the environment variable ``CRANE_FMU_DIR`` is set.
+    ``--fmu-dir``) or the environment variable ``CRANE_FMU_DIR`` is set.  The FMI 3.0 builds of
+    the same entries are in its subfolder ``fmi3/``, under the same file names
+    (:func:`fmi3_dir`): ``--fmu-dir fmus/fmi3`` runs a system of FMI 3.0 FMUs only.
 """
 from __future__ import annotations
 
@@ -15,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Optional
 
-__all__ = ["FmuEntry", "CATALOGUE", "ROLE_KEYS", "fmu_dir", "fmu_path", "fmu_paths"]
+__all__ = ["FmuEntry", "CATALOGUE", "ROLE_KEYS", "FMI3_FOLDER", "fmu_dir", "fmi3_dir", "fmu_path", "fmu_paths"]
 
 
 @dataclass(frozen=True)
@@ -59,6 +61,15 @@ def fmu_dir(folder: Optional[str | Path] = None) -> Path:
     if folder is not None:
         return Path(folder)
     return Path(os.environ.get("CRANE_FMU_DIR") or "fmus")
+
+
+#: the subfolder of :func:`fmu_dir` holding the FMI 3.0 builds
+FMI3_FOLDER = "fmi3"
+
+
+def fmi3_dir(folder: Optional[str | Path] = None) -> Path:
+    """The folder of the FMI 3.0 builds: ``fmi3/`` in :func:`fmu_dir` (``folder``)."""
+    return fmu_dir(folder) / FMI3_FOLDER
 
 
 def fmu_path(key: str, folder: Optional[str | Path] = None) -> Path:

@@ -1,0 +1,193 @@
+/*
+ * FMI 3.0 co-simulation pass-through that reports a model's refusal as fmi3Error.
+ *
+ * pythonfmu3's binary answers fmi3OK after any Python call that returned, whatever the model
+ * logged, and fmi3Fatal after a Python exception, having released the Python instance: any
+ * further call on it crashes the host.  The project's slaves therefore never raise into
+ * pythonfmu3: they refuse a bad parameter, input or state by logging the reason with status
+ * fmi3Error and returning.  This library sits in front of the pythonfmu3 binary (loaded from the
+ * same folder, file name INNER_LIBRARY), forwards every call, and returns fmi3Error from any call
+ * on an instance during which that instance logged an fmi3Error.
+ *
+ * The host's instance handle is a Wrapper: the inner instance, the host's environment and
+ * logger, and the flag "an error was logged during the current call".  The inner instance logs
+ * through shim_logger with the Wrapper as its environment.  Only the hand-written functions are
+ * here (loading, logging, the instantiation and freeing of an instance); the build appends one
+ * forwarding function per remaining FMI 3.0 function, generated from fmi3FunctionTypes.h
+ * (orchestration/build/shim3.py), each of them
+ *
+ *     fmi3Status fmi3X(fmi3Instance instance, ...) -- begin_call, inner fmi3X, end_call.
+ *
+ * Unlike the FMI 2.0 shim it does not start Python in a host that has none: pythonfmu3's binary
+ * needs the importing process's interpreter.
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <pthread.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi3Functions.h"
+
+#ifndef INNER_LIBRARY
+#error "compile with -DINNER_LIBRARY=\"<file name of the pythonfmu3 binary>\""
+#endif
+
+typedef struct {
+    fmi3Instance inner;
+    fmi3InstanceEnvironment host_environment;
+    fmi3LogMessageCallback host_logger;
+    int error_logged;                  /* an fmi3Error was logged during the current call */
+} Wrapper;
+
+static void *inner_handle = NULL;
+static pthread_once_t inner_once = PTHREAD_ONCE_INIT;
+static char load_error[2048] = "";     /* why the model library could not be loaded */
+
+/* the folder of this binary (binaries/x86_64-linux/ of the extracted FMU), with its final slash */
+static int own_folder(char *dir, size_t size) {
+    Dl_info info;
+    if (!dladdr((void *)&own_folder, &info) || !info.dli_fname) return 0;
+    const char *slash = strrchr(info.dli_fname, '/');
+    size_t len = slash ? (size_t)(slash - info.dli_fname + 1) : 0;
+    if (len + 1 > size) return 0;
+    memcpy(dir, info.dli_fname, len);
+    dir[len] = '\0';
+    return 1;
+}
+
+/* pythonfmu3's binary, like pythonfmu's, cannot be unloaded and frees its interpreter state
+ * twice at process exit (its C++ globals first, then its __attribute__((destructor))), in freed
+ * memory.  An exit handler registered once the binary is loaded runs before both: it releases
+ * the state through the binary's own finalizePythonInterpreter, and the destructors find nothing
+ * left to free (the FMI 2.0 shim's release_inner_state_at_exit says more). */
+static void (*inner_finalize)(void) = NULL;
+
+static void finalize_inner_at_exit(void) {
+    if (inner_finalize) inner_finalize();
+    inner_finalize = NULL;
+}
+
+static void load_inner(void) {
+    char path[4096];
+    if (!own_folder(path, sizeof(path))) {
+        snprintf(load_error, sizeof(load_error), "cannot locate this binary");
+        return;
+    }
+    if (strlen(path) + strlen(INNER_LIBRARY) + 1 > sizeof(path)) {
+        snprintf(load_error, sizeof(load_error), "the path of the model library is too long");
+        return;
+    }
+    strcat(path, INNER_LIBRARY);
+    inner_handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!inner_handle) {
+        snprintf(load_error, sizeof(load_error), "%s", dlerror());
+        return;
+    }
+    inner_finalize = (void (*)(void))dlsym(inner_handle, "finalizePythonInterpreter");
+    if (inner_finalize && atexit(finalize_inner_at_exit) != 0) inner_finalize = NULL;
+}
+
+static void *inner_symbol(const char *name) {
+    pthread_once(&inner_once, load_inner);
+    return inner_handle ? dlsym(inner_handle, name) : NULL;
+}
+
+static void shim_logger(fmi3InstanceEnvironment environment, fmi3Status status, fmi3String category,
+                        fmi3String message) {
+    Wrapper *w = (Wrapper *)environment;
+    if (!w) return;
+    if (status == fmi3Error) w->error_logged = 1;
+    if (w->host_logger) w->host_logger(w->host_environment, status, category, message);
+}
+
+static void begin_call(Wrapper *w) { w->error_logged = 0; }
+
+/* the inner status, or fmi3Error where it said less and the model logged an error */
+static fmi3Status end_call(Wrapper *w, fmi3Status status) {
+    if (w->error_logged && status < fmi3Error) status = fmi3Error;
+    w->error_logged = 0;
+    return status;
+}
+
+static void log_to(fmi3InstanceEnvironment environment, fmi3LogMessageCallback logger, fmi3Status status,
+                   const char *format, ...) {
+    char message[2600];
+    va_list args;
+    if (!logger) return;
+    va_start(args, format);
+    vsnprintf(message, sizeof(message), format, args);
+    va_end(args);
+    logger(environment, status, "logStatusError", message);
+}
+
+const char *fmi3GetVersion(void) { return fmi3Version; }
+
+fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
+                                         fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                         fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
+                                         const fmi3ValueReference requiredIntermediateVariables[],
+                                         size_t nRequiredIntermediateVariables,
+                                         fmi3InstanceEnvironment instanceEnvironment,
+                                         fmi3LogMessageCallback logMessage,
+                                         fmi3IntermediateUpdateCallback intermediateUpdate) {
+    fmi3InstantiateCoSimulationTYPE *instantiate =
+        (fmi3InstantiateCoSimulationTYPE *)inner_symbol("fmi3InstantiateCoSimulation");
+    if (!instantiate) {
+        log_to(instanceEnvironment, logMessage, fmi3Fatal, "cannot load the model library %s: %s",
+               INNER_LIBRARY, load_error[0] ? load_error : "fmi3InstantiateCoSimulation not found");
+        return NULL;
+    }
+    Wrapper *w = (Wrapper *)calloc(1, sizeof(Wrapper));
+    if (!w) return NULL;
+    w->host_environment = instanceEnvironment;
+    w->host_logger = logMessage;
+    w->inner = instantiate(instanceName, instantiationToken, resourcePath, visible, loggingOn, eventModeUsed,
+                           earlyReturnAllowed, requiredIntermediateVariables, nRequiredIntermediateVariables,
+                           (fmi3InstanceEnvironment)w, shim_logger, intermediateUpdate);
+    if (!w->inner) {
+        free(w);
+        return NULL;
+    }
+    return (fmi3Instance)w;
+}
+
+fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+                                          fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                          fmi3InstanceEnvironment instanceEnvironment,
+                                          fmi3LogMessageCallback logMessage) {
+    (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn;
+    log_to(instanceEnvironment, logMessage, fmi3Error, "%s: this FMU is a co-simulation FMU only", instanceName);
+    return NULL;
+}
+
+fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
+                                               fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+                                               fmi3InstanceEnvironment instanceEnvironment,
+                                               fmi3LogMessageCallback logMessage,
+                                               fmi3ClockUpdateCallback clockUpdate,
+                                               fmi3LockPreemptionCallback lockPreemption,
+                                               fmi3UnlockPreemptionCallback unlockPreemption) {
+    (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn;
+    (void)clockUpdate; (void)lockPreemption; (void)unlockPreemption;
+    log_to(instanceEnvironment, logMessage, fmi3Error, "%s: this FMU is a co-simulation FMU only", instanceName);
+    return NULL;
+}
+
+void fmi3FreeInstance(fmi3Instance instance) {
+    Wrapper *w = (Wrapper *)instance;
+    fmi3FreeInstanceTYPE *free_instance = (fmi3FreeInstanceTYPE *)inner_symbol("fmi3FreeInstance");
+    if (!w) return;
+    if (free_instance && w->inner) free_instance(w->inner);
+    free(w);
+}
+
+/* the forwarding functions the build generates: FORWARD(name) begins them */
+#define FORWARD_PROLOGUE(name)                                                      \
+    static name##TYPE *inner = NULL;                                                \
+    Wrapper *w = (Wrapper *)instance;                                               \
+    if (!inner) inner = (name##TYPE *)inner_symbol(#name);                          \
+    if (!w || !inner) return fmi3Error;                                             \
+    begin_call(w)
