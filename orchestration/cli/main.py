@@ -58,8 +58,7 @@ def _cmd_build(args) -> int:
         paths = build_examples(out / "examples")
     else:
         # the builder (pythonfmu's) is dev-time: only `crane build` loads it
-        from orchestration.build.fmus import build_all
-        from orchestration.build.fmus3 import build_all3
+        from orchestration.build import build_all, build_all3
 
         # the FMI 2.0 builds in <fmu-dir>, the FMI 3.0 builds of the same FMUs in <fmu-dir>/fmi3
         paths = build_all(out) + build_all3(out)

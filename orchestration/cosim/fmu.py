@@ -3,7 +3,9 @@
 The public wrapper every part of the project uses to hold an FMU instance: the master and
 its stepper, the libcosim engine's initialization preflight, the FMU tests and the
 benchmarks.  It is a thin layer over fmpy's ``FMU2Slave`` (the ctypes functions of the
-binary), as FMPy's own simulate functions are.
+binary), as FMPy's own simulate functions are, or over ``FMU3Slave`` for an FMI 3.0
+co-simulation FMU: the same methods then make the FMI 3.0 calls
+(:mod:`orchestration.cosim.fmi3`).
 
 Two ways in:
 
@@ -29,9 +31,11 @@ from fmpy.fmi2 import (
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
 )
+from fmpy.fmi3 import FMU3Slave
 
 from orchestration.cosim.archive import safe_extract
 from orchestration.cosim.errors import SimulationError
+from orchestration.cosim.fmi3 import C_TYPES3, GETTERS, SETTERS, LoopFunctions, is_fmi3, loop_functions, normalized
 
 #: FMI 2.0 status codes
 OK, WARNING, DISCARD, ERROR, FATAL = range(5)
@@ -57,7 +61,10 @@ class FmuInstance:
     def __init__(self, path, name: str = "instance", model_description=None, instantiate: bool = True):
         self.path = Path(path)
         self.name = name
-        self.md = model_description if model_description is not None else read_model_description(str(path))
+        self.md = normalized(model_description if model_description is not None
+                             else read_model_description(str(path)))
+        #: an FMI 3.0 FMU (else FMI 2.0)
+        self.fmi3 = is_fmi3(self.md)
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.messages: list[tuple[int, str]] = []
         self.unzip_dir = safe_extract(self.path)
@@ -65,20 +72,28 @@ class FmuInstance:
         def logger(_env, _instance, status, _category, message):
             self.messages.append((status, message.decode("utf-8", "replace")))
 
+        def logger3(_env, status, _category, message):
+            self.messages.append((status, message.decode("utf-8", "replace")))
+
+        self._logger3 = logger3
         self._callbacks = fmi2CallbackFunctions()
         self._callbacks.logger = fmi2CallbackLoggerTYPE(logger)
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=str(self.unzip_dir),
-                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        slave = FMU3Slave if self.fmi3 else FMU2Slave
+        self.fmu = slave(guid=self.md.guid, unzipDirectory=str(self.unzip_dir),
+                         modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
         self.instantiated = False
         if instantiate:
             self.instantiate()
 
     # -- the binary ---------------------------------------------------------------------------
     def instantiate(self) -> None:
-        """fmi2Instantiate with logging on (fmpy's exception if the FMU refuses)."""
-        self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        """fmi2Instantiate (fmi3InstantiateCoSimulation) with logging on (fmpy's exception if the FMU refuses)."""
+        if self.fmi3:
+            self.fmu.instantiate(loggingOn=True, logMessage=self._logger3)
+        else:
+            self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
         self.instantiated = True
 
     @property
@@ -125,6 +140,11 @@ class FmuInstance:
     def write(self, var: Any, value: float | int | bool, t: float) -> None:
         """Set one variable (an fmpy ScalarVariable) to an already typed value."""
         vr = (ctypes.c_uint * 1)(var.valueReference)
+        if self.fmi3:
+            name = SETTERS[var.type]
+            buf3 = (C_TYPES3[var.type] * 1)(value)
+            self.check(self.function(name)(self.component, vr, 1, buf3, 1), f"{name}({var.name})", t)
+            return
         kind = "Integer" if var.type == "Enumeration" else var.type
         buf = (_C_TYPES[var.type] * 1)(int(value) if kind in ("Integer", "Boolean") else value)
         self.check(self.function(f"fmi2Set{kind}")(self.component, vr, 1, buf), f"fmi2Set{kind}({var.name})", t)
@@ -132,6 +152,11 @@ class FmuInstance:
     def read(self, var: Any, t: float) -> float | int | bool:
         """The value of one variable (an fmpy ScalarVariable)."""
         vr = (ctypes.c_uint * 1)(var.valueReference)
+        if self.fmi3:
+            name = GETTERS[var.type]
+            buf3 = (C_TYPES3[var.type] * 1)()
+            self.check(self.function(name)(self.component, vr, 1, buf3, 1), f"{name}({var.name})", t)
+            return buf3[0]
         kind = "Integer" if var.type == "Enumeration" else var.type
         buf = (_C_TYPES[var.type] * 1)()
         self.check(self.function(f"fmi2Get{kind}")(self.component, vr, 1, buf), f"fmi2Get{kind}({var.name})", t)
@@ -145,7 +170,10 @@ class FmuInstance:
         """Set variables by name (fmpy's exception if the FMU refuses)."""
         for name, value in values.items():
             kind = self.variables[name].type
-            if kind == "Real":
+            if self.fmi3:
+                setter = {"Real": self.fmu.setFloat64, "Integer": self.fmu.setInt32, "Boolean": self.fmu.setBoolean}
+                setter[kind]([self.vr(name)], [value])
+            elif kind == "Real":
                 self.fmu.setReal([self.vr(name)], [float(value)])
             elif kind in ("Integer", "Enumeration"):
                 self.fmu.setInteger([self.vr(name)], [int(value)])
@@ -155,20 +183,48 @@ class FmuInstance:
     def get(self, name: str) -> float | int | bool:
         """The value of a variable by name."""
         kind = self.variables[name].type
+        if self.fmi3:
+            return {"Real": self.fmu.getFloat64, "Integer": self.fmu.getInt32,
+                    "Boolean": self.fmu.getBoolean}[kind]([self.vr(name)])[0]
         getter = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger, "Enumeration": self.fmu.getInteger,
                   "Boolean": self.fmu.getBoolean}[kind]
         return getter([self.vr(name)])[0]
 
     def get_many(self, names: Iterable[str]) -> list[float]:
         """The values of several Real variables by name."""
-        return self.fmu.getReal([self.vr(n) for n in names])
+        get = self.fmu.getFloat64 if self.fmi3 else self.fmu.getReal
+        return get([self.vr(n) for n in names])
 
     def initialize(self, start_time: float = 0.0, **params: float | int | bool) -> None:
         """Set up the experiment, set ``params`` in initialization mode, and leave it."""
-        self.fmu.setupExperiment(startTime=start_time)
-        self.fmu.enterInitializationMode()
+        if self.fmi3:
+            self.fmu.enterInitializationMode(startTime=start_time)
+        else:
+            self.fmu.setupExperiment(startTime=start_time)
+            self.fmu.enterInitializationMode()
         self.set(**params)
         self.fmu.exitInitializationMode()
+
+    # -- a master's life cycle: SimulationError naming component, time and message -------------
+    def enter_initialization(self, t0: float) -> None:
+        """Set up an experiment starting at ``t0`` (no stop time, no tolerance) and enter initialization mode."""
+        if self.fmi3:
+            self.call("fmi3EnterInitializationMode", t0, 0, 0.0, t0, 0, 0.0)
+        else:
+            self.call("fmi2SetupExperiment", t0, 0, 0.0, t0, 0, 0.0)
+            self.call("fmi2EnterInitializationMode", t0)
+
+    def exit_initialization(self, t0: float) -> None:
+        """Leave initialization mode (into step mode, for FMI 3.0)."""
+        self.call("fmi3ExitInitializationMode" if self.fmi3 else "fmi2ExitInitializationMode", t0)
+
+    def loop_functions(self) -> LoopFunctions:
+        """(set Real, get Real, get Integer, get Boolean, doStep) for the step loop, of the FMI 2.0 shape
+        (:func:`orchestration.cosim.fmi3.loop_functions`)."""
+        return loop_functions(self.dll, self.fmi3, self._terminated)
+
+    def _terminated(self, t: float) -> None:
+        self.messages.append((ERROR, f"t = {t:.6g} s: fmi3DoStep asked to terminate the simulation"))
 
     def status_of(self, function: str, *args: Any) -> int:
         """Call a method of the fmpy FMU object and return its FMI status (no raise)."""
@@ -188,7 +244,7 @@ class FmuInstance:
         :class:`SimulationError` at time ``t`` if the FMU refuses.
         """
         self.messages.clear()
-        self.call("fmi2Reset", t)
+        self.call("fmi3Reset" if self.fmi3 else "fmi2Reset", t)
 
     # -- the end ---------------------------------------------------------------------------------
     def close(self) -> None:
@@ -196,8 +252,9 @@ class FmuInstance:
         try:
             if self.instantiated:
                 try:
-                    self.function("fmi2Terminate")(self.component)
-                    self.function("fmi2FreeInstance")(self.component)
+                    version = "fmi3" if self.fmi3 else "fmi2"
+                    self.function(f"{version}Terminate")(self.component)
+                    self.function(f"{version}FreeInstance")(self.component)
                 finally:
                     self.instantiated = False
                     self.fmu.freeLibrary()

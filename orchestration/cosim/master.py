@@ -234,8 +234,7 @@ class Master:
         by_name = {c.name: c for c in components}
         for c in components:
             inst = c.instance
-            inst.call("fmi2SetupExperiment", t0, 0, 0.0, t0, 0, 0.0)
-            inst.call("fmi2EnterInitializationMode", t0)
+            inst.enter_initialization(t0)
             values = dict(self.parameters.get(c.name, {}))
             for src, out, dst, param in self.init_links:
                 if dst == c.name and param not in values:
@@ -244,7 +243,7 @@ class Master:
             for name, value in values.items():
                 var = c.info.variable(name)
                 inst.write(var, coerce(var, value, f"{c.name}.{name}"), t0)
-            inst.call("fmi2ExitInitializationMode", t0)
+            inst.exit_initialization(t0)
 
 
 class Session:

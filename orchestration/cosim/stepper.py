@@ -15,7 +15,6 @@ signal), and a hook that is None costs nothing.
 """
 from __future__ import annotations
 
-import ctypes
 from dataclasses import dataclass
 from typing import Any, Callable, Optional
 
@@ -26,14 +25,6 @@ from orchestration.cosim.errors import ConfigError, Interrupted
 from orchestration.cosim.fmu import FmuInstance
 from orchestration.cosim.plan import SCHEDULE_CHUNK, InputPlan, RowBuffer
 from orchestration.cosim.system import ComponentInfo, Connection
-
-# ctypes prototypes of the calls in the step loop, with plain addresses for every array: a
-# Python int is the cheapest argument ctypes converts, and it lets the FMUs write their
-# outputs straight into the results array (no copy per step).  PYFUNCTYPE keeps the GIL
-# across the call: the master is single-threaded, and a pythonfmu FMU would take it back
-# at once anyway (measured: 3 us per step less than releasing it).
-_GET_SET = ctypes.PYFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p)
-_DO_STEP = ctypes.PYFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
 
 #: one step of every component: ``step(k, t_k, p)`` with ``p`` the row holding the state before it
 StepFunction = Callable[[int, float, int], None]
@@ -183,25 +174,26 @@ class Stepper:
         as (function, component, value references, count, address in row 0, bytes per row,
         name), the zero-width ones left out."""
         rec, plan, insts = self.buffer, self.inputs, self.instances
-        dlls = [inst.instance.dll for inst in insts]
-        set_real = [_GET_SET(("fmi2SetReal", d)) for d in dlls]
+        # the FMI 2.0 FMUs' own functions; an FMI 3.0 FMU's wrapped to the same shape
+        functions = [inst.instance.loop_functions() for inst in insts]
+        set_real = [f[0] for f in functions]
         comps = [inst.instance.component for inst in insts]
         real_base, real_row = rec.real.ctypes.data, 8 * rec.real.shape[1]
         disc_base, disc_row = rec.discrete.ctypes.data, 4 * rec.discrete.shape[1]
         calls = []
-        for i, (dll, comp) in enumerate(zip(dlls, comps)):
+        for i, ((_set, get_real, get_integer, get_boolean, do_step), comp) in enumerate(zip(functions, comps)):
             sets = tuple((set_real[i], comp, dst, count, off + (real_row if (not self.jacobi) and s < i else 0))
                          for dst, count, s, off in plan.groups[i])
             at = disc_base + 4 * rec.disc_offsets[i]
             gets = tuple(call for call in (
-                (_GET_SET(("fmi2GetReal", dll)), comp, rec.out_vr[i], rec.widths[i],
+                (get_real, comp, rec.out_vr[i], rec.widths[i],
                  real_base + 8 * rec.offsets[i], real_row, "fmi2GetReal"),
-                (_GET_SET(("fmi2GetInteger", dll)), comp, rec.int_vr[i], rec.n_int[i], at, disc_row,
+                (get_integer, comp, rec.int_vr[i], rec.n_int[i], at, disc_row,
                  "fmi2GetInteger"),
-                (_GET_SET(("fmi2GetBoolean", dll)), comp, rec.bool_vr[i], rec.n_bool[i], at + 4 * rec.n_int[i],
+                (get_boolean, comp, rec.bool_vr[i], rec.n_bool[i], at + 4 * rec.n_int[i],
                  disc_row, "fmi2GetBoolean"),
             ) if call[3])
-            calls.append((i, insts[i].instance, sets, _DO_STEP(("fmi2DoStep", dll)), comp, gets,
+            calls.append((i, insts[i].instance, sets, do_step, comp, gets,
                           plan.scheduled[i] is not None))
         return tuple(calls), set_real, comps
 

@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Iterable, Mapping, Optional
 from fmpy import read_model_description
 
 from orchestration.cosim.errors import ConfigError
+from orchestration.cosim.fmi3 import normalized
 from orchestration.cosim.rules import NO_RULES, Rules
 
 if TYPE_CHECKING:
@@ -146,7 +147,7 @@ def _description(path: str, mtime_ns: int, size: int) -> ModelDescription:
     A sweep validates the same three FMUs for every run: the key (path, modification time,
     size) reads a rebuilt FMU anew.  The description is shared, so nobody may change it.
     """
-    return read_model_description(path, validate=False)
+    return normalized(read_model_description(path, validate=False))
 
 
 def load_component(name: str, path: str | Path, role: Optional[str] = None) -> ComponentInfo:
@@ -159,8 +160,8 @@ def load_component(name: str, path: str | Path, role: Optional[str] = None) -> C
         md = _description(str(path.resolve()), stat.st_mtime_ns, stat.st_size)
     except Exception as err:
         raise ConfigError(f"{name}: {path} is not a readable FMU ({err})") from None
-    if md.fmiVersion != "2.0" or md.coSimulation is None:
-        raise ConfigError(f"{name}: {path} is not an FMI 2.0 co-simulation FMU")
+    if md.fmiVersion not in ("2.0", "3.0") or md.coSimulation is None:
+        raise ConfigError(f"{name}: {path} is not an FMI 2.0 or 3.0 co-simulation FMU")
     return ComponentInfo(name, path, md, role)
 
 
