@@ -90,13 +90,14 @@ def _start_text(spec: Variable, value: Any) -> str:
     return repr(float(value)) if spec.type == "Real" else str(int(value))
 
 
-def complete_fmi3_description(root: Element, table: Sequence[Variable], generation_tool: str,
+def complete_fmi3_description(root: Element, table: Sequence[Variable], starts: Sequence[Any], generation_tool: str,
                               co_simulation: dict[str, str]) -> Element:
     """Complete pythonfmu3's ``fmiModelDescription`` ``root`` from ``table``, in place; returns it.
 
     No time stamp (reproducible builds), ``generationTool``, the CoSimulation capabilities
     ``co_simulation``, the UnitDefinitions of the units used, each variable's unit, inclusive
-    bounds and exact start value, and every Output's ``dependencies`` (the inputs of its row's
+    bounds and exact start value (``starts``, by row: the values the slave holds before
+    initialization, as the FMI 2.0 build declares them), and every Output's ``dependencies`` (the inputs of its row's
     ``depends_on``, none by default: it changes only in doStep).
     """
     cs, variables = root.find("CoSimulation"), root.find("ModelVariables")
@@ -109,6 +110,7 @@ def complete_fmi3_description(root: Element, table: Sequence[Variable], generati
         cs.set(name, value)
     _write_units(root, cs, table)
     by_name = {v.name: v for v in table}
+    row_of = {v.name: i for i, v in enumerate(table)}
     vr_of = {}
     for node in variables:
         if node.get("causality") == "independent":
@@ -128,7 +130,7 @@ def complete_fmi3_description(root: Element, table: Sequence[Variable], generati
                 node.set("max", repr(float(hi)) if spec.type == "Real" else str(int(hi)))
         if "start" in node.attrib:
             node.attrib.pop("start")
-            node.set("start", _start_text(spec, spec.start))
+            node.set("start", _start_text(spec, starts[row_of[spec.name]]))
     _write_dependencies(structure, by_name, vr_of)
     return root
 
@@ -261,5 +263,5 @@ class Fmi3Table:
     # -- the model description ----------------------------------------------------------------
     def to_xml(self, model_options: Optional[dict[str, str]] = None) -> Element:
         root = Fmi3SlaveBase.to_xml(self, model_options if model_options is not None else {})  # type: ignore[arg-type]
-        return complete_fmi3_description(root, self.VARIABLES,  # type: ignore[attr-defined]
+        return complete_fmi3_description(root, self.VARIABLES, self.values,  # type: ignore[attr-defined]
                                          f"crane-cosim {__version__} (pythonfmu3)", self.CO_SIMULATION)

@@ -232,7 +232,8 @@ class FmuInstance:
             result = getattr(self.fmu, function)(*args)
         except FMICallException as err:
             return err.status
-        return OK if result is None or isinstance(result, (list, bytes)) else int(result)
+        # (fmpy returns the values of a get, and FMI 3.0 doStep's outputs, on success)
+        return OK if result is None or isinstance(result, (list, tuple, bytes)) else int(result)
 
     # -- reuse -----------------------------------------------------------------------------------
     def reset(self, t: float = 0.0) -> None:

@@ -1,0 +1,68 @@
+"""The FMI 2.0 builds' error semantics in FMI 3.0: a refusal is fmi3Error with a log line, never a lost instance."""
+import pytest
+
+from orchestration.cosim.fmu import ERROR, OK, FmuInstance
+
+
+@pytest.fixture
+def controller3(build3):
+    inst = FmuInstance(build3("controller"), "controller")
+    yield inst
+    inst.close()
+
+
+def test_a_parameter_out_of_range_is_refused_naming_it_and_its_range(controller3):
+    inst = controller3
+    inst.enter_initialization(0.0)
+    assert inst.status_of("setFloat64", [inst.vr("T_s")], [-0.01]) == ERROR
+    assert inst.last_message() == "T_s = -0.01 is outside its valid range (0, inf) s"
+    assert inst.get("T_s") == 0.01                     # not stored
+    assert inst.status_of("setFloat64", [inst.vr("T_s")], [0.02]) == OK
+    inst.exit_initialization(0.0)
+    assert inst.get("T_s") == 0.02
+
+
+def test_a_refused_step_changes_nothing_and_the_instance_goes_on(controller3):
+    inst = controller3
+    inst.initialize(0.0)
+    inst.set(theta_x_meas=2.0)                         # outside (-pi/2, pi/2): stored, refused at the step
+    assert inst.status_of("doStep", 0.0, 0.01) == ERROR
+    assert inst.last_message().startswith("t = 0 s: doStep refused, nothing changed: theta_x_meas = 2 is outside "
+                                          "its valid range (-pi/2, pi/2) rad")
+    inst.set(theta_x_meas=0.0, x_ref=0.1)
+    assert inst.status_of("doStep", 0.0, 0.01) == OK
+    assert inst.get("u_x") == 24.0                     # clipped at u_max: the step ran
+
+
+def test_a_step_the_model_refuses_puts_it_in_error_until_a_reset(controller3):
+    inst = controller3
+    inst.initialize(0.0)
+    assert inst.status_of("doStep", 0.0, 0.015) == ERROR
+    assert "not a whole multiple of the sampling time T_s = 0.01 s" in inst.last_message()
+    assert inst.status_of("doStep", 0.0, 0.01) == ERROR
+    assert inst.last_message().startswith("instance is in error since: t = 0 s:")
+    inst.reset()
+    inst.initialize(0.0)
+    assert inst.status_of("doStep", 0.0, 0.01) == OK
+
+
+@pytest.mark.parametrize("call, args", [("getFloat64", ([10_000],)), ("getInt64", ([0],)),
+                                        ("setInt32", ([0], [1])), ("getBoolean", ([0],))])
+def test_a_wrong_reference_or_type_is_an_error_not_an_exception_in_the_host(controller3, call, args):
+    inst = controller3
+    inst.initialize(0.0)
+    assert inst.status_of(call, *args) == ERROR
+    assert inst.errors()                                # a line saying why
+    assert inst.status_of("doStep", 0.0, 0.01) == OK    # the Python instance is still there
+
+
+def test_a_logged_error_reaches_the_host_with_logging_off(build3):
+    inst = FmuInstance(build3("plant"), "plant", instantiate=False)
+    try:
+        inst.fmu.instantiate(loggingOn=False, logMessage=inst._logger3)
+        inst.instantiated = True
+        inst.enter_initialization(0.0)
+        assert inst.status_of("setFloat64", [inst.vr("m")], [-1.0]) == ERROR
+        assert "m = -1 is outside its valid range" in inst.last_message()
+    finally:
+        inst.close()
