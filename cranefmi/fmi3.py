@@ -179,7 +179,6 @@ class Fmi3Table:
     slave's method of the same job.
     """
 
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=0.01)
     log_categories = Fmi3SlaveBase.log_categories
     #: the CoSimulation capabilities, as the FMI 2.0 build declares them
     CO_SIMULATION = {"needsExecutionTool": "true", "canHandleVariableCommunicationStepSize": "true",
@@ -199,7 +198,8 @@ class Fmi3Table:
         self.copyright = None
         # FMI 3.0 wants exactly one independent variable; it comes after the table's rows, so
         # that every row keeps its index as value reference.  Its value is the host's own
-        # communication point: a get of it is refused, naming it (it is not one of the Reals).
+        # communication point: a get of it is refused, naming it (it is not one of the Reals); a
+        # set of it before initialization is the start time (see _set_start_time).
         self.time_vr = len(table)
         self.register_variable(Float64("time", causality=Fmi3Causality.independent,
                                        variability=Fmi3Variability.continuous, unit="s",
@@ -239,7 +239,17 @@ class Fmi3Table:
         return self.get_real(vrs)  # type: ignore[attr-defined]
 
     def set_float64(self, vrs: Sequence[int], values: Sequence[float]) -> Any:
+        if vrs and vrs[0] == self.time_vr:
+            return self._set_start_time(vrs, values)
         return self.set_real(vrs, values)  # type: ignore[attr-defined]
+
+    def _set_start_time(self, vrs: Sequence[int], values: Sequence[float]) -> None:
+        """The experiment's start time, which pythonfmu3 does not pass on: the status shim sets it
+        as the independent variable's value at fmi3EnterInitializationMode (a host may not)."""
+        if len(vrs) != 1 or len(values) != 1 or self._initialized:  # type: ignore[attr-defined]
+            self._error("time is the independent variable: a host cannot set it")  # type: ignore[attr-defined]
+            return
+        self.setup_experiment(values[0])  # type: ignore[attr-defined]
 
     def get_int32(self, vrs: Sequence[int]) -> list[int]:
         return self.get_integer(vrs)  # type: ignore[attr-defined]
@@ -255,13 +265,17 @@ class Fmi3Table:
     set_string = _refused("String")
 
     def enter_initialization_mode(self) -> None:
-        """Nothing to do: pythonfmu3 passes the start time to ``setup_experiment`` just before."""
+        """Nothing to do: the start time came just before (:meth:`_set_start_time`)."""
 
     def terminate(self) -> None:
         """Nothing to do: the instance keeps its state until it is freed or reset."""
 
     # -- the model description ----------------------------------------------------------------
     def to_xml(self, model_options: Optional[dict[str, str]] = None) -> Element:
+        # the FMI 2.0 slave's default experiment, a class attribute (as pythonfmu reads it)
+        fmi2 = getattr(type(self), "default_experiment", None)
+        self.default_experiment = None if fmi2 is None else DefaultExperiment(
+            fmi2.start_time, fmi2.stop_time, fmi2.step_size, getattr(fmi2, "tolerance", None))
         root = Fmi3SlaveBase.to_xml(self, model_options if model_options is not None else {})  # type: ignore[arg-type]
         return complete_fmi3_description(root, self.VARIABLES, self.values,  # type: ignore[attr-defined]
                                          f"crane-cosim {__version__} (pythonfmu3)", self.CO_SIMULATION)

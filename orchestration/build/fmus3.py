@@ -24,6 +24,7 @@ import tempfile
 import zipfile
 from pathlib import Path
 from typing import Iterable, Optional
+from xml.etree import ElementTree
 
 import pythonfmu3
 from pythonfmu3.builder import FmuBuilder as Fmu3Builder
@@ -108,7 +109,8 @@ def _finish_archive3(raw: Path, dest: Path, model_name: str, work: Path) -> None
     if linux_binary in entries and sys.platform.startswith("linux"):
         entries[f"binaries/{_PLATFORM}/{inner_name}"] = entries.pop(linux_binary)
         try:
-            entries[linux_binary] = compile_shim3(model_name, inner_name, work).read_bytes()
+            time_vr = _independent_vr(entries["modelDescription.xml"])
+            entries[linux_binary] = compile_shim3(model_name, inner_name, time_vr, work).read_bytes()
         except ShimError as err:
             raise BuildError(str(err)) from None
     with zipfile.ZipFile(dest, "w", compression=zipfile.ZIP_DEFLATED) as out:
@@ -117,6 +119,15 @@ def _finish_archive3(raw: Path, dest: Path, model_name: str, work: Path) -> None
             info.compress_type = zipfile.ZIP_DEFLATED
             info.external_attr = 0o644 << 16
             out.writestr(info, entries[name])
+
+
+def _independent_vr(model_description: bytes) -> int:
+    """The value reference of the independent variable of a model description."""
+    found = [v.get("valueReference") for v in ElementTree.fromstring(model_description).iterfind("ModelVariables/*")
+             if v.get("causality") == "independent"]
+    if len(found) != 1 or found[0] is None:
+        raise BuildError("the model description does not declare exactly one independent variable")
+    return int(found[0])
 
 
 def build_all3(out_dir: Optional[Path] = None, keys: Optional[Iterable[str]] = None) -> list[Path]:

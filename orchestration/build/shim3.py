@@ -21,7 +21,7 @@ HEADERS = Path(fmpy.__file__).parent / "c-code"
 SHIM3_SOURCE = Path(__file__).resolve().parent / "native" / "fmi3_status_shim.c"
 #: the functions the hand-written part defines
 _HAND_WRITTEN = {"fmi3GetVersion", "fmi3InstantiateModelExchange", "fmi3InstantiateCoSimulation",
-                 "fmi3InstantiateScheduledExecution", "fmi3FreeInstance"}
+                 "fmi3InstantiateScheduledExecution", "fmi3FreeInstance", "fmi3EnterInitializationMode"}
 _TYPEDEF = re.compile(r"typedef\s+(\w+)\s+(fmi3\w+)TYPE\s*\((.*?)\);", re.S)
 
 
@@ -63,15 +63,19 @@ def forwarding_source(header: Path = HEADERS / "fmi3FunctionTypes.h") -> str:
     return "\n".join(functions)
 
 
-def compile_shim3(model_name: str, inner_name: str, work: Path) -> Path:
-    """Compile the FMI 3.0 status shim of ``model_name`` for Linux into ``work``; returns the library."""
+def compile_shim3(model_name: str, inner_name: str, time_vr: int, work: Path) -> Path:
+    """Compile the FMI 3.0 status shim of ``model_name`` for Linux into ``work``; returns the library.
+
+    ``time_vr`` is the value reference of the FMU's independent variable, through which the shim
+    hands the start time of fmi3EnterInitializationMode to the slave.
+    """
     source = work / f"{model_name}_fmi3_shim.c"
     source.write_text(SHIM3_SOURCE.read_text() + "\n/* generated from fmi3FunctionTypes.h */\n"
                       + forwarding_source())
     out = work / f"{model_name}.so"
     cc = os.environ.get("CC", "cc")
     cmd = [cc, "-shared", "-fPIC", "-O2", "-std=c99", f"-I{HEADERS}", f'-DINNER_LIBRARY="{inner_name}"',
-           str(source), "-o", str(out), "-ldl", "-lpthread"]
+           f"-DSTART_TIME_VR={int(time_vr)}u", str(source), "-o", str(out), "-ldl", "-lpthread"]
     try:
         subprocess.run(cmd, check=True, capture_output=True, text=True)
     except FileNotFoundError:

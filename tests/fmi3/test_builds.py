@@ -62,3 +62,11 @@ def test_a_changed_table_changes_the_token():
     rows = table("controller")
     assert instantiation_token("CraneController", rows) != instantiation_token("CraneController", rows[:-1])
     assert instantiation_token("CraneController", rows) == instantiation_token("CraneController", tuple(rows))
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_the_default_experiment_is_the_fmi2_builds(build, build3, key):
+    two = read_model_description(str(build(key))).defaultExperiment
+    three = read_model_description(str(build3(key))).defaultExperiment
+    attributes = ("startTime", "stopTime", "stepSize", "tolerance")
+    assert [getattr(three, a) for a in attributes] == [getattr(two, a) for a in attributes]

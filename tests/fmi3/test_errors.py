@@ -66,3 +66,35 @@ def test_a_logged_error_reaches_the_host_with_logging_off(build3):
         assert "m = -1 is outside its valid range" in inst.last_message()
     finally:
         inst.close()
+
+
+def test_the_start_time_reaches_the_model(build, build3):
+    """pythonfmu3 drops fmi3EnterInitializationMode's start time; the shim hands it over.
+
+    The plant's encoders freeze in a fault window given in absolute time: started at t0 = 1 s
+    inside the window, both builds hold the same readings, which a start at 0 would not.
+    """
+    fault = dict(sensor_fault=1, sensor_fault_start=1.0, sensor_fault_end=1.05, x0=0.05)
+    readings = {}
+    for version, path in (("2", build("plant")), ("3", build3("plant"))):
+        inst = FmuInstance(path, "plant")
+        try:
+            inst.initialize(1.0, **fault)
+            inst.set(u_x=5.0)
+            rows = []
+            for k in range(8):
+                assert inst.status_of("doStep", 1.0 + 0.01 * k, 0.01) == OK
+                rows.append((inst.get("x"), inst.get("x_meas")))
+            readings[version] = rows
+        finally:
+            inst.close()
+    assert readings["3"] == readings["2"]
+    assert readings["2"][0][1] == readings["2"][3][1] != readings["2"][7][1]   # held in the window only
+
+
+def test_a_host_cannot_set_the_independent_variable(controller3):
+    inst = controller3
+    inst.initialize(0.0)
+    time_vr = inst.variables["time"].valueReference
+    assert inst.status_of("setFloat64", [time_vr], [3.0]) == ERROR
+    assert inst.last_message() == "time is the independent variable: a host cannot set it"

@@ -12,7 +12,8 @@
  * The host's instance handle is a Wrapper: the inner instance, the host's environment and
  * logger, and the flag "an error was logged during the current call".  The inner instance logs
  * through shim_logger with the Wrapper as its environment.  Only the hand-written functions are
- * here (loading, logging, the instantiation and freeing of an instance); the build appends one
+ * here (loading, logging, the instantiation and freeing of an instance, entering initialization
+ * mode with the start time); the build appends one
  * forwarding function per remaining FMI 3.0 function, generated from fmi3FunctionTypes.h
  * (orchestration/build/shim3.py), each of them
  *
@@ -33,6 +34,9 @@
 
 #ifndef INNER_LIBRARY
 #error "compile with -DINNER_LIBRARY=\"<file name of the pythonfmu3 binary>\""
+#endif
+#ifndef START_TIME_VR
+#error "compile with -DSTART_TIME_VR=<value reference of the independent variable>"
 #endif
 
 typedef struct {
@@ -182,6 +186,24 @@ void fmi3FreeInstance(fmi3Instance instance) {
     if (!w) return;
     if (free_instance && w->inner) free_instance(w->inner);
     free(w);
+}
+
+/* pythonfmu3 calls the slave's enter_initialization_mode without the experiment's start time:
+ * it is handed over first as a fmi3SetFloat64 of the independent variable, which the slave takes
+ * as the start time before initialization (cranefmi.fmi3.Fmi3Table.set_float64). */
+fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
+                                       fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
+    static fmi3EnterInitializationModeTYPE *inner = NULL;
+    static fmi3SetFloat64TYPE *set_float64 = NULL;
+    const fmi3ValueReference time_vr = START_TIME_VR;
+    Wrapper *w = (Wrapper *)instance;
+    if (!inner) inner = (fmi3EnterInitializationModeTYPE *)inner_symbol("fmi3EnterInitializationMode");
+    if (!set_float64) set_float64 = (fmi3SetFloat64TYPE *)inner_symbol("fmi3SetFloat64");
+    if (!w || !inner || !set_float64) return fmi3Error;
+    begin_call(w);
+    fmi3Status status = set_float64(w->inner, &time_vr, 1, &startTime, 1);
+    if (status > fmi3Warning || w->error_logged) return end_call(w, status > fmi3Error ? status : fmi3Error);
+    return end_call(w, inner(w->inner, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime));
 }
 
 /* the forwarding functions the build generates: FORWARD(name) begins them */
