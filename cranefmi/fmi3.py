@@ -218,7 +218,7 @@ class Fmi3Table:
     def log(self, msg: str, status: Any = Fmi3Status.ok, category: Optional[str] = None,
             debug: bool = False) -> None:
         """pythonfmu3's log, with the FMI 3.0 status of the same value as ``status``."""
-        Fmi3SlaveBase.log(self, msg, Fmi3Status(int(status)), category, debug)  # type: ignore[arg-type]
+        Fmi3SlaveBase.log(self, msg, Fmi3Status(int(status)), category, debug)
 
     def _check_type(self, vrs: Sequence[int], kind: Any) -> None:
         """The FMI 2.0 slave's type check, by the table's types rather than pythonfmu's classes."""
@@ -228,7 +228,7 @@ class Fmi3Table:
         if wrong:
             fmi3 = {"Integer": "Int32", "Boolean": "Boolean"}[name]
             raise ModelError(f"set{fmi3} of value references that are not {fmi3}: "
-                             f"{self._names(wrong)}")  # type: ignore[attr-defined]
+                             f"{self._names(wrong)}")
 
     def _names(self, vrs: Sequence[int]) -> list:
         table = self.VARIABLES  # type: ignore[attr-defined]
@@ -276,6 +276,6 @@ class Fmi3Table:
         fmi2 = getattr(type(self), "default_experiment", None)
         self.default_experiment = None if fmi2 is None else DefaultExperiment(
             fmi2.start_time, fmi2.stop_time, fmi2.step_size, getattr(fmi2, "tolerance", None))
-        root = Fmi3SlaveBase.to_xml(self, model_options if model_options is not None else {})  # type: ignore[arg-type]
+        root = Fmi3SlaveBase.to_xml(self, model_options if model_options is not None else {})
         return complete_fmi3_description(root, self.VARIABLES, self.values,  # type: ignore[attr-defined]
                                          f"crane-cosim {__version__} (pythonfmu3)", self.CO_SIMULATION)
