@@ -2,7 +2,7 @@
 
 Every entry of :data:`orchestration.crane.fmus.CATALOGUE` is built a second time, from the
 same package, the same variable table and the same slave: the entry script defines the FMI 3.0
-slave as the FMI 2.0 slave class with :class:`cranefmi.fmi3.Fmi3Table` in front and
+slave as the FMI 2.0 slave class with :class:`cranefmi3.Fmi3Table` in front and
 pythonfmu3's ``Fmi3Slave`` behind (pythonfmu3's binary finds the class by that base), so no
 law, name or check is written again.  The FMUs go to ``<fmu dir>/fmi3/``, under the same file
 names as the FMI 2.0 builds (:func:`orchestration.crane.fmus.fmi3_dir`).
@@ -13,6 +13,8 @@ What differs from an FMI 2.0 FMU, and why:
   process share one ``sys.modules``, where the FMI 2.0 entry module ``<model>`` may already be;
 * the modelIdentifier stays the model's name (the binary is ``binaries/x86_64-linux/<model>.so``):
   the status shim (:mod:`orchestration.build.shim3`), with pythonfmu3's binary behind it;
+* it ships :mod:`cranefmi3` (the adaptor, identical in every FMI 3.0 FMU) besides the FMI 2.0
+  build's packages, and pythonfmu3's Python files (its builder's doing);
 * requirements.txt names pythonfmu, which the shared slave imports and this FMU does not ship
   (pythonfmu3 ships its own Python files inside the FMU).
 """
@@ -36,16 +38,25 @@ from orchestration.build.fmus import (
     _normalized,
     declared_requirements,
     imported_distributions,
+    package_folder,
     packages,
 )
 from orchestration.build.shim3 import ShimError, compile_shim3
 from orchestration.crane.fmus import CATALOGUE, FmuEntry, fmi3_dir
 
-__all__ = ["ENTRY_SUFFIX", "entry_script3", "requirements_text3", "build_fmu3", "build_all3"]
+__all__ = ["ENTRY_SUFFIX", "FMI3_PACKAGES", "entry_script3", "packages3", "requirements_text3", "build_fmu3",
+           "build_all3"]
 
 #: the entry module of an FMI 3.0 build is ``<model name><ENTRY_SUFFIX>``
 ENTRY_SUFFIX = "_fmi3"
 _PLATFORM = "x86_64-linux"
+#: shipped in every FMI 3.0 build besides what the FMI 2.0 build ships (identical in each)
+FMI3_PACKAGES = ("cranefmi3",)
+
+
+def packages3(entry: FmuEntry) -> list[Path]:
+    """The package folders one FMI 3.0 FMU ships: the FMI 2.0 build's and :data:`FMI3_PACKAGES`."""
+    return packages(entry) + [package_folder(p) for p in FMI3_PACKAGES]
 
 
 def entry_script3(entry: FmuEntry) -> str:
@@ -53,11 +64,11 @@ def entry_script3(entry: FmuEntry) -> str:
     module, cls = entry.slave.split(":")
     return (f'"""pythonfmu3 entry point of {entry.model_name} (FMI 3.0)."""\n'
             "from pythonfmu3 import Fmi3Slave\n\n"
-            "from cranefmi.fmi3 import Fmi3Table\n"
+            "from cranefmi3 import Fmi3Table\n"
             f"from {module} import {cls} as _Fmi2Slave\n\n\n"
             f"class {entry.model_name}(Fmi3Table, _Fmi2Slave, Fmi3Slave):\n"
             f'    """{entry.model_name} as an FMI 3.0 co-simulation FMU: the FMI 2.0 slave behind '
-            'cranefmi.fmi3.Fmi3Table."""\n')
+            'cranefmi3.Fmi3Table."""\n')
 
 
 def requirements_text3(shipped: list[Path]) -> str:
@@ -76,7 +87,7 @@ def build_fmu3(recipe: FmuEntry, out_dir: Optional[Path] = None) -> Path:
     if not Fmu3Builder.has_binary():
         raise BuildError(f"pythonfmu3 at {Path(pythonfmu3.__file__).parent} has no binary for this platform")
     # imported now from where they live: pythonfmu3's builder puts its staging folder first on sys.path
-    importlib.import_module("cranefmi.fmi3")
+    importlib.import_module("cranefmi3")
     importlib.import_module(recipe.slave.split(":")[0])
     target_dir = fmi3_dir(out_dir)
     target_dir.mkdir(parents=True, exist_ok=True)
@@ -86,7 +97,7 @@ def build_fmu3(recipe: FmuEntry, out_dir: Optional[Path] = None) -> Path:
         stage.mkdir()
         script = stage / f"{recipe.model_name}{ENTRY_SUFFIX}.py"
         script.write_text(entry_script3(recipe))
-        shipped = packages(recipe)
+        shipped = packages3(recipe)
         files = [_copy_package(p, tmp) for p in shipped]
         (stage / "requirements.txt").write_text(requirements_text3(shipped))
         files.append(stage / "requirements.txt")

@@ -13,7 +13,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 
-PACKAGES = ["cranefmi", "crane_plant_fmu", "controller_fmu", "planner_fmu", "shaper_planner_fmu",
+PACKAGES = ["cranefmi", "cranefmi3", "crane_plant_fmu", "controller_fmu", "planner_fmu", "shaper_planner_fmu",
             "lqr_controller_fmu", "orchestration"]
 
 #: packages, modules and folders (paths relative to the checkout) being edited elsewhere: each is

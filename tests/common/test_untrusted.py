@@ -12,7 +12,7 @@ from orchestration.crane.scenarios import load_scenario_file, paper_case
 from tests.helpers.repo import ROOT
 
 #: every package of the project: each FMU's, what the FMUs share, and the orchestration
-PACKAGES = sorted({e.package for e in CATALOGUE.values()} | {"cranefmi", "orchestration"})
+PACKAGES = sorted({e.package for e in CATALOGUE.values()} | {"cranefmi", "cranefmi3", "orchestration"})
 FORBIDDEN = re.compile(r"\beval\(|\bexec\(|\bimport pickle|\bpickle\.|yaml\.load\(|shell=True|\bmarshal\.")
 
 

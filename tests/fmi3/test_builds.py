@@ -1,11 +1,12 @@
 """Every FMI 3.0 build: valid for fmpy, where the catalogue says, and declaring what its FMI 2.0 build declares."""
+import re
 import zipfile
 
 import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from cranefmi.fmi3 import instantiation_token
+from cranefmi3 import instantiation_token
 from orchestration.crane.fmus import CATALOGUE, fmi3_dir
 from tests.helpers.catalogue import KEYS, table
 
@@ -70,3 +71,51 @@ def test_the_default_experiment_is_the_fmi2_builds(build, build3, key):
     three = read_model_description(str(build3(key))).defaultExperiment
     attributes = ("startTime", "stopTime", "stepSize", "tolerance")
     assert [getattr(three, a) for a in attributes] == [getattr(two, a) for a in attributes]
+
+
+def _python_files(path) -> dict[str, bytes]:
+    with zipfile.ZipFile(path) as archive:
+        return {n.removeprefix("resources/"): archive.read(n) for n in archive.namelist()
+                if n.startswith("resources/") and n.endswith(".py")}
+
+
+def test_the_shared_packages_are_identical_in_every_build(build, build3):
+    shared = ("cranefmi/", "cranefmi3/", "pythonfmu3/")
+    contents = [{n: b for n, b in _python_files(build3(key)).items() if n.startswith(shared)} for key in KEYS]
+    assert all(c == contents[0] for c in contents)
+    assert {n.split("/")[0] for n in contents[0]} == {"cranefmi", "cranefmi3", "pythonfmu3"}
+    fmi2 = {n: b for n, b in _python_files(build("plant")).items() if n.startswith("cranefmi/")}
+    assert fmi2 == {n: b for n, b in contents[0].items() if n.startswith("cranefmi/")}
+    assert not any(n.startswith("cranefmi3/") for n in _python_files(build("plant")))
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_it_ships_its_own_packages_and_the_shared_ones_only(build3, key):
+    entry = CATALOGUE[key]
+    tops = {n.split("/")[0].removesuffix(".py") for n in _python_files(build3(key))}
+    assert tops == {entry.package, *entry.extra, "cranefmi", "cranefmi3", "pythonfmu3", f"{entry.model_name}_fmi3"}
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_requirements_list_what_the_code_imports_from_the_host(build3, key):
+    import ast
+    import sys
+
+    sources = _python_files(build3(key))
+    shipped = {n.split("/")[0].removesuffix(".py") for n in sources}
+    imported = set()
+    for name, text in sources.items():
+        if name.startswith("pythonfmu3/"):      # pythonfmu3's builder and deploy tools are never run in the FMU
+            continue
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, ast.Import):
+                imported |= {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                imported.add(node.module.split(".")[0])
+    external = {m for m in imported - shipped if m not in sys.stdlib_module_names and m != "__future__"}
+    with zipfile.ZipFile(build3(key)) as archive:
+        listed = {re.match(r"[A-Za-z0-9][A-Za-z0-9._-]*", line).group()
+                  for line in archive.read("resources/requirements.txt").decode().splitlines()
+                  if line and not line.startswith("#")}
+    assert "pythonfmu" in external
+    assert external == listed

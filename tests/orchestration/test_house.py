@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-PRODUCT = ["cranefmi", "crane_plant_fmu", "controller_fmu", "planner_fmu", "shaper_planner_fmu",
+PRODUCT = ["cranefmi", "cranefmi3", "crane_plant_fmu", "controller_fmu", "planner_fmu", "shaper_planner_fmu",
            "lqr_controller_fmu", "orchestration"]
 MAX_LINES = 500
 

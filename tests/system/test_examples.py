@@ -56,7 +56,7 @@ AT_REST = 1e-12
 #: a rest shorter than this [s] is the sample at a move's start, not a dwell
 MIN_REST = 1.0
 #: top-level packages of this project, which an outsider's script cannot import
-PROJECT_PACKAGES = {"cranefmi", "orchestration", "controller_fmu", "planner_fmu", "crane_plant_fmu", "tests"}
+PROJECT_PACKAGES = {"cranefmi", "cranefmi3", "orchestration", "controller_fmu", "planner_fmu", "crane_plant_fmu", "tests"}
 
 
 @dataclass(frozen=True)

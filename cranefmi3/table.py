@@ -20,7 +20,8 @@ slave's own; this class only changes what differs between the two standards:
   exact start values, no time stamp, the outputs' dependencies and a deterministic
   instantiationToken.
 
-This module imports the standard library, pythonfmu3 and :mod:`cranefmi` only.
+This module imports the standard library, pythonfmu3 and :mod:`cranefmi` only.  It is not part
+of :mod:`cranefmi`, which every FMI 2.0 FMU ships as well: those never import pythonfmu3.
 """
 from __future__ import annotations
 
@@ -35,10 +36,10 @@ from pythonfmu3.enums import Fmi3Status
 from pythonfmu3.fmi3slave import Fmi3SlaveBase
 from pythonfmu3.variables import Boolean, Float64, Int32
 
-from . import __version__
-from .errors import ModelError
-from .units import UNITS
-from .variables import Variable
+from cranefmi import __version__
+from cranefmi.errors import ModelError
+from cranefmi.units import UNITS
+from cranefmi.variables import Variable
 
 __all__ = ["Fmi3Table", "instantiation_token", "pythonfmu3_variable", "complete_fmi3_description"]
 
