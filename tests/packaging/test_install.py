@@ -84,7 +84,8 @@ def test_crane_build_and_run_in_an_empty_folder(installed, tmp_path):
     work = tmp_path / "empty"
     work.mkdir()
     built = _run([bin_dir / "crane", "build"], work, env).stdout.split()
-    assert built == [f"fmus/{entry.file_name}" for entry in CATALOGUE.values()]
+    assert built == ([f"fmus/{entry.file_name}" for entry in CATALOGUE.values()]
+                     + [f"fmus/fmi3/{entry.file_name}" for entry in CATALOGUE.values()])
     # the FMUs ship the installed packages, and the pins of the installed distribution
     with zipfile.ZipFile(work / "fmus" / CATALOGUE["plant"].file_name) as z:
         assert z.read("resources/crane_plant_fmu/model.py") == (site / "crane_plant_fmu" / "model.py").read_bytes()
