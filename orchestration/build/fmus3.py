@@ -60,12 +60,27 @@ def packages3(entry: FmuEntry) -> list[Path]:
 
 
 def entry_script3(entry: FmuEntry) -> str:
-    """The pythonfmu3 entry script of one FMU: the FMI 3.0 class made of its FMI 2.0 slave."""
+    """The pythonfmu3 entry script of one FMU: the FMI 3.0 class made of its FMI 2.0 slave.
+
+    pythonfmu3 0.3.4's binary dereferences a missing module when the entry script fails to
+    import (a host without numpy, another version of the shared packages already imported):
+    the host crashes.  So the script imports nothing of the FMU unguarded; where an import fails,
+    the class is still defined and refuses to be instantiated, which the binary reports as a
+    failed instantiation with the import's message.
+    """
     module, cls = entry.slave.split(":")
     return (f'"""pythonfmu3 entry point of {entry.model_name} (FMI 3.0)."""\n'
             "from pythonfmu3 import Fmi3Slave\n\n"
-            "from cranefmi3 import Fmi3Table\n"
-            f"from {module} import {cls} as _Fmi2Slave\n\n\n"
+            "try:\n"
+            "    from cranefmi3 import Fmi3Table\n"
+            f"    from {module} import {cls} as _Fmi2Slave\n"
+            "except Exception as _error:  # (see orchestration.build.fmus3.entry_script3)\n"
+            f'    _REASON = f"{entry.model_name} cannot start: {{type(_error).__name__}}: {{_error}}"\n\n'
+            "    class Fmi3Table:\n"
+            "        def __init__(self, **kwargs):\n"
+            "            raise ImportError(_REASON)\n\n"
+            "    class _Fmi2Slave:\n"
+            "        pass\n\n\n"
             f"class {entry.model_name}(Fmi3Table, _Fmi2Slave, Fmi3Slave):\n"
             f'    """{entry.model_name} as an FMI 3.0 co-simulation FMU: the FMI 2.0 slave behind '
             'cranefmi3.Fmi3Table."""\n')

@@ -98,3 +98,26 @@ def test_a_host_cannot_set_the_independent_variable(controller3):
     time_vr = inst.variables["time"].valueReference
     assert inst.status_of("setFloat64", [time_vr], [3.0]) == ERROR
     assert inst.last_message() == "time is the independent variable: a host cannot set it"
+
+
+def test_an_fmu_whose_code_cannot_be_imported_fails_to_instantiate_and_the_host_goes_on(build3, tmp_path):
+    """pythonfmu3's binary would crash the host on an entry module that fails to import."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "host.py"
+    script.write_text(
+        "import sys\n"
+        "sys.modules['cranefmi3'] = None      # what a missing or mismatched shared package does\n"
+        "from orchestration.cosim.fmu import FmuInstance\n"
+        f"inst = FmuInstance({str(build3('plant'))!r}, 'plant', instantiate=False)\n"
+        "try:\n"
+        "    inst.instantiate()\n"
+        "except Exception as err:\n"
+        "    print('refused:', err)\n"
+        "print(inst.messages)\n"
+        "inst.close()\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "refused: Failed to instantiate FMU" in done.stdout, done.stdout
+    assert "CranePlant cannot start: ModuleNotFoundError: import of cranefmi3" in done.stdout, done.stdout  # why
