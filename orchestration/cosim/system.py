@@ -25,8 +25,8 @@ from typing import TYPE_CHECKING, Iterable, Mapping, Optional
 
 from fmpy import read_model_description
 
+from orchestration.cosim import fmi3
 from orchestration.cosim.errors import ConfigError
-from orchestration.cosim.fmi3 import normalized
 from orchestration.cosim.rules import NO_RULES, Rules
 
 if TYPE_CHECKING:
@@ -147,7 +147,7 @@ def _description(path: str, mtime_ns: int, size: int) -> ModelDescription:
     A sweep validates the same three FMUs for every run: the key (path, modification time,
     size) reads a rebuilt FMU anew.  The description is shared, so nobody may change it.
     """
-    return normalized(read_model_description(path, validate=False))
+    return fmi3.normalized(read_model_description(path, validate=False))
 
 
 def load_component(name: str, path: str | Path, role: Optional[str] = None) -> ComponentInfo:
