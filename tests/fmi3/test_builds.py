@@ -119,3 +119,11 @@ def test_requirements_list_what_the_code_imports_from_the_host(build3, key):
                   if line and not line.startswith("#")}
     assert "pythonfmu" in external
     assert external == listed
+
+
+def test_the_build_is_reproducible(tmp_path):
+    from orchestration.build.fmus3 import build_fmu3
+
+    first = build_fmu3(CATALOGUE["planner"], tmp_path / "a")
+    second = build_fmu3(CATALOGUE["planner"], tmp_path / "b")
+    assert first.read_bytes() == second.read_bytes()
