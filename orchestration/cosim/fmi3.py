@@ -21,7 +21,7 @@ from typing import Any, Callable
 
 from fmpy.model_description import ModelDescription
 
-__all__ = ["TYPES", "is_fmi3", "normalized", "loop_functions", "C_TYPES3"]
+__all__ = ["TYPES", "is_fmi3", "normalized", "unsupported", "loop_functions", "C_TYPES3"]
 
 #: FMI 3.0 variable type -> the FMI 2.0 type the core reads (the only types it supports)
 TYPES = {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean"}
@@ -56,6 +56,14 @@ def normalized(md: ModelDescription) -> ModelDescription:
         for variable in md.modelVariables:
             variable.type = TYPES.get(variable.type, variable.type)
     return md
+
+
+def unsupported(md: ModelDescription) -> list[str]:
+    """What of an FMI 3.0 model description the core cannot run: its array variables (none for FMI 2.0)."""
+    if not is_fmi3(md):
+        return []
+    return [f"{v.name} is an array ({v.type}), which the master does not support"
+            for v in md.modelVariables if getattr(v, "dimensions", None)]
 
 
 #: (set Real, get Real, get Integer, get Boolean, doStep) of one instance

@@ -162,6 +162,9 @@ def load_component(name: str, path: str | Path, role: Optional[str] = None) -> C
         raise ConfigError(f"{name}: {path} is not a readable FMU ({err})") from None
     if md.fmiVersion not in ("2.0", "3.0") or md.coSimulation is None:
         raise ConfigError(f"{name}: {path} is not an FMI 2.0 or 3.0 co-simulation FMU")
+    problems = fmi3.unsupported(md)
+    if problems:
+        raise ConfigError(f"{name}: {path}: " + "; ".join(problems))
     return ComponentInfo(name, path, md, role)
 
 
