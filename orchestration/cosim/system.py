@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, AbstractSet, Iterable, Mapping, Optional
 
 from fmpy import read_model_description
 
+from orchestration.cosim import fmi3
 from orchestration.cosim.errors import ConfigError
 from orchestration.cosim.names import did_you_mean
 from orchestration.cosim.rules import NO_RULES, Rules
@@ -151,7 +152,7 @@ def _description(path: str, mtime_ns: int, size: int) -> ModelDescription:
     A sweep validates the same three FMUs for every run: the key (path, modification time,
     size) reads a rebuilt FMU anew.  The description is shared, so nobody may change it.
     """
-    return read_model_description(path, validate=False)
+    return fmi3.normalized(read_model_description(path, validate=False))
 
 
 def load_component(name: str, path: str | Path, role: Optional[str] = None) -> ComponentInfo:
@@ -164,8 +165,11 @@ def load_component(name: str, path: str | Path, role: Optional[str] = None) -> C
         md = _description(str(path.resolve()), stat.st_mtime_ns, stat.st_size)
     except Exception as err:
         raise ConfigError(f"{name}: {path} is not a readable FMU ({err})") from None
-    if md.fmiVersion != "2.0" or md.coSimulation is None:
-        raise ConfigError(f"{name}: {path} is not an FMI 2.0 co-simulation FMU")
+    if md.fmiVersion not in ("2.0", "3.0") or md.coSimulation is None:
+        raise ConfigError(f"{name}: {path} is not an FMI 2.0 or 3.0 co-simulation FMU")
+    problems = fmi3.unsupported(md)
+    if problems:
+        raise ConfigError(f"{name}: {path}: " + "; ".join(problems))
     return ComponentInfo(name, path, md, role)
 
 
