@@ -10,6 +10,7 @@ the test that runs them; a command that is neither run here nor listed there fai
 from __future__ import annotations
 
 import json
+import re
 import shlex
 import subprocess
 import sys
@@ -81,3 +82,16 @@ def test_the_commands_of_a_page_run_as_written(page, tmp_path):
     for command in commands(page):
         if command.text not in RUN_ELSEWHERE:
             run_as_written(command, cwd)
+
+
+def test_a_file_shown_in_the_docs_is_the_shipped_file():
+    """A ``toml`` block whose first line names a file of the checkout (``# examples/...``) is that
+    file as it is, so that what a reader copies is what the tests run."""
+    shown = 0
+    for page in pages():
+        for block in re.findall(r"^```toml\n(.*?)^```", page.read_text(), re.S | re.M):
+            first = block.split("\n", 1)[0]
+            if first.startswith("# examples/"):
+                assert (ROOT / first[2:]).read_text() == block, (page.name, first)
+                shown += 1
+    assert shown >= 4          # the scenario file and the three sweeps
