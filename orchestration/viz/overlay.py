@@ -53,6 +53,11 @@ def overlay_signal(r: Results, key: str) -> Optional[tuple[np.ndarray, np.ndarra
     return held_time(r, rows_of(r)), r[name][1:]
 
 
+def _legend_label(label: str, r: Results) -> str:
+    every = rows_of(r).every
+    return label if every == 1 else f"{label} (thinned record: every {every}th step)"
+
+
 def overlay_figure(runs: Mapping[str, Results], path: str | Path, title: str = "") -> Path:
     """The overlay of ``runs`` ({label: Results}, in the legend's order), staged for ``path``;
     returns the staged file."""
@@ -79,10 +84,9 @@ def overlay_figure(runs: Mapping[str, Results], path: str | Path, title: str = "
                 ax.set_title(f"not recorded in {', '.join(lacking)}", fontsize=7, color="tab:red")
     for ax in axes[-1]:
         ax.set_xlabel("time [s]", fontsize=8)
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    if not handles:
-        handles = [Line2D([], [], color=colours[n % len(colours)]) for n in range(len(runs))]
-        labels = list(runs)
+    # one entry per run, whatever the first panel holds; a thinned record says so beside its name
+    handles = [Line2D([], [], color=colours[n % len(colours)]) for n in range(len(runs))]
+    labels = [_legend_label(label, r) for label, r in runs.items()]
     fig.legend(handles, labels, loc="upper center", ncol=min(len(labels), 4), fontsize=8, frameon=False,
                bbox_to_anchor=(0.5, 0.965))
     fig.suptitle(title or f"{len(runs)} runs overlaid: " + ", ".join(runs), fontsize=10)

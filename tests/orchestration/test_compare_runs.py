@@ -99,3 +99,15 @@ def test_the_command_line(tmp_path):
     assert code == 2 and "two or more run folders" in error_line(err)
     code, _, err = crane("compare", a, b, "--coupling", "jacobi", cwd=tmp_path)
     assert code == 2 and "--coupling" in error_line(err)
+
+
+def test_a_thinned_run_says_so_in_the_overlay_s_legend(tmp_path, monkeypatch):
+    from orchestration.viz import overlay
+
+    drawn = []
+    monkeypatch.setattr(overlay, "stage_png", lambda fig, path, **kw: drawn.append(fig) or path)
+    thinned = full()
+    thinned.meta["decimated"] = {"every": 10, "steps": 5400}
+    overlay.overlay_figure({"a": full(), "b": thinned}, tmp_path / "overlay.png")
+    legend = drawn[0].legends[0]
+    assert [t.get_text() for t in legend.get_texts()] == ["a", "b (thinned record: every 10th step)"]
