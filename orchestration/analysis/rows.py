@@ -10,7 +10,10 @@ A thinned record (every n-th step, n > 1: ``--output-interval``, or the decimate
 recorder keeps for the figures) lacks row k+1 beside row k.  Its rows m hold d_ref(m-1),
 v_ref(m-1) and d(t_m); the reference model (24) gives d_ref(m) = d_ref(m-1) + h v_ref(m-1), so
 the error of sample m is ``ref + h v_ref - d`` of the same row, exact when the planner samples
-once per step.  :func:`tracking_error` does either, as the rows allow.
+once per step.  Where a thinned record holds a row's next step beside it (the recorder's copy
+does at every extreme of the tracking error), the error of that row is row m+1's reference
+against row m's plant, as in a record of every step.  :func:`tracking_error` does either, as
+the rows allow.
 """
 from __future__ import annotations
 
@@ -65,14 +68,22 @@ def tracking_error(results: Results, rows: Rows, reference: str, position: np.nd
 
     ``reference``, ``velocity``: the planner's columns (d_ref, v_ref); ``position``: the plant's
     d per row.  ``how`` is ``"same sample"``, or for a thinned record without ``velocity``,
-    ``"reference one step behind"`` (d_ref(m-1) against d(t_m): off by h v_ref).
+    ``"reference one step behind"`` (d_ref(m-1) against d(t_m): off by h v_ref) at the rows
+    whose next step is not beside them.
     """
     t, ref = results.time, results[reference]
     if not rows.thinned:
         return t[:-1], ref[1:] - position[:-1], "same sample"
-    if velocity is not None and results.has(velocity):
-        return t[1:], ref[1:] + rows.h * results[velocity][1:] - position[1:], "same sample"
-    return t[1:], ref[1:] - position[1:], "reference one step behind"
+    model = velocity is not None and results.has(velocity)
+    err = np.full(t.size, np.nan)
+    if velocity is not None and model:
+        err[1:] = ref[1:] + rows.h * results[velocity][1:] - position[1:]
+    else:
+        err[1:] = ref[1:] - position[1:]
+    paired = np.abs(np.diff(t) - rows.h) <= 1e-6 * rows.h        # row m+1 is the step after row m
+    err[:-1] = np.where(paired, ref[1:] - position[:-1], err[:-1])
+    shown = np.r_[paired[:1], np.ones(t.size - 1, dtype=bool)] if t.size else np.zeros(0, dtype=bool)
+    return t[shown], err[shown], "same sample" if model else "reference one step behind"
 
 
 def mark_thinned(results: Results, h: float, steps: Optional[int] = None) -> Results:

@@ -3,6 +3,7 @@
 * :mod:`.files`: a file appears under its name only when it is whole (staged, synced, renamed);
 * :mod:`.folder`: one run per folder (:class:`RunFolder`), results CSV written and read back;
 * :mod:`.recorder`: the rows of a running master streamed into the folder (:class:`Recorder`);
+* :mod:`.extremes`: the copy of a run kept for its figures, every block's extremes in it;
 * :mod:`.identity`: the configuration a folder holds, and its hash (:class:`RunIdentity`);
 * :mod:`.grid`: the CSV's time column, each row's grid point as short as it is exact.
 """

@@ -14,14 +14,16 @@ of the run reaches it, in windows, and it
 * **measures** the run from every row, whatever the output interval
   (:class:`orchestration.analysis.metrics.MetricStream`): :meth:`Recorder.metrics` equals
   ``metrics.compute`` of the whole run.
-* **keeps a copy for the figures** in memory, of at most ``max_figure_rows`` rows (20 000 by
-  default) of every column: rows 0, k, 2k, ... where k is a power of two, doubled (every other
-  kept row dropped) whenever the copy is full.  Uniform striding rather than min/max envelopes:
-  every kept row is one whole step, as in a CSV recorded every k steps, so the columns of a row
-  stay consistent with each other.  The copy ends at the last multiple of k, up to k - 1 steps
-  before the end.  :meth:`Recorder.figure_results` returns it; when k > 1 its
-  ``meta["decimated"]`` is ``{"every": k, "steps": N}`` (N steps in the run) and its
-  ``meta["step_size"]`` is the spacing of its rows, k times the run's step.
+* **keeps a copy for the figures** in memory, of at most ``max_figure_rows`` rows (8 000 by
+  default) of every column (:class:`orchestration.store.extremes.FigureCopy`): every row while
+  they fit, then, per block of k steps (k a power of two, doubled whenever the copy is full),
+  the block's last row and the rows where each column, and each signal the figures derive (the
+  tracking error, the observer's errors, the swing amplitude), is lowest and highest.  Every
+  kept row is one whole step, so a figure computes from it what it computes from every step, and
+  no extreme of a block is lost.  The copy ends with the run's last row.
+  :meth:`Recorder.figure_results` returns it; when k > 1 its ``meta["decimated"]`` is
+  ``{"every": k, "steps": N, "extremes": True}`` (N steps in the run) and its
+  ``meta["step_size"]`` is the blocks' length, k times the run's step.
 
 ``record`` selects the columns by globs over ``<component>.<variable>`` (``fnmatch``, case
 sensitive; a list, or one string of patterns separated by commas), all of them by default; the
@@ -48,10 +50,11 @@ from orchestration.cosim.observers import Observer
 from orchestration.cosim.results import Results
 from orchestration.crane.signals import G
 from orchestration.store import files
+from orchestration.store.extremes import FigureCopy
 from orchestration.store.grid import format_rows, time_digits
 
 #: at most this many rows in the copy kept for the figures
-MAX_FIGURE_ROWS = 20_000
+MAX_FIGURE_ROWS = 8_000
 
 #: an output interval must be a whole multiple of the step size within this relative tolerance
 INTERVAL_TOLERANCE = 1e-9
@@ -106,33 +109,6 @@ def recorded_columns(engine: Engine) -> list[str]:
     return list(engine.columns())
 
 
-class _Decimated:
-    """Rows 0, k, 2k, ... of a stream, at most ``capacity`` of them; k doubles when full."""
-
-    def __init__(self, capacity: int):
-        if capacity < 2:
-            raise ValueError("the figure copy needs room for at least two rows")
-        self.capacity = capacity
-        self.every = 1
-        self.rows: Optional[np.ndarray] = None
-        self.count = 0                       # rows[j] is row j * every
-
-    def add(self, first_row: int, data: np.ndarray) -> None:
-        while True:
-            take = data[(-first_row) % self.every::self.every]
-            if self.count + take.shape[0] <= self.capacity:
-                break
-            half = (self.count + 1) // 2
-            if self.rows is not None:
-                self.rows[:half] = self.rows[0:self.count:2]
-            self.count, self.every = half, 2 * self.every
-        if self.rows is None:
-            # untouched pages cost nothing: a short run never pays for the whole capacity
-            self.rows = np.empty((self.capacity, data.shape[1]))
-        self.rows[self.count:self.count + take.shape[0]] = take
-        self.count += take.shape[0]
-
-
 class Recorder(Observer):
     """An observer of a run: CSV rows every ``output_interval``, metrics of every row, figure copy.
 
@@ -165,7 +141,7 @@ class Recorder(Observer):
         self.selected: Optional[list[str]] = None      # the CSV's columns after time
         self.columns: Optional[list[str]] = None       # every column of the run
         self.stream: Optional[MetricStream] = None
-        self.figure_copy: Optional[_Decimated] = None
+        self.figure_copy: Optional[FigureCopy] = None
         self.file: Optional[TextIO] = None
         self.rows_seen = 0                               # rows received
         self.rows_written = 0                            # rows in the CSV
@@ -199,7 +175,7 @@ class Recorder(Observer):
         self._where = [columns.index(c) for c in self.selected]
         self.stream = MetricStream(columns, self.h, self.g, start_time=self.t0)
         if self.keep_figures:
-            self.figure_copy = _Decimated(self.max_figure_rows)
+            self.figure_copy = FigureCopy(columns, self.max_figure_rows)
         self.file = open(self.tmp, "w")
         self.file.write(",".join(["time"] + self.selected) + "\n")
 
@@ -306,13 +282,17 @@ class Recorder(Observer):
     def figure_results(self, results: Results) -> Results:
         """The copy for the figures as Results (every column; see the module docstring)."""
         copy = self.figure_copy
-        if copy is None or copy.rows is None or self.columns is None:    # _start sets columns before the copy
+        if copy is None or self.columns is None:    # _start sets columns before the copy
             raise ValueError("no copy for the figures was kept")
-        k, count = copy.every, copy.count
+        copy.close()
+        k = copy.every
+        steps, rows = copy.kept()
+        if not steps.size:
+            raise ValueError("no copy for the figures was kept")
         meta = dict(results.meta)
         if k > 1:
             meta["step_size"] = self.h * k
-            meta["decimated"] = {"every": k, "steps": self.rows_seen - 1}
-        return Results(time=self.t0 + self.h * (k * np.arange(count)), columns=list(self.columns),
-                       data=copy.rows[:count], complete=results.complete, wall_time=results.wall_time,
-                       steps=results.steps, error=results.error, meta=meta)
+            meta["decimated"] = {"every": k, "steps": self.rows_seen - 1, "extremes": True}
+        return Results(time=self.t0 + self.h * steps, columns=list(self.columns), data=rows,
+                       complete=results.complete, wall_time=results.wall_time, steps=results.steps,
+                       error=results.error, meta=meta)

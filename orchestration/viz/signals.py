@@ -223,7 +223,8 @@ class Signals:
         suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
         if short:
             return f"thinned: every {n}{suffix} step"
-        return f"thinned record: every {n}{suffix} step{of} ({n * rows.h:g} s), min/max per pixel column"
+        extremes = " and the extremes between" if (self.r.meta.get("decimated") or {}).get("extremes") else ""
+        return f"thinned record: every {n}{suffix} step{of} ({n * rows.h:g} s){extremes}, min/max per pixel column"
 
     def footnote(self) -> Optional[str]:
         """What the figure did without (the encoders it drew instead, the columns not recorded, the

@@ -4,7 +4,8 @@ convention of ``orchestration.analysis.rows``), every extreme kept (min/max per 
 
 The plotted data are read back from the matplotlib Axes: per panel, the lowest and the highest
 value of every line, compared between a full-rate record of fast III and thinned ones (a CSV
-recorded every 10th step, and the recorder's decimated copy for the figures).
+recorded every 10th step, and the recorder's copy for the figures: blocks' extremes, see also
+``test_figure_extremes``).
 """
 import json
 
@@ -33,7 +34,7 @@ def c(name):
 @pytest.fixture(scope="module")
 def records(fmus, tmp_path_factory):
     """fast III: the full-rate Results, its CSV recorded every 10th step read back as ``crane plot``
-    reads it, and the recorder's copy for the figures decimated to every 8th step."""
+    reads it, and the recorder's copy for the figures in 1000 rows (blocks of k steps, their extremes)."""
     tmp = tmp_path_factory.mktemp("thinned")
     cfg = paper_case("fast", "III", fmus=fmus)
     rec = Recorder(tmp / output.RESULTS, cfg.step_size, output_interval=0.1, max_figure_rows=1000)
@@ -59,7 +60,8 @@ def extremes(fig):
 def test_thinned_records_are_recognized(records):
     assert rows_of(records["full"]) == Rows(H, 1, None)
     assert rows_of(records["csv"]) == Rows(pytest.approx(H), 10, 5400)
-    assert rows_of(records["copy"]).every == 8 and rows_of(records["copy"]).h == pytest.approx(H)
+    every = rows_of(records["copy"]).every
+    assert every > 1 and every & (every - 1) == 0 and rows_of(records["copy"]).h == pytest.approx(H)
 
 
 def test_the_tracking_error_compares_the_same_sample(records):
@@ -88,7 +90,7 @@ def test_thinned_figures_draw_the_runs_own_data(records, file):
     for kind in ("csv", "copy"):
         fig = plots.draw(file, records[kind], "(t)")
         every = rows_of(records[kind]).every
-        assert f"thinned record: every {every}th step of 5400" in fig.get_suptitle()
+        assert f"thinned record: every {every}" in fig.get_suptitle() and " step of 5400 (" in fig.get_suptitle()
         got = extremes(fig)
         assert len(got) == len(want)
         for panel, (a, b) in enumerate(zip(want, got)):

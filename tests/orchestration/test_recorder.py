@@ -24,7 +24,7 @@ from orchestration.cosim.timing import Timed, spent
 from orchestration.crane.scenarios import paper_case
 from orchestration.store import folder as output
 from orchestration.store.identity import RunIdentity
-from orchestration.store.recorder import Recorder, _Decimated, output_every, parse_record, recorded_columns
+from orchestration.store.recorder import MAX_FIGURE_ROWS, Recorder, output_every, parse_record, recorded_columns
 from tests.helpers.results import ESTIMATES, TRUE_STATE, ZONES, G, N, c, record, reference, results
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -361,31 +361,18 @@ def test_an_interrupted_run_leaves_the_partial_csv(fmus, tmp_path):
 
 
 # -- the copy for the figures -----------------------------------------------------------------------
-@pytest.mark.parametrize("rows, capacity", [(31, 40), (31, 31), (31, 30), (1001, 16), (5000, 7), (77, 2)])
-def test_decimation_keeps_every_kth_row_within_its_bound(rows, capacity):
-    data = np.arange(rows, dtype=float)[:, None] * np.ones((1, 3))
-    rng = np.random.default_rng(rows)
-    copy = _Decimated(capacity)
-    first = 0
-    while first < rows:
-        w = int(rng.integers(1, 50))
-        copy.add(first, data[first:first + w])
-        first += w
-    k = copy.every
-    assert copy.count <= capacity and k & (k - 1) == 0
-    assert np.array_equal(copy.rows[:copy.count], data[::k])              # rows 0, k, 2k, ...
-    assert k == 1 or -(-rows // (k // 2)) > capacity                      # the smallest such power of two
-
-
 def test_figure_results(paper_runs, tmp_path):
     full = paper_runs[("fast", "III")]
     rec = Recorder(tmp_path / "results.csv", H, output_interval=54.0, max_figure_rows=1000)
     feed(rec, full, [4096])
     rec.finish()
     fig = rec.figure_results(full)
-    assert fig.meta["decimated"] == {"every": 8, "steps": 5400} and fig.meta["step_size"] == 0.08
-    assert fig.columns == full.columns and np.array_equal(fig.data, full.data[::8])
-    assert np.array_equal(fig.time, full.time[::8]) and fig.steps == 5400 and fig.complete
+    k = fig.meta["decimated"]["every"]
+    assert fig.meta["decimated"] == {"every": k, "steps": 5400, "extremes": True} and k > 1
+    assert fig.meta["step_size"] == pytest.approx(k * H) and fig.data.shape[0] <= 1000
+    rows = np.rint(fig.time / H).astype(int)                   # whole rows: the grid's and the extremes'
+    assert fig.columns == full.columns and np.array_equal(fig.data, full.data[rows])
+    assert set(range(0, 5401, k)) <= set(rows) and rows[-1] == 5400 and fig.steps == 5400 and fig.complete
     whole = Recorder(tmp_path / "b.csv", H)
     feed(whole, full, [4096])
     fig = whole.figure_results(full)
@@ -418,7 +405,9 @@ def test_a_long_run_keeps_its_memory(fmus, tmp_path):
         done[steps] = json.loads(out.strip().splitlines()[-1])
     base, long = done[5400], done[200_000]
     assert long["steps"] == 200_000 and long["csv_rows"] == 20_001 and base["csv_rows"] == 541
-    assert long["figure_rows"] <= 20_000 and long["decimated"] == {"every": 16, "steps": 200_000}
+    every = long["decimated"]["every"]
+    assert long["figure_rows"] <= MAX_FIGURE_ROWS and every & (every - 1) == 0 and every > 1
+    assert long["decimated"] == {"every": every, "steps": 200_000, "extremes": True}
     assert long["peak_rss_mb"] - base["peak_rss_mb"] <= 100, (base, long)
 
 

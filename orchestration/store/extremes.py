@@ -1,0 +1,228 @@
+"""The copy of a run kept for its figures: whole rows, every block's extremes among them.
+
+A figure of a long run is drawn from a copy of bounded size.  Every n-th row alone would miss a
+peak between kept rows; the copy keeps instead, per block of k steps (rows (j-1)k+1 .. jk),
+
+* the block's last row (rows k, 2k, ...: the copy's regular grid), row 0 and the run's last row;
+* for every column the figures draw (:data:`PLOTTED`), the row where it is lowest and the row
+  where it is highest in the block;
+* the same for the signals the figures derive across columns or rows (:func:`derived`): the
+  tracking error d_ref(k) - d(t_k) of every axis (row k+1's reference against row k's plant, so
+  row k+1 is kept beside row k), the swing observer's errors, the swing amplitude and the load's
+  offset from the trolley.
+
+Every kept row is one whole step of the run, so a figure computes from the copy's rows what it
+computes from a full-rate record, value for value; and a line drawn from them through
+:mod:`orchestration.viz.decimate` reaches each block's lowest and highest, as the full record's
+does.  k is a power of two, doubled whenever the copy is full (the extremes of a doubled block
+are among those of its halves).  Memory: ``capacity`` rows of every column, and the rows of one
+window while they are sorted.
+"""
+from __future__ import annotations
+
+from typing import Callable, Optional
+
+import numpy as np
+
+from cranefmi import contract
+from orchestration.analysis import pendulum_lengths
+from orchestration.cosim.results import Results
+from orchestration.crane.signals import G, swing_amplitude
+
+__all__ = ["FigureCopy", "PLOTTED", "derived"]
+
+#: columns of the extremes sorted at once (bounds the temporary arrays to a few MB)
+_CHUNK = 16
+
+Derive = Callable[[Results, np.ndarray], np.ndarray]
+
+
+def _c(name: str) -> str:
+    return contract.column(name)
+
+
+def _tracking(ref: str, position: str) -> Derive:
+    def error(r: Results, next_row: np.ndarray) -> np.ndarray:
+        out = np.full(r.data.shape[0], np.nan)
+        out[:-1] = np.where(next_row, r[ref][1:] - r[position][:-1], np.nan)
+        return out
+    return error
+
+
+def _difference(estimate: str, true: str) -> Derive:
+    return lambda r, _: r[estimate] - r[true]
+
+
+def _amplitude(theta: str, omega: str, rope: str) -> Derive:
+    return lambda r, _: swing_amplitude(r[theta], r[omega], pendulum_lengths(r, r[rope]), G)
+
+
+#: the columns the figures draw over time or as paths (the trolley's and the load's)
+PLOTTED = tuple(_c(n) for n in (
+    "x_ref", "y_ref", "l_ref", "v_x_ref", "v_y_ref", "v_l_ref", "a_x_ref", "a_y_ref", "a_x_cmd", "a_y_cmd",
+    "a_l_cmd", "u_x", "u_y", "u_l", "x", "y", "l", "x_meas", "y_meas", "l_meas", "theta_x", "theta_y",
+    "theta_x_meas", "theta_y_meas", "load_x", "load_y", "load_z"))
+
+
+def _offset(load: str, trolley: str) -> Derive:
+    return lambda r, _: r[load] - r[trolley]
+
+
+def _distance(r: Results, _: np.ndarray) -> np.ndarray:
+    return np.hypot(r[_c("load_x")] - r[_c("x")], r[_c("load_y")] - r[_c("y")])
+
+
+def derived(columns: list[str]) -> list[tuple[str, Derive, bool]]:
+    """``[(name, compute(rows, next_row), across rows?)]`` of the signals the figures derive from
+    ``columns`` (those whose columns are all there): the tracking errors, the observer's errors,
+    the swing amplitudes, the load's offset from the trolley.
+
+    ``compute`` takes the rows as Results and a mask, True at row i where row i+1 is the next
+    step; a signal across rows (the tracking error, of the true position and of the encoder's)
+    is NaN at a row without its next."""
+    have = set(columns)
+    out: list[tuple[str, Derive, bool]] = []
+    for a in "xyl":
+        for position in (_c(a), _c(f"{a}_meas")):
+            if {_c(f"{a}_ref"), position} <= have:
+                out.append((f"tracking error {position}", _tracking(_c(f"{a}_ref"), position), True))
+    for a in "xy":
+        for name in ("theta", "omega"):
+            estimate, true = _c(f"{name}_{a}_est"), _c(f"{name}_{a}")
+            if {estimate, true} <= have:
+                out.append((f"{estimate} error", _difference(estimate, true), False))
+    rope = next((r for r in (_c("l"), _c("l_meas")) if r in have), None)
+    for a in "xy":
+        theta, omega = _c(f"theta_{a}"), _c(f"omega_{a}")
+        if rope is not None and {theta, omega} <= have:
+            out.append((f"swing amplitude {a}", _amplitude(theta, omega, rope), False))
+    if {_c("x"), _c("y"), _c("load_x"), _c("load_y")} <= have:          # the load's offset from the trolley
+        out += [(f"load offset {a}", _offset(_c(f"load_{a}"), _c(a)), False) for a in "xy"]
+        out.append(("load offset", _distance, False))
+    return out
+
+
+def _extreme_rows(steps: np.ndarray, values: np.ndarray, every: int,
+                  across: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(kept: bool per row, rows whose next row is kept too) of rows ``steps`` (sorted, distinct)
+    with ``values`` per signal, in blocks of ``every`` steps; ``across``: per signal, its extreme's
+    next row is needed too."""
+    n = steps.size
+    block = np.where(steps == 0, -1, (steps - 1) // every)           # row 0: a block of its own
+    starts = np.r_[0, np.flatnonzero(np.diff(block)) + 1]
+    group = np.repeat(np.arange(starts.size), np.diff(np.r_[starts, n]))
+    kept = steps % every == 0
+    pairs = []
+    order = np.arange(n)[:, None]
+    for j in range(0, values.shape[1], _CHUNK):
+        part = values[:, j:j + _CHUNK]
+        nan = np.isnan(part)
+        for sign in (1.0, -1.0):
+            v = np.where(nan, np.inf, sign * part)
+            low = np.minimum.reduceat(v, starts, axis=0)
+            first = np.minimum.reduceat(np.where(v == low[group], order, n), starts, axis=0)
+            kept[first.ravel()] = True
+            pairs.append(first[:, across[j:j + _CHUNK]].ravel())
+    return kept, np.concatenate(pairs) if pairs else np.empty(0, dtype=int)
+
+
+class FigureCopy:
+    """The rows kept for the figures of a run of ``columns`` (see the module's docstring).
+
+    Parameters
+    ----------
+    columns : the run's columns.
+    capacity : rows kept at most (ValueError if too few for one block of every signal).
+    """
+
+    def __init__(self, columns: list[str], capacity: int):
+        self.columns = list(columns)
+        self.signals = derived(self.columns)
+        self.plotted = [i for i, c in enumerate(self.columns) if c in PLOTTED]
+        width = len(self.plotted) + len(self.signals)
+        self.across = np.array([False] * len(self.plotted) + [a for _, _, a in self.signals], dtype=bool)
+        # two blocks of their rows at most (a grid row, two extremes and a next row per signal), row 0, the last
+        least = 2 * (1 + 2 * width + 2 * int(self.across.sum())) + 2
+        if capacity < least:
+            raise ValueError(f"the figure copy needs room for at least {least} rows for its {width} signals")
+        self.capacity = capacity
+        self.every = 1
+        self.steps = np.empty(0, dtype=np.int64)
+        self.rows: Optional[np.ndarray] = None
+        self.count = 0
+        self._pending: Optional[tuple[int, np.ndarray]] = None     # the last row, awaiting its next
+        self._keep_next = False              # the pending row is the next row of a kept extreme
+        self.last: Optional[tuple[int, np.ndarray]] = None          # the run's last row, once closed
+
+    def add(self, first_row: int, data: np.ndarray) -> None:
+        """Rows ``first_row``, ``first_row + 1``, ... (following the rows added before)."""
+        if data.shape[0] == 0:
+            return
+        if self._pending is not None:
+            first_row, data = self._pending[0], np.vstack([self._pending[1][None, :], data])
+        self._pending = (first_row + data.shape[0] - 1, data[-1].copy())
+        if data.shape[0] > 1:
+            self._take(first_row + np.arange(data.shape[0]), data, final=False)
+
+    def close(self) -> None:
+        """The last row added is the run's last (it is kept)."""
+        if self._pending is not None:
+            step, row = self._pending
+            self._take(np.array([step]), row[None, :], final=True)
+            self.last, self._pending = (step, row), None
+
+    def _values(self, steps: np.ndarray, data: np.ndarray) -> np.ndarray:
+        """Every column and derived signal per row (a signal across rows where the next row is there)."""
+        plotted = data[:, self.plotted]
+        if not self.signals:
+            return plotted
+        r = Results(time=steps.astype(float), columns=self.columns, data=data, complete=True, wall_time=0.0,
+                    steps=int(steps.size))
+        next_row = np.diff(steps) == 1
+        return np.column_stack([plotted] + [compute(r, next_row) for _, compute, _ in self.signals])
+
+    def _take(self, steps: np.ndarray, data: np.ndarray, final: bool) -> None:
+        """Keep what the figures need of rows ``steps`` (all but the last, unless ``final``)."""
+        n = steps.size if final else steps.size - 1
+        if self.every == 1:
+            kept, nexts = np.ones(n, dtype=bool), np.empty(0, dtype=int)
+        else:
+            kept, nexts = _extreme_rows(steps[:n], self._values(steps, data)[:n], self.every, self.across)
+        kept[0] |= self._keep_next
+        self._keep_next = bool((nexts + 1 >= n).any()) and not final
+        kept[np.unique(nexts[nexts + 1 < n]) + 1] = True
+        self._append(steps[:n][kept], data[:n][kept])
+
+    def _append(self, steps: np.ndarray, data: np.ndarray) -> None:
+        if self.rows is None:
+            # untouched pages cost nothing: a short run never pays for the whole capacity
+            self.rows = np.empty((self.capacity, data.shape[1]))
+            self.steps = np.empty(self.capacity, dtype=np.int64)
+        if self.count + steps.size > self.capacity:
+            steps = np.r_[self.steps[:self.count], steps]
+            data = np.vstack([self.rows[:self.count], data])
+            self.count = 0
+            while True:
+                if self.every > 1:       # a block across two windows has more rows than it needs
+                    steps, data = self._compact(steps, data)
+                if steps.size <= self.capacity // 2:
+                    break
+                self.every *= 2
+        self.steps[self.count:self.count + steps.size] = steps
+        self.rows[self.count:self.count + steps.size] = data
+        self.count += steps.size
+
+    def _compact(self, steps: np.ndarray, data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The rows of ``steps`` that blocks of :attr:`every` steps need (an extreme's next row with it)."""
+        kept, nexts = _extreme_rows(steps, self._values(steps, data), self.every, self.across)
+        nexts = nexts[nexts + 1 < steps.size]
+        kept[nexts[steps[nexts + 1] == steps[nexts] + 1] + 1] = True
+        return steps[kept], data[kept]
+
+    def kept(self) -> tuple[np.ndarray, np.ndarray]:
+        """(row numbers, rows) kept, in order, the run's last row among them once closed."""
+        steps = self.steps[:self.count]
+        rows = self.rows[:self.count] if self.rows is not None else np.empty((0, len(self.columns)))
+        if self.last is not None and (steps.size == 0 or steps[-1] != self.last[0]):
+            steps, rows = np.r_[steps, self.last[0]], np.vstack([rows, self.last[1][None, :]])
+        return steps, rows
