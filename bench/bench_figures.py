@@ -1,24 +1,27 @@
 """Time to draw a run's nine figures against the time the run took to step.
 
-    .venv/bin/python bench/bench_figures.py [--fmus DIR] [--hours 1] [--no-long] [--repeat 3]
+    .venv/bin/python bench/bench_figures.py [--fmus DIR] [--hours 1] [--no-long] [--repeat 3] [--workers N]
 
 Fast Scenario III (54 s, 5400 steps) runs through the recorder as ``crane run`` does (a CSV of
 every step, the metrics, the copy for the figures), then ``orchestration.viz.plots.figures``
-draws the nine PNGs from that copy; the same for a run of ``--hours`` (the planner's moves, then
-at rest until the stop time; its copy is thinned to 20 000 rows).  Each is timed by the wall
-clock and by the process's CPU time, the best of ``--repeat`` drawings; the stepping time is the
-master's ``wall_time``.  The targets: the figures of the 54 s run within the run's own stepping
+draws the nine PNGs from that copy (in ``--workers`` forked processes side by side, by default one
+per core; ``--workers 1`` draws them in this process); the same for a run of ``--hours`` (the
+planner's moves, then at rest until the stop time; its copy is thinned to 20 000 rows).  Each is
+timed by the wall clock and by the CPU time of the process and its workers, the best of
+``--repeat`` drawings; the stepping time is the master's ``wall_time``.  The targets: the figures of the 54 s run within the run's own stepping
 time, those of the long run within three times its stepping time.
 """
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import sys
 import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import Optional
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -27,13 +30,19 @@ from orchestration.cosim.master import Master  # noqa: E402
 from orchestration.crane.fmus import fmu_paths  # noqa: E402
 from orchestration.crane.scenarios import ROLES, paper_case  # noqa: E402
 from orchestration.store.recorder import Recorder  # noqa: E402
-from orchestration.viz import plots  # noqa: E402
+from orchestration.viz import parallel, plots  # noqa: E402
 
 #: the figures' time at most, in stepping times: the 54 s run's, the long run's
 TARGETS = {"short": 1.0, "long": 3.0}
 
 
-def measure(cfg, out: Path, repeat: int) -> dict:
+def _cpu() -> float:
+    """CPU time [s] of this process and of its children that have ended (the figures' workers)."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+def measure(cfg, out: Path, repeat: int, workers: Optional[int] = None) -> dict:
     """Step ``cfg`` through a recorder into ``out``, then draw its figures ``repeat`` times."""
     out.mkdir(parents=True, exist_ok=True)
     rec = Recorder(out / "results.csv", cfg.step_size)
@@ -44,10 +53,10 @@ def measure(cfg, out: Path, repeat: int) -> dict:
     shown = rec.figure_results(run)
     walls, cpus = [], []
     for _ in range(repeat):
-        wall, cpu = time.perf_counter(), time.process_time()
-        staged, omitted = plots.figures(shown, out, title="(bench)")
+        wall, cpu = time.perf_counter(), _cpu()
+        staged, omitted = plots.figures(shown, out, title="(bench)", workers=workers)
         walls.append(time.perf_counter() - wall)
-        cpus.append(time.process_time() - cpu)
+        cpus.append(_cpu() - cpu)
         for tmp in staged.values():
             tmp.unlink()
     assert not omitted and len(staged) == 9
@@ -61,6 +70,7 @@ def main(argv=None) -> int:
     p.add_argument("--hours", type=float, default=1.0, help="length of the long run (default 1)")
     p.add_argument("--no-long", action="store_true", help="the 54 s run only")
     p.add_argument("--repeat", type=int, default=3, help="drawings per run, the best counts (default 3)")
+    p.add_argument("--workers", type=int, help="processes drawing the figures (default one per core; 1: here)")
     args = p.parse_args(argv)
     fmus = fmu_paths(ROLES, Path(args.fmus) if args.fmus else None)
     cfg = paper_case("fast", "III", fmus=fmus)
@@ -71,13 +81,14 @@ def main(argv=None) -> int:
     ok = True
     try:
         for kind, each in runs.items():
-            m = measure(each, tmp / kind, args.repeat)
+            m = measure(each, tmp / kind, args.repeat, args.workers)
             ratio = m["wall"] / m["stepping"]
             within = ratio <= TARGETS[kind]
             ok &= within
             rows = "every step" if m["every"] == 1 else f"every {m['every']}-th step"
+            drawn = f"{parallel.worker_count(9, args.workers)} worker(s)"
             print(f"{kind}: {m['steps']} steps stepped in {m['stepping']:.2f} s wall ({m['stepping_cpu']:.2f} s CPU, "
-                  f"with the recording); 9 figures from {m['rows']} rows ({rows}) in {m['wall']:.2f} s wall, "
+                  f"with the recording); 9 figures from {m['rows']} rows ({rows}) by {drawn} in {m['wall']:.2f} s wall, "
                   f"{m['cpu']:.2f} s CPU: {ratio:.2f} x the stepping by the wall clock, "
                   f"{m['cpu'] / m['stepping_cpu']:.2f} x by CPU (target <= {TARGETS[kind]:g}) -> "
                   f"{'ok' if within else 'over'}")

@@ -5,6 +5,7 @@
 * :mod:`.signals`: what a figure reads from the results, and what it had to do without;
 * :mod:`.paper`, :mod:`.load`: the paper's Figs 8-13, the load's paths and swing amplitude;
 * :mod:`.plots`: the catalogue of a run's figures (:data:`FIGURES`), drawn and staged;
+* :mod:`.parallel`: the figures drawn side by side in forked worker processes;
 * :mod:`.overlay`: several runs on one figure (:func:`overlay_figure`, ``crane compare RUN_DIR ...``);
 * :mod:`.scene`, :mod:`.writers`, :mod:`.animation`: the animation's frames, their encoders,
   and the command (:func:`animate`).

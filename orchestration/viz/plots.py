@@ -32,7 +32,8 @@ from matplotlib.figure import Figure
 from orchestration.analysis.rows import mark_thinned
 from orchestration.cosim.results import Results
 from orchestration.crane.signals import G
-from orchestration.viz import load, paper
+from orchestration.store.files import staged_path
+from orchestration.viz import load, paper, parallel
 from orchestration.viz.figure import stage_png
 from orchestration.viz.layout import AXIS_STYLE, TIME, finish, heading, new_figure
 from orchestration.viz.signals import Signals, column, true_or_encoder
@@ -101,6 +102,10 @@ FIGURE_SPECS: tuple[FigureSpec, ...] = (
 #: {file: what it shows}
 FIGURES = {spec.file: spec.description for spec in FIGURE_SPECS}
 _BY_FILE = {spec.file: spec for spec in FIGURE_SPECS}
+#: the figures, the slowest to draw first (so that side by side none is left for last)
+_DRAW_ORDER = ("fig12_references.png", "fig08_trajectories.png", "fig10_observer_errors.png", "fig_load_path_xy.png",
+               "fig09_voltages.png", "fig13_tracking_error.png", "fig_swing_amplitude.png", "fig11_swing.png",
+               "fig_load_path_3d.png")
 
 
 def missing(spec: FigureSpec, results: Results) -> list[str]:
@@ -131,28 +136,48 @@ def draw(file: str, results: Results, title: str = "", fmus: Optional[Mapping[st
 
 
 def figures(r: Results, out_dir: Path, title: str = "", fmus: Optional[Mapping[str, object]] = None,
-            progress: Optional[Callable[[int, int], None]] = None) -> tuple[dict[Path, Path], list[dict]]:
+            progress: Optional[Callable[[int, int], None]] = None,
+            workers: Optional[int] = None) -> tuple[dict[Path, Path], list[dict]]:
     """Write the figures of ``FIGURES`` whose signals are recorded, under temporary names.
 
     ``title`` names the run; ``fmus`` ({role: FMU path or file name}, e.g. the configuration's
     components) says what ran: the FMUs that are not the project's own are named in every title.
 
     Returns ``(staged, omitted)``: ``staged`` maps each final path to its temporary file (rename
-    them to commit); ``omitted`` lists the figures not drawn, in order, as ``{"figure": file,
-    "missing": [columns]}``.  A figure drawn without some optional lines is in ``staged`` and
-    names what it lacks in its footnote.  ``progress(done, total)`` is told of each figure.
+    them to commit), in the order of ``FIGURES``; ``omitted`` lists the figures not drawn, in order,
+    as ``{"figure": file, "missing": [columns]}``.  A figure drawn without some optional lines is in
+    ``staged`` and names what it lacks in its footnote.  ``progress(done, total)`` is told of each
+    figure.  ``workers``: processes drawing side by side (:mod:`orchestration.viz.parallel`;
+    default one per core, 1 draws them here); the files are the same whichever draws them.
     """
     out = Path(out_dir)
-    staged, omitted = {}, []
-    for i, spec in enumerate(FIGURE_SPECS):
-        gone = missing(spec, r)
-        if gone:
-            omitted.append({"figure": spec.file, "missing": gone})
-        else:
-            staged[out / spec.file] = stage_png(draw(spec.file, r, title, fmus), out / spec.file)
+    omitted = [{"figure": spec.file, "missing": gone} for spec in FIGURE_SPECS if (gone := missing(spec, r))]
+    skipped = {item["figure"] for item in omitted}
+    todo = [spec.file for spec in FIGURE_SPECS if spec.file not in skipped]
+    processes = parallel.worker_count(len(todo), workers)
+    if processes > 1:
+        todo.sort(key=_DRAW_ORDER.index)
+    drawn: dict[str, Path] = {}
+    count = [len(omitted)]
+
+    def job(file: str) -> Path:
+        return stage_png(draw(file, r, title, fmus), out / file)
+
+    def done(file: str, tmp: Path) -> None:
+        drawn[file] = tmp
+        count[0] += 1
         if progress is not None:
-            progress(i + 1, len(FIGURE_SPECS))
-    return staged, omitted
+            progress(count[0], len(FIGURE_SPECS))
+
+    if progress is not None and omitted:
+        progress(count[0], len(FIGURE_SPECS))
+    try:
+        parallel.run_tasks(todo, job, done, processes)
+    except BaseException:       # no staged file outlives a failure (a killed worker's half-written one too)
+        for file in todo:
+            staged_path(out / file).unlink(missing_ok=True)
+        raise
+    return {out / spec.file: drawn[spec.file] for spec in FIGURE_SPECS if spec.file in drawn}, omitted
 
 
 def with_run_step(results: Results, metrics: Path) -> Results:

@@ -243,7 +243,8 @@ def test_figures_pass_the_fmus_to_every_title(tmp_path, monkeypatch):
         return save(fig, path)
 
     monkeypatch.setattr(plots, "stage_png", recording)
-    plots.figures(results(record()), tmp_path, title="(t)", fmus={"controller": "My.fmu"})
+    # in this process: the forked workers' records would not come back
+    plots.figures(results(record()), tmp_path, title="(t)", fmus={"controller": "My.fmu"}, workers=1)
     assert list(titles) == ALL
     assert all(text.endswith("\nFMUs: controller = My.fmu") for text in titles.values())
 
