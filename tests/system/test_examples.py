@@ -19,8 +19,8 @@ What each example's README.md documents, checked here:
 Each goal is checked when the planner's reference has come to rest on it (end of the move) and
 at the end of the dwell that follows; the results columns are ``<role>.<contract name>``.
 
-The quick start of ``README.md`` and the swap commands of ``docs/components.md`` are run too,
-in the checkout, exactly as written.
+The quick start of ``README.md`` and the swap commands of ``docs/components.md`` are run as
+written by ``tests/system/test_docs_commands.py``, with every other documented command.
 """
 from __future__ import annotations
 
@@ -366,48 +366,3 @@ def test_an_ssp_with_a_strangers_connector_names_runs_end_to_end(runs, fmus, exa
     pd = runs("pd").results
     for column in ("controller.u_x", "controller.u_l", "plant.x", "plant.theta_y"):
         assert np.max(np.abs(run.results[column] - pd[column])) <= 1e-12, column
-
-
-def quick_start_commands(page: Path, heading: str) -> list[str]:
-    """The ``.venv/bin/crane`` commands of the first code block under ``heading`` in ``page``, as
-    written (comments dropped)."""
-    text = page.read_text()
-    assert f"\n{heading}\n" in text, f"{page.name} has no section {heading!r}"
-    block = text.split(f"\n{heading}\n", 1)[1].split("```", 2)[1]
-    return [line.split("#")[0].strip() for line in block.splitlines() if line.strip().startswith(".venv/bin/crane")]
-
-
-def run_as_written(commands: list[str]) -> None:
-    """Run each command in the checkout, exactly as a new user types it, and check what it wrote."""
-    for command in commands:
-        argv = command.split()
-        proc = subprocess.run([sys.executable, "-m", "orchestration.cli", *argv[1:]], cwd=ROOT,
-                              capture_output=True, text=True, timeout=900)
-        assert proc.returncode == 0, (command, proc.stderr)
-        if argv[1] == "run":
-            out = ROOT / "results" / proc.stdout.split("wrote ")[-1].strip().split("/")[-2]
-            assert (out / "results.csv").exists() and "peak_swing_deg" in json.loads((out / "metrics.json").read_text())
-        elif argv[1] == "plot":
-            assert f"wrote {argv[2]}/fig08_trajectories.png" in proc.stdout, (command, proc.stdout)
-        elif argv[1] == "compare":
-            table = (ROOT / "results" / "compare" / "compare.md").read_text().splitlines()
-            assert [row.split(" | ")[0] for row in table[2:]] == [
-                f"| {t}-{s}" for t in ("slow", "fast") for s in ("I", "II", "III")]
-        elif argv[1] == "build" and "--examples" in argv:
-            assert all((ROOT / "fmus" / "examples" / f"{name}.fmu").exists()
-                       for name in ("PDController", "ZVPlanner", "RenamedController"))
-
-
-def test_the_readme_quick_start_works_as_written():
-    """The README's quick start (after ``make run``): writes results/ and fmus/examples in the checkout."""
-    commands = quick_start_commands(ROOT / "README.md", "## Quick start")
-    assert [c.split()[1] for c in commands] == ["run", "run", "plot", "build", "run", "describe", "compare"]
-    run_as_written(commands)
-
-
-def test_the_swap_commands_of_the_components_page_work_as_written():
-    """docs/components.md: build the examples, then each in its role, the renamed one both ways."""
-    commands = quick_start_commands(ROOT / "docs" / "components.md", "## Try the examples first")
-    assert [c.split()[1] for c in commands] == ["build", "run", "run", "run", "run"]
-    assert sum("--rename" in c for c in commands) == 1 and any("--config" in c for c in commands)
-    run_as_written(commands)
