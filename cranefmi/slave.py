@@ -252,8 +252,9 @@ class TableSlave(Fmi2Slave, _SlaveState):
         ``known_lists`` (the getter's), read it."""
         vrs = list(vrs)
         wanted = {"Real": self._real_vrs, "Integer": self._int_vrs, "Boolean": self._bool_vrs}[kind]
-        if not all(vr in wanted for vr in vrs):
-            raise ModelError(f"get{kind} of value references that are not {kind}: {self._names(vrs)}")
+        wrong = [vr for vr in vrs if vr not in wanted]
+        if wrong:
+            raise ModelError(f"get{kind} of value references that are not {kind}: {self._names(wrong)}")
         if vrs:
             known_lists[vrs[0]] = (vrs, *_reader(vrs))
         return [self.values[vr] for vr in vrs]
@@ -297,8 +298,9 @@ class TableSlave(Fmi2Slave, _SlaveState):
 
     @_guarded()
     def _set_real_checked(self, vrs, values):
-        if not all(vr in self._real_vrs for vr in vrs):
-            raise ModelError(f"setReal of value references that are not Real: {self._names(vrs)}")
+        wrong = [vr for vr in vrs if vr not in self._real_vrs]
+        if wrong:
+            raise ModelError(f"setReal of value references that are not Real: {self._names(wrong)}")
         self._set_all(vrs, values)
 
     @_guarded()

@@ -133,9 +133,11 @@ def test_integer_and_boolean_reads_remember_their_lists_and_refuse_other_types()
             assert s.get_integer(vrs) == [s.values[vr] for vr in vrs]
         assert s.get_boolean([s.vr["finished"]]) == [False]
     assert not _errors(s)
-    # a remembered first reference in a list with a Real in it: refused, by name
+    # a remembered first reference in a list with a Real in it: refused, naming only the wrong ones
     assert s.get_integer([ints[0], s.vr["x_ref"]]) == [0, 0]
     assert s.get_boolean([s.vr["finished"], s.vr["zone"]]) == [False, False]
-    first, second = _errors(s)
-    assert first == "getInteger of value references that are not Integer: ['zone', 'x_ref']", first
-    assert second == "getBoolean of value references that are not Boolean: ['finished', 'zone']", second
+    assert s.get_real([s.vr["x_ref"], s.vr["zone"], s.vr["v_x_ref"], s.vr["finished"]]) == [0.0] * 4
+    first, second, third = _errors(s)
+    assert first == "getInteger of value references that are not Integer: ['x_ref']", first
+    assert second == "getBoolean of value references that are not Boolean: ['zone']", second
+    assert third == "getReal of value references that are not Real: ['zone', 'finished']", third
