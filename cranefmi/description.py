@@ -14,7 +14,7 @@ from pythonfmu.variables import Boolean, Integer, Real
 from .units import UNITS
 from .variables import Variable
 
-__all__ = ["pythonfmu_variable", "complete_model_description"]
+__all__ = ["pythonfmu_variable", "complete_model_description", "declare_dependencies"]
 
 _CAUSALITY = {
     "parameter": Fmi2Causality.parameter,
@@ -88,4 +88,28 @@ def complete_model_description(root: Element, table: Sequence[Variable], generat
         if "start" in typed.attrib:
             start = typed.attrib.pop("start")
             typed.set("start", start)
+    declare_dependencies(root, table)
     return root
+
+
+def declare_dependencies(root: Element, table: Sequence[Variable]) -> None:
+    """Write ``dependencies`` and ``dependenciesKind`` on every Unknown of the ModelStructure, in place.
+
+    FMI 2.0 reads a missing ``dependencies`` as "depends on every known", i.e. direct
+    feedthrough from every input: hosts then see algebraic loops where there are none.  Each
+    Unknown lists the inputs of its row's ``depends_on`` (an empty list: it changes only in
+    doStep), all of kind ``dependent``.
+    """
+    variables = root.find("ModelVariables")
+    structure = root.find("ModelStructure")
+    if variables is None or structure is None:
+        raise ValueError("not a model description: no ModelVariables or ModelStructure")
+    by_name = {v.name: v for v in table}
+    # ScalarVariable indices are 1-based, in document order
+    index = {node.get("name", ""): str(position) for position, node in enumerate(variables, start=1)}
+    name_at = {position: name for name, position in index.items()}
+    for group in ("Outputs", "Derivatives", "InitialUnknowns"):
+        for unknown in structure.iterfind(f"{group}/Unknown"):
+            spec = by_name[name_at[unknown.get("index", "")]]
+            unknown.set("dependencies", " ".join(index[name] for name in spec.depends_on))
+            unknown.set("dependenciesKind", " ".join("dependent" for _ in spec.depends_on))

@@ -52,6 +52,10 @@ class Variable:
         inclusive, so an excluded bound is not declared (:attr:`declared_min`,
         :attr:`declared_max`): it is enforced by the FMU and stated in the description that
         the model description carries (:attr:`declared_description`).
+    depends_on : tuple of str
+        Outputs only: the inputs whose value the output follows at once, without a doStep
+        (direct feedthrough).  Empty (the default): the output changes only in doStep.  The
+        model description's ``dependencies`` are written from it.
     """
 
     name: str
@@ -64,6 +68,7 @@ class Variable:
     max: Optional[float] = None
     min_open: bool = False
     max_open: bool = False
+    depends_on: tuple[str, ...] = ()
 
     def __post_init__(self):
         if self.causality not in CAUSALITIES:
@@ -80,6 +85,8 @@ class Variable:
             raise ValueError(f"{self.name}: an excluded bound needs its value")
         if self.type != "Boolean" and self.check(self.start) is not None:
             raise ValueError(f"{self.name}: start {self.start} outside its own range")
+        if self.depends_on and self.causality != "output":
+            raise ValueError(f"{self.name}: only an output can depend on inputs")
 
     # -- range ------------------------------------------------------------
     @property
@@ -219,12 +226,18 @@ def defaults(table: Iterable[Variable]) -> dict[str, Number]:
 
 
 def validate_table(table: Iterable[Variable]) -> None:
-    """Raise ValueError if two rows share a name."""
+    """Raise ValueError if two rows share a name or an output depends on anything but an input."""
+    rows = list(table)
     seen = set()
-    for v in table:
+    for v in rows:
         if v.name in seen:
             raise ValueError(f"variable {v.name!r} appears twice in the table")
         seen.add(v.name)
+    inputs = set(names(rows, "input"))
+    for v in rows:
+        wrong = [name for name in v.depends_on if name not in inputs]
+        if wrong:
+            raise ValueError(f"output {v.name!r} depends on {wrong}, which are not inputs of the table")
 
 
 class TableParameters:
