@@ -11,7 +11,10 @@ r"""Discrete-time crane controller of Khatamianfar & Savkin (2019), pure core: t
    (:mod:`controller_fmu.design`: ZOH model of eqs. 16-21, gains, stability checks);
 3. per swing axis the high-gain observer (29)-(30) (:class:`controller_fmu.law.SwingObserver`).
 
-A communication step :math:`h = n\,T_s` runs :math:`n` samples with the inputs held
+A communication step :math:`(t, t + h]` runs the samples whose grid points
+:math:`t_0 + j\,T_s` fall in it, with the inputs held from :math:`t`, and outputs the last
+one's (:class:`cranefmi.sampling.SampleClock`); a step with no grid point in it holds the
+outputs.  At :math:`h = n\,T_s` from a grid point that is :math:`n` samples
 (:func:`cranefmi.sampling.samples_in`).
 
 The fused kernel
@@ -36,7 +39,7 @@ from __future__ import annotations
 import math
 from typing import Callable, Optional, Sequence
 
-from cranefmi.sampling import samples_in
+from cranefmi.sampling import SampleClock, samples_in
 
 from .design import AXES, SWING_AXES, ControllerError, ControllerParameters, stable_axis_designs
 from .disturbance import LoadDisturbance
@@ -59,8 +62,10 @@ def _check_inputs(inputs: Sequence[float]) -> None:
         raise ControllerError("non-finite input refused: " + ", ".join(bad))
 
 
-def _written_out(model: ControllerModel, constants: tuple, friction: tuple, feedforward: bool) -> Callable:
-    """The fused kernel ``model.step``: the function ``step(h, inputs, checked=False) -> outputs``.
+def _written_out(model: ControllerModel, constants: tuple, friction: tuple,
+                 feedforward: bool) -> tuple[Callable, Callable]:
+    """The fused kernel: the functions ``model.step(h, inputs, checked=False)`` and
+    ``model.step_at(t, h, inputs, checked=False)``, both ``-> outputs``.
 
     It runs the samples of a step as ``LoadDisturbance.compute``, ``AxisController.update``
     and ``SwingObserver.update`` would, written out (see the module docstring; bit for bit,
@@ -78,7 +83,8 @@ def _written_out(model: ControllerModel, constants: tuple, friction: tuple, feed
     T_s = model.T_s
 
     def step(h: float, inputs: Sequence[float], checked: bool = False) -> tuple:
-        """Communication step h = n T_s: n samples with the inputs held at their t_k values.
+        """Communication step h = n T_s from a sample point: n samples with the inputs held at
+        their t_k values.
 
         The outputs afterwards are those of the last sample (u and the feedforward of
         sample k+n-1, the estimates predicted for t_k + h).
@@ -108,6 +114,27 @@ def _written_out(model: ControllerModel, constants: tuple, friction: tuple, feed
             model._n = samples_in(h, T_s, ControllerError, "the controller")
             model._h = h
         n = model._n
+        state = run(n, inputs, checked)
+        clock.run(n)
+        return state
+
+    def step_at(t: float, h: float, inputs: Sequence[float], checked: bool = False) -> tuple:
+        """Communication step (t, t + h], any h > 0: the samples on the grid in it, the inputs
+        held at their values at t (``cranefmi.sampling.SampleClock``); no sample: the outputs hold.
+
+        Parameters and outputs as ``step``; ControllerError also if h <= 0 or t is not finite.
+        """
+        if not checked:
+            total = sum(inputs, 0.0)
+            if total - total != 0.0:
+                _check_inputs(inputs)
+        n = advance(t, h)
+        if n == 0:
+            return model._state
+        return run(n, inputs, True)
+
+    def run(n: int, inputs: Sequence[float], checked: bool) -> tuple:
+        """n >= 1 samples with the inputs held (the body of ``step`` and ``step_at``)."""
         if not checked:
             # a finite sum proves every input finite (an overflowing one is looked at one by one)
             total = sum(inputs, 0.0)
@@ -177,7 +204,9 @@ def _written_out(model: ControllerModel, constants: tuple, friction: tuple, feed
         model.samples += n
         return state
 
-    return step
+    clock = model.clock
+    advance = clock.advance
+    return step, step_at
 
 
 class ControllerModel:
@@ -186,6 +215,8 @@ class ControllerModel:
     Parameters
     ----------
     params : ControllerParameters
+    t0 : float
+        Start time [s]: the origin of the sampling grid.
 
     Raises
     ------
@@ -197,6 +228,11 @@ class ControllerModel:
     step : callable
         ``step(h, inputs, checked=False) -> outputs``: a communication step h = n T_s, n
         samples with the inputs held; the fused kernel (see ``_written_out`` for the parameters).
+    step_at : callable
+        ``step_at(t, h, inputs, checked=False) -> outputs``: a communication step (t, t + h] of
+        any h > 0, sample and hold (what the FMU's doStep runs).
+    clock : SampleClock
+        Where the controller is on its sampling grid.
     designs : dict of AxisDesign
         The drive designs, by axis x, y, l.
     disturbance : LoadDisturbance
@@ -216,7 +252,7 @@ class ControllerModel:
     (:meth:`outputs`): the estimates are the observers' predictions for the next one.
     """
 
-    def __init__(self, params: ControllerParameters):
+    def __init__(self, params: ControllerParameters, t0: float = 0.0):
         p = params
         designs = stable_axis_designs(p)
         self.T_s = float(p.T_s)
@@ -242,8 +278,9 @@ class ControllerModel:
         #: the last step size accepted, and its sample count
         self._h: Optional[float] = None
         self._n = 0
-        #: ``step(h, inputs, checked=False) -> outputs`` (see ``_written_out``)
-        self.step = _written_out(self, constants, friction, self.feedforward)
+        self.clock = SampleClock(self.T_s, t0, ControllerError, "the controller")
+        #: ``step(h, inputs, checked=False)`` and ``step_at(t, h, inputs, checked=False)`` -> outputs
+        self.step, self.step_at = _written_out(self, constants, friction, self.feedforward)
 
     # -- life cycle -------------------------------------------------------------------------------
     def prime(self, inputs: Sequence[float]) -> None:

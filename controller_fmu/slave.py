@@ -11,8 +11,9 @@ from .variables import INPUTS, OUTPUTS, VARIABLES
 class CraneController(TableSlave):
     """Discrete-time crane controller (Khatamianfar & Savkin 2019, eqs. 16-30) at T_s.
 
-    ``doStep(t_k, h)`` samples the inputs at t_k and runs h/T_s samples with them held; u(k)
-    is held over the step, and the estimates are the observers' predictions for t_k + h.
+    ``doStep(t, h)``, any h > 0, samples the inputs at t and runs, with them held, the samples
+    whose grid points fall in (t, t + h]; the outputs are the last sample's (u held, the
+    estimates the observers' predictions for the next sample), or held if there is none.
     """
 
     VARIABLES = VARIABLES
@@ -33,13 +34,14 @@ class CraneController(TableSlave):
 
     def initialize(self, params: dict) -> None:
         # a ControllerError is a ModelError: TableSlave logs its message as the refusal
-        self.model = ControllerModel(ControllerParameters.from_mapping(params))
+        self.model = ControllerModel(ControllerParameters.from_mapping(params), t0=self._start_time)
+        self.model.clock.notify = self.note
         # inputs set in initialization mode are available here: show the estimates the
         # observers start from (u stays 0 until the first sample, which starts them again
         # from the inputs it reads; an input not valid yet is shown as its start value)
         self.model.prime(self.initialization_inputs(self._in))
         self.store_outputs(self._out, self.model.outputs())
-        self._step = self.model.step
+        self._step = self.model.step_at
         # the model's step is this slave's step (see step): doStep may call it directly
         self.use_kernel(self._step, self._in, self._out)
 
@@ -49,4 +51,4 @@ class CraneController(TableSlave):
         # sample that leaves any output non-finite, its own check every sample: what it returns
         # is stored as it is
         step = self._step       # (a function held by the instance: called as such, not as a method)
-        self.values[self._out] = step(h, self.values[self._in], True)  # type: ignore[misc]
+        self.values[self._out] = step(t, h, self.values[self._in], True)  # type: ignore[misc]

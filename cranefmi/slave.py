@@ -59,21 +59,11 @@ from . import __version__
 from .compat_pythonfmu import own_do_step, settle_entry_globals
 from .description import complete_model_description, pythonfmu_variable
 from .errors import ModelError
-from .variables import Variable, validate_table
+from .sampling import step_size_problem
+from .variables import Variable, closed_bounds, validate_table
 
 #: namespace of the deterministic GUIDs: same model, same version -> same GUID
 _GUID_NAMESPACE = uuid.UUID("5b1c3a8e-2f4d-4f6b-9a57-0c2e8d7f1a11")
-
-
-def _closed_bounds(spec: Variable) -> tuple[float, float]:
-    """Closed, finite interval equivalent to the valid range of a Real (inf excluded).
-
-    Used only inside the FMU, for the per-step fast path; an excluded bound is never declared.
-    """
-    big = sys.float_info.max
-    lo = -big if spec.min is None else (math.nextafter(spec.min, math.inf) if spec.min_open else spec.min)
-    hi = big if spec.max is None else (math.nextafter(spec.max, -math.inf) if spec.max_open else spec.max)
-    return float(lo), float(hi)
 
 
 #: the largest finite float: a finite x satisfies -_BIG <= x <= _BIG, NaN and +-inf do not
@@ -168,8 +158,8 @@ class TableSlave(Fmi2Slave, _SlaveState):
             self.vr[spec.name] = index
             by_type[spec.type].add(index)
             self.register_variable(self._make_variable(index, spec))
-        #: Real input -> its closed, finite bounds (see ``_closed_bounds``)
-        self._input_bounds = {i: _closed_bounds(spec) for i, spec in enumerate(table)
+        #: Real input -> its closed, finite bounds (see ``closed_bounds``)
+        self._input_bounds = {i: closed_bounds(spec) for i, spec in enumerate(table)
                               if spec.type == "Real" and spec.causality == "input"}
         #: inputs whose value is invalid (value reference -> the reason): a doStep refuses them
         self._bad_inputs: dict[int, str] = {}
@@ -359,6 +349,10 @@ class TableSlave(Fmi2Slave, _SlaveState):
         """Log ``message`` with status fmi2Error: the status shim makes the call return fmi2Error."""
         self.log(message, Fmi2Status.error)
 
+    def note(self, message: str) -> None:
+        """Log ``message`` with status fmi2Warning: worth knowing, not a refusal."""
+        self.log(message, Fmi2Status.warning)
+
     # -- life cycle -------------------------------------------------------------
     def parameters(self) -> dict[str, Any]:
         """Current values of every parameter, by name."""
@@ -415,8 +409,8 @@ class TableSlave(Fmi2Slave, _SlaveState):
         inputs.  After any other refusal the instance stays in error: every later doStep
         fails with the same message until the importer resets or frees it.
         """
-        # the fast path: initialized, not in error, no invalid input, t finite, h finite and >= 0
-        if self._ready and _NEG_BIG <= current_time <= _BIG and 0.0 <= step_size <= _BIG:
+        # the fast path: initialized, not in error, no invalid input, t finite, h finite and > 0
+        if self._ready and _NEG_BIG <= current_time <= _BIG and 0.0 < step_size <= _BIG:
             try:
                 self.step(current_time, step_size)
             except Exception as err:
@@ -425,10 +419,10 @@ class TableSlave(Fmi2Slave, _SlaveState):
         return self._do_step_checked(current_time, step_size)
 
     def use_kernel(self, kernel: Callable, inputs: slice, outputs: slice) -> None:
-        """Let this instance's doStep run ``values[outputs] = kernel(h, values[inputs], True)`` itself.
+        """Let this instance's doStep run ``values[outputs] = kernel(t, h, values[inputs], True)`` itself.
 
         For a model whose whole step maps the block of inputs to the block of outputs, and that
-        refuses (raises) rather than return a non-finite output: ``kernel(h, inputs, checked)``,
+        refuses (raises) rather than return a non-finite output: ``kernel(t, h, inputs, checked)``,
         where ``checked`` tells it that the inputs have passed their checks here.  The fast path
         of :meth:`do_step` then calls the kernel without going through :meth:`step` (two Python
         calls fewer per step); anything that leaves the fast path is :meth:`do_step`'s, whose
@@ -441,9 +435,9 @@ class TableSlave(Fmi2Slave, _SlaveState):
 
         def do_step(current_time: float, step_size: float) -> bool:
             # TableSlave.do_step, with the step of the kernel written in
-            if self._ready and _NEG_BIG <= current_time <= _BIG and 0.0 <= step_size <= _BIG:
+            if self._ready and _NEG_BIG <= current_time <= _BIG and 0.0 < step_size <= _BIG:
                 try:
-                    values[outputs] = kernel(step_size, values[inputs], True)
+                    values[outputs] = kernel(current_time, step_size, values[inputs], True)
                 except Exception as err:
                     return step_failed(current_time, err)
                 return True
@@ -465,12 +459,11 @@ class TableSlave(Fmi2Slave, _SlaveState):
                         + "; ".join(self._bad_inputs[i] for i in sorted(self._bad_inputs))
                         + " (set a valid value and repeat the step)")
             return False
+        problem = step_size_problem(step_size)
+        if problem is not None:     # FMI 2.0: h > 0; nothing changed, so the instance is not in error
+            self._error(f"t = {current_time:.6g} s: {problem}; nothing changed")
+            return False
         try:
-            # FMI 2.0: the communication step size is > 0; both are plain numbers, never NaN/inf
-            # (h = 0 is left to the model, whose message can say more, e.g. "not a multiple of T_s")
-            if not (math.isfinite(step_size) and step_size >= 0.0):
-                raise ModelError(f"step size h = {step_size!r} s refused: a communication step size "
-                                 "must be a finite number > 0")
             if not math.isfinite(current_time):
                 raise ModelError(f"communication point t = {current_time!r} s refused: not a finite time")
             self.step(current_time, step_size)

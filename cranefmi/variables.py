@@ -16,6 +16,7 @@ the contract and check that the FMU's role really consumes / produces it.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import Field, dataclass, fields
 from typing import Any, ClassVar, Iterable, Mapping, Optional, Self, Union
 
@@ -142,6 +143,17 @@ def _number(value: Number) -> str:
         return "pi/2" if value > 0 else "-pi/2"
     short = f"{value:g}"
     return short if float(short) == value else repr(value)
+
+
+def closed_bounds(spec: Variable) -> tuple[float, float]:
+    """Closed, finite interval equivalent to the valid range of a Real (inf excluded).
+
+    Used only inside the FMU, for the per-step fast path; an excluded bound is never declared.
+    """
+    big = sys.float_info.max
+    lo = -big if spec.min is None else (math.nextafter(spec.min, math.inf) if spec.min_open else spec.min)
+    hi = big if spec.max is None else (math.nextafter(spec.max, -math.inf) if spec.max_open else spec.max)
+    return float(lo), float(hi)
 
 
 def parameter(name: str, start: Number, unit: Optional[str] = None, description: str = "", **kw: Any) -> Variable:

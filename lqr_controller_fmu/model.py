@@ -70,7 +70,7 @@ from typing import Sequence
 from cranefmi.drive import coulomb, zoh
 from cranefmi.errors import ModelError
 from cranefmi.rig import RigParameters
-from cranefmi.sampling import samples_in
+from cranefmi.sampling import SampleClock, samples_in
 from cranefmi.variables import TableParameters
 
 # imported here, not when the design runs: an FMU's package folder may be gone by then (a host
@@ -259,6 +259,8 @@ class LqrController:
     Parameters
     ----------
     params : LqrParameters
+    t0 : float
+        Start time [s]: the origin of the sampling grid (:attr:`clock`).
 
     Raises
     ------
@@ -271,7 +273,7 @@ class LqrController:
     The first sample starts the observers from the measurements (at rest).
     """
 
-    def __init__(self, params: LqrParameters):
+    def __init__(self, params: LqrParameters, t0: float = 0.0):
         self.p = params
         self.tables = design(params)
         self.T_s = T = float(params.T_s)
@@ -280,6 +282,7 @@ class LqrController:
         self.hoist = _Hoist(params, T)
         self.started = False
         self.samples = 0
+        self.clock = SampleClock(T, t0, LqrError, "the controller")
 
     # -- life cycle ---------------------------------------------------------------------------------
     def start(self, inputs: Sequence[float]) -> None:
@@ -295,8 +298,20 @@ class LqrController:
         return samples_in(h, self.T_s, LqrError, "a discrete controller")
 
     def step(self, h: float, inputs: Sequence[float]) -> None:
-        """Communication step h = n T_s: n samples with the inputs held."""
+        """Communication step h = n T_s from a sample point: n samples with the inputs held."""
         n = self.samples_in(h)
+        self._run(n, inputs)
+        self.clock.run(n)
+
+    def step_at(self, t: float, h: float, inputs: Sequence[float]) -> None:
+        """Communication step (t, t + h], any h > 0: the samples whose grid points fall in it, with
+        the inputs held at their values at t; none: the outputs hold (``cranefmi.sampling.SampleClock``)."""
+        total = sum(inputs, 0.0)
+        if total - total != 0.0:        # a non-finite input is refused before the clock moves
+            self._check(inputs)
+        self._run(self.clock.advance(t, h), inputs)
+
+    def _run(self, n: int, inputs: Sequence[float]) -> None:
         sample = self.sample
         for _ in range(n):
             sample(*inputs)

@@ -10,8 +10,9 @@ from .variables import INPUTS, OUTPUTS, VARIABLES
 class CraneLqrController(TableSlave):
     """Gain-scheduled discrete LQR anti-sway control of the trolley, the paper's hoist loop, at T_s.
 
-    ``doStep(t_k, h)`` samples the inputs at t_k and runs h/T_s samples with them held; u(k) is
-    held over the step, and the estimates are the observers' predictions for t_k + h.
+    ``doStep(t, h)``, any h > 0, samples the inputs at t and runs, with them held, the samples
+    whose grid points fall in (t, t + h]; the outputs are the last sample's (u held, the
+    estimates the observers' predictions for the next sample), or held if there is none.
     """
 
     VARIABLES = VARIABLES
@@ -33,11 +34,12 @@ class CraneLqrController(TableSlave):
 
     def initialize(self, params: dict[str, Any]) -> None:
         # LqrError is a ModelError: TableSlave logs its message as the refusal
-        self.model = LqrController(LqrParameters.from_mapping(params))
+        self.model = LqrController(LqrParameters.from_mapping(params), t0=self._start_time)
+        self.model.clock.notify = self.note
         # the estimates the observers start from (the first sample starts them again)
         self.model.start(self.initialization_inputs(self._in))
         self.store_outputs(self._out, self.model.outputs())
 
     def step(self, t: float, h: float) -> None:
-        self.model.step(h, self.values[self._in])
+        self.model.step_at(t, h, self.values[self._in])
         self.store_outputs(self._out, self.model.outputs())

@@ -46,12 +46,15 @@ counters.  ``doStep(t_k, h)`` with :math:`h = n T_s`
    predictions for :math:`t_k`, output by its ``doStep(t_{k-1})``),
 2. computes :math:`u_c(k)` (running the re-planning first if k starts a decelerating zone,
    which resets :math:`v_{ref}(k)` to :math:`v_c`),
-3. sets the outputs to **sample k**: :math:`s_{ref}(k)`, :math:`u_c(k)`, zone(k), ... ,
-4. advances the state to sample k + n (the inputs held for the n samples).
+3. advances the state to sample k + 1, and so on for the n samples (the inputs held),
+4. sets the outputs to **the last sample, k + n - 1**: :math:`s_{ref}`, :math:`u_c`, zone, ...
 
-``doStep`` refuses (fmi2Error) an h that is not a whole multiple of :math:`T_s` and a
-:math:`t_k` other than :math:`t_0 + k T_s` (a gap, a repeat or a rollback: the planner
-cannot restore an earlier state), both within a relative tolerance of 1e-9.
+Any other step size is sample and hold (``cranefmi.sampling.SampleClock``): ``doStep(t, h)``
+runs the samples whose grid points :math:`t_0 + j T_s` fall in :math:`(t, t + h]`, the
+inputs held from :math:`t`, and outputs the last one; a step with no grid point in it holds
+the outputs.  ``doStep`` refuses (fmi2Error) :math:`h \le 0` and a :math:`t` other than the
+end of the previous step (a gap, a repeat or a rollback: the planner cannot restore an
+earlier state), within a relative tolerance of 1e-9.
 
 So after ``doStep(t_k, h)`` the outputs hold sample k, valid over :math:`[t_k, t_k + h)`;
 a Gauss-Seidel master (planner, then controller, then plant at every :math:`t_k`) hands the
@@ -71,7 +74,7 @@ from __future__ import annotations
 import math
 from typing import Optional, Sequence
 
-from cranefmi.sampling import MAX_SAMPLES_PER_STEP, check_sample_time, samples_in
+from cranefmi.sampling import MAX_SAMPLES_PER_STEP, SampleClock, samples_in
 
 from .profile import Plan, PlannerError, PlannerParameters, make_plan
 from .replan import Replan, replan_deceleration
@@ -137,7 +140,7 @@ class Planner:
     __slots__ = ("plan", "warnings", "t0", "T_s", "k", "x", "vx", "y", "vy", "l", "vl", "transition", "k_end",
                  "done", "branch", "replan_count", "t_b_replan", "rest_residual", "replans", "_uc", "_h", "_n",
                  "goal_x", "goal_y", "a_x", "a_y", "zone", "count", "length", "half", "replanned", "a_xc",
-                 "a_yc", "a_ld")
+                 "a_yc", "a_ld", "clock", "_held")
 
     def __init__(self, params: PlannerParameters, t0: float = 0.0):
         plan = make_plan(params)
@@ -163,7 +166,10 @@ class Planner:
         #: the last step size accepted, and its sample count
         self._h: Optional[float] = None
         self._n = 0
+        self.clock = SampleClock(self.T_s, self.t0, PlannerError, "the planner")
         self._start_transition()
+        #: the outputs a step with no sample in it holds
+        self._held = self.initial_outputs()
 
     # -- experiment state machine ------------------------------------------------------------
     def _start_transition(self):
@@ -305,28 +311,31 @@ class Planner:
         return self._n
 
     def check_time(self, t: float) -> None:
-        """PlannerError unless t is the time of the current sample, t0 + k*T_s
-        (``cranefmi.sampling.check_sample_time``)."""
-        # exactly t0 + k*T_s (what a master computing t_k = t_0 + k h passes) is that time, finite
-        if t != self.t0 + self.k * self.T_s:
-            check_sample_time(t, self.t0, self.k, self.T_s, PlannerError, "the planner")
+        """PlannerError unless t is the current communication point: t0 + k*T_s after steps of
+        whole samples, else the end of the last step (``SampleClock.check_point``)."""
+        self.clock.check_point(t)
 
     def step_at(self, t: float, h: float, inputs: Sequence[float]) -> tuple:
-        """``doStep(t, h)``: :meth:`samples_in` (h), :meth:`check_time` (t), then :meth:`step`.
+        """``doStep(t, h)`` for any h > 0: :meth:`check_time` (t), then the samples whose grid points
+        fall in (t, t + h] (``SampleClock.advance``) as :meth:`step` runs them; none: the outputs hold.
 
         ``inputs`` are ``theta_x, omega_x, theta_y, omega_y``.  The same calls, with the checks'
-        fast paths and the first sample's :meth:`advance` written out on the outputs it just
+        fast paths and the last sample's :meth:`advance` written out on the outputs it just
         computed (they hold the state of sample k and u_c(k)).
         """
-        if h != self._h:
-            self._n = samples_in(h, self.T_s, PlannerError, "the planner")
-            self._h = h
-        T_s = self.T_s
-        if t != self.t0 + self.k * T_s:
-            check_sample_time(t, self.t0, self.k, T_s, PlannerError, "the planner")
+        clock = self.clock
+        if t != clock.end:
+            clock.check_point(t)
+        n = clock.advance(t, h)
+        if n == 0:
+            return self._held
         theta_x, omega_x, theta_y, omega_y = inputs
+        for _ in range(n - 1):
+            self.sample(theta_x, omega_x, theta_y, omega_y)
+            self.advance()
         out = self.sample(theta_x, omega_x, theta_y, omega_y)
         # advance(): the reference model (24)-(25), positions first (d(k+1) uses v(k)), and the counter
+        T_s = self.T_s
         x, vx, y, vy, l, vl, ucx, ucy, ucl = out[:9]
         self.x = x + T_s * vx
         self.y = y + T_s * vy
@@ -338,14 +347,11 @@ class Planner:
         self.count += 1
         if self.count == self.length:
             self._next_phase()
-        if self._n > 1:
-            for _ in range(self._n - 1):
-                self.sample(theta_x, omega_x, theta_y, omega_y)
-                self.advance()
-        return out + (self.t0 + self.k_end * T_s, self.done)      # t_end and done after the step
+        self._held = out = out + (self.t0 + self.k_end * T_s, self.done)      # t_end and done after the step
+        return out
 
     def step(self, n: int, theta_x: float, omega_x: float, theta_y: float, omega_y: float) -> tuple:
-        """Outputs of sample k (``variables.STEP_OUTPUTS``), then advance the state to k + n.
+        """n samples with the inputs held; the outputs of the last (``variables.STEP_OUTPUTS``).
 
         Parameters
         ----------
@@ -353,18 +359,25 @@ class Planner:
             Samples in the step (h = n*T_s), >= 1; the inputs are held over them.
         theta_x, omega_x, theta_y, omega_y : float
             Swing estimates at t_k [rad, rad/s].
+
+        Returns
+        -------
+        tuple
+            Sample k + n - 1, then ``t_end`` and ``finished`` after the step; the state is then
+            sample k + n.
         """
-        out = self.sample(theta_x, omega_x, theta_y, omega_y)
-        self.advance()
-        for _ in range(n - 1):
-            self.sample(theta_x, omega_x, theta_y, omega_y)
+        for _ in range(n):
+            out = self.sample(theta_x, omega_x, theta_y, omega_y)
             self.advance()
-        return out + (self.t0 + self.k_end * self.T_s, self.done)      # t_end and done after the step
+        self.clock.run(n)
+        self._held = out = out + (self.t0 + self.k_end * self.T_s, self.done)      # t_end and done after the step
+        return out
 
     def initial_outputs(self, theta_x: float = 0.0, omega_x: float = 0.0, theta_y: float = 0.0,
                         omega_y: float = 0.0) -> tuple:
         """``variables.STEP_OUTPUTS`` of sample 0 before any step (what a master reads after init)."""
-        return self.sample(theta_x, omega_x, theta_y, omega_y) + (self.t_end, self.done)
+        self._held = out = self.sample(theta_x, omega_x, theta_y, omega_y) + (self.t_end, self.done)
+        return out
 
     @property
     def t_end(self) -> float:

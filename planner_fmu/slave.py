@@ -1,8 +1,9 @@
 """CranePlanner: the FMI 2.0 co-simulation slave around :class:`planner_fmu.model.Planner`.
 
-``doStep(t_k, h)`` samples the swing estimates at t_k, sets the outputs to sample k (held
-over the step) and advances the planner to sample k + h/T_s; after initialization the
-outputs already hold sample 0.  See the module docstring of ``planner_fmu.model`` for the
+``doStep(t_k, T_s)`` samples the swing estimates at t_k, sets the outputs to sample k (held
+over the step) and advances the planner to sample k + 1; any other h > 0 runs the samples
+whose grid points fall in (t, t + h] and outputs the last (sample and hold); after
+initialization the outputs already hold sample 0.  See the module docstring of ``planner_fmu.model`` for the
 full timing convention.
 """
 from pythonfmu.default_experiment import DefaultExperiment
@@ -45,6 +46,7 @@ class CranePlanner(TableSlave):
     def initialize(self, params: dict) -> None:
         # PlannerError and ReplanError are ModelErrors: TableSlave logs their message as the refusal
         core = Planner(PlannerParameters.from_mapping(params), t0=self._start_time)
+        core.clock.notify = self.note
         for message in core.warnings:
             self.log(message, Fmi2Status.warning)
         self.store_outputs(self._plan_slice, core.plan.outputs())

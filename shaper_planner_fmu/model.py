@@ -20,17 +20,19 @@ and lasts ``dwell``, so every later move starts later and the experiment ends at
 
 Timing convention (as ``planner_fmu.model``)
 -------------------------------------------
-``doStep(t_k, h)`` with :math:`h = m T_s` sets the outputs to sample k, held over the step,
-and advances to sample k + m.  After initialization the outputs hold sample 0.  ``finished``
-is true after the doStep with :math:`t_k + h \ge t_{end}`.  A step size that is not a whole
-multiple of :math:`T_s` and a :math:`t_k` other than :math:`t_0 + kT_s` are refused.
+``doStep(t_k, h)`` with :math:`h = m T_s` sets the outputs to sample k + m - 1, the last of
+the step (sample k at :math:`h = T_s`), and advances to sample k + m.  Any other step size
+is sample and hold (``cranefmi.sampling.SampleClock``): the samples whose grid points fall in
+:math:`(t, t + h]` run, and a step with none holds the outputs.  After initialization the
+outputs hold sample 0.  ``finished`` is true after the doStep that reaches :math:`t_{end}`.
+:math:`h \le 0` and a :math:`t` other than the end of the previous step are refused.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
 
-from cranefmi.sampling import check_sample_time, samples_in
+from cranefmi.sampling import SampleClock, samples_in
 from cranefmi.variables import TableParameters
 from planner_fmu.model import Planner
 from planner_fmu.profile import ExperimentParameters, Plan, PlannerError, PlannerParameters, make_plan
@@ -213,6 +215,9 @@ class ShaperPlanner:
         self.T_s = self.plan.T_s
         self.k = 0
         self.warnings = ()
+        self.clock = SampleClock(self.T_s, self.t0, ShaperError, "the planner")
+        #: the outputs a step with no sample in it holds
+        self._held = self.initial_outputs()
 
     @property
     def t_end(self) -> float:
@@ -251,14 +256,28 @@ class ShaperPlanner:
         return samples_in(h, self.T_s, ShaperError, "the planner (a discrete-time system)")
 
     def check_time(self, t: float) -> None:
-        """ShaperError unless t is the time of the current sample, t0 + k*T_s."""
-        check_sample_time(t, self.t0, self.k, self.T_s, ShaperError, "the planner")
+        """ShaperError unless t is the current communication point: t0 + k*T_s after steps of
+        whole samples, else the end of the last step (``SampleClock.check_point``)."""
+        self.clock.check_point(t)
 
     def step(self, n: int) -> tuple:
-        """Outputs of sample k (``variables.STEP_OUTPUTS``), then advance to sample k + n."""
-        out = self.sample(self.k)
+        """Outputs of sample k + n - 1, the last of n (``variables.STEP_OUTPUTS``); advance to k + n."""
+        self.clock.run(n)
+        return self._run(n)
+
+    def step_at(self, t: float, h: float) -> tuple:
+        """``doStep(t, h)``, any h > 0: :meth:`check_time`, then the samples whose grid points fall
+        in (t, t + h] (the last one's outputs); none: the outputs hold."""
+        clock = self.clock
+        clock.check_point(t)
+        n = clock.advance(t, h)
+        return self._run(n) if n else self._held
+
+    def _run(self, n: int) -> tuple:
+        out = self.sample(self.k + n - 1)
         self.k += n
-        return out + (self.t_end, self.done)
+        self._held = out = out + (self.t_end, self.done)
+        return out
 
     def initial_outputs(self) -> tuple:
         """``variables.STEP_OUTPUTS`` of sample 0 before any step."""

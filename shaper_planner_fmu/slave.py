@@ -1,7 +1,8 @@
 """CraneShaperPlanner: the FMI 2.0 co-simulation slave around :class:`shaper_planner_fmu.model.ShaperPlanner`.
 
-``doStep(t_k, h)`` sets the outputs to sample k (held over the step) and advances the planner
-to sample k + h/T_s; after initialization the outputs already hold sample 0.  The FMU has no
+``doStep(t_k, T_s)`` sets the outputs to sample k (held over the step) and advances the planner
+to sample k + 1; any other h > 0 runs the samples whose grid points fall in (t, t + h] and
+outputs the last (sample and hold); after initialization the outputs already hold sample 0.  The FMU has no
 inputs: a shaped reference is open loop.
 """
 from typing import Any
@@ -46,12 +47,10 @@ class CraneShaperPlanner(TableSlave):
     def initialize(self, params: dict[str, Any]) -> None:
         # ShaperError (and the paper planner's PlannerError) are ModelErrors: TableSlave logs the refusal
         core = ShaperPlanner(ShaperParameters.from_mapping(params), t0=self._start_time)
+        core.clock.notify = self.note
         self.store_outputs(self._plan_slice, core.shaped.outputs())
         self.store_outputs(self._step_slice, core.initial_outputs())
         self.core = core
 
     def step(self, t: float, h: float) -> None:
-        core = self.core
-        n = core.samples_in(h)
-        core.check_time(t)
-        self.store_outputs(self._step_slice, core.step(n))
+        self.store_outputs(self._step_slice, self.core.step_at(t, h))

@@ -103,13 +103,26 @@ def test_a_wrong_time_or_step_leaves_the_fast_path_with_its_own_message(slave):
 
 
 def test_an_instance_in_error_never_steps_again(slave):
-    assert slave.do_step(0.0, 0.015) is False          # not a whole multiple of T_s: the model refuses
+    assert slave.do_step(math.inf, H) is False         # not a finite time: refused, the instance in error
     (first,) = _errors(slave)
     in_vrs = [slave.vr[n] for n in INPUTS]
     slave.set_real(in_vrs, _inputs(0))
     assert slave.do_step(0.0, H) is False
     (again,) = _errors(slave)
-    assert again.startswith("instance is in error since: t = 0 s:") and first in again
+    assert again.startswith("instance is in error since: t = inf s:") and first in again
+
+
+@pytest.mark.parametrize("h", [0.0, -H, -0.0])
+def test_a_step_size_not_above_zero_is_refused_and_changes_nothing(slave, h):
+    in_vrs = [slave.vr[n] for n in INPUTS]
+    slave.set_real(in_vrs, _inputs(0))
+    before = list(slave.values)
+    assert slave.do_step(0.0, h) is False
+    (message,) = _errors(slave)
+    assert "step size must be > 0" in message and f"h = {h!r} s" in message, message
+    assert slave.values == before
+    assert slave.do_step(0.0, H) is True               # the instance goes on
+    assert not _errors(slave)
 
 
 def test_a_step_before_initialization_is_refused():

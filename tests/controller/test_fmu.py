@@ -168,13 +168,15 @@ def test_unstable_swing_observer_is_refused(controller):
     _refused(inst, inst.status_of("exitInitializationMode"), "swing observer theta_x", "A_O-L_O*C_O")
 
 
-def test_non_multiple_step_size_is_refused(controller):
+def test_a_step_size_not_above_zero_is_refused_and_any_other_is_sample_and_hold(controller):
     inst = controller()
     inst.initialize()
     assert inst.status_of("doStep", 0.0, H) == OK
     u_before = inst.get("u_l")
-    _refused(inst, inst.status_of("doStep", H, 0.015), "not a whole multiple", "T_s = 0.01")
+    _refused(inst, inst.status_of("doStep", H, 0.0), "step size must be > 0", "nothing changed")
     assert inst.get("u_l") == u_before            # the refused step changed nothing
+    assert inst.status_of("doStep", H, 0.015) == OK       # (0.01, 0.025]: the sample at 0.02
+    assert inst.status_of("doStep", 0.025, 0.004) == OK   # (0.025, 0.029]: no sample, the outputs hold
     fresh = controller("fresh")
     fresh.initialize()
     assert fresh.status_of("doStep", 0.0, 2 * H) == OK

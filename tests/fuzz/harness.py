@@ -21,8 +21,10 @@ And per case (``run_case``):
 * a doStep of an initialized instance that is not in error, while some input holds a value the
   table calls invalid, is refused naming such an input; it changes nothing and leaves the
   instance usable, at the same communication point;
-* any other doStep with a step size that is not a positive finite number, or at a non-finite
-  time, is refused; a refused doStep says when ("t = ");
+* any other doStep with a step size that is not a positive finite number is refused ("step
+  size must be > 0"); it changes nothing and leaves the instance usable, at the same
+  communication point;
+* any other doStep at a non-finite time is refused; a refused doStep says when ("t = ");
 * after initialization and after every doStep the Real outputs are finite;
 * an instance in error (any other refused doStep) stays in error until it is reset.
 """
@@ -228,6 +230,12 @@ class FmuFuzzer:
             return None
         if not (math.isfinite(h) and h > 0.0) and status != ERROR:
             raise FuzzFailure(f"{where}: doStep with step size h = {h!r} accepted")
+        if not (math.isfinite(h) and h > 0.0) and not failed:
+            if not any("step size must be > 0" in m for m in errors):
+                raise FuzzFailure(f"{where}: doStep with step size h = {h!r} refused for another reason: {errors}")
+            self.stats["steps_error"] += 1
+            self._outputs_finite(f"{where} (refused for its step size)")
+            return None       # nothing changed: the instance is still at t_k, not in error
         if not math.isfinite(t_k) and status != ERROR:
             raise FuzzFailure(f"{where}: doStep at t = {t_k!r} accepted")
         if status == ERROR and initialized and not any("t = " in m for m in errors):

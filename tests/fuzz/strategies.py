@@ -24,10 +24,11 @@ SPECIAL = (NAN, -NAN, INF, -INF, 0.0, -0.0, HUGE, -HUGE, BIG, -BIG, 1e10, -1e10,
 
 INT32_MIN, INT32_MAX = -2**31, 2**31 - 1
 
-#: communication step sizes: the master's, other whole multiples of 0.01 s, and hostile ones
+#: communication step sizes: the master's, other whole multiples of 0.01 s, and hostile ones: not
+#: > 0, absurdly long, and (sample and hold for a discrete FMU) odd ones and ones too short for a sample
 GOOD_STEPS = (0.01, 0.01, 0.01, 0.02, 0.03, 0.05, 0.1)
 BAD_STEPS = (0.0, -0.0, -0.01, -1.0, NAN, INF, -INF, HUGE, -HUGE, BIG, 1e10, DENORMAL, 1e-300,
-             0.015, 0.0100001, 0.01 * (1 + 1e-7), 0.005)
+             0.015, 0.0100001, 0.01 * (1 + 1e-7), 0.005, 2.2e-12)
 
 
 def weighted(*choices):

@@ -204,15 +204,26 @@ def test_eq43_can_be_overridden_with_a_warning(planner):
     assert off.errors() == [] and off.status_of("doStep", 0.0, H) == OK
 
 
-@pytest.mark.parametrize("h", [0.015, 0.005, 0.0, 0.01 * (1 + 1e-6)])
-def test_step_not_a_multiple_of_T_s_is_refused(planner, h):
+@pytest.mark.parametrize("h", [0.0, -H])
+def test_a_step_size_not_above_zero_is_refused_and_changes_nothing(planner, h):
     inst = planner()
     inst.initialize()
+    before = inst.get("x_ref")
     assert inst.status_of("doStep", 0.0, h) == ERROR
-    assert "not a whole multiple of the sampling time" in inst.errors()[-1]
-    fresh = planner("fresh")
-    fresh.initialize()
-    assert fresh.status_of("doStep", 0.0, H) == OK
+    assert "step size must be > 0" in inst.errors()[-1]
+    assert inst.get("x_ref") == before
+    assert inst.status_of("doStep", 0.0, H) == OK        # the same instance goes on
+
+
+@pytest.mark.parametrize("h", [0.015, 0.005, 0.01 * (1 + 1e-6)])
+def test_a_step_that_is_not_a_multiple_of_T_s_is_sample_and_hold(planner, h):
+    inst = planner()
+    inst.initialize()
+    t = 0.0
+    for _ in range(20):
+        assert inst.status_of("doStep", t, h) == OK, inst.errors()
+        t += h
+    assert not inst.errors()
 
 
 def test_step_multiple_within_tolerance_is_accepted(planner):

@@ -11,6 +11,7 @@ import struct
 
 import pytest
 
+from cranefmi.sampling import refuse_step_size
 from planner_fmu.model import Planner, PlannerError, PlannerParameters
 
 from .test_replan import SCENARIOS
@@ -47,13 +48,13 @@ def test_step_at_is_samples_in_check_time_and_step(name, t0):
 
 
 @pytest.mark.parametrize("t, h", [(0.02, H), (0.0, H), (math.nan, H), (math.inf, H),
-                                  (0.01, 0.015), (0.01, 0.0), (0.01, -H), (0.01, math.nan)])
+                                  (0.01, 0.0), (0.01, -H), (0.01, math.nan), (0.01, math.inf)])
 def test_step_at_refuses_what_they_refuse(t, h):
     a, b = Planner(PlannerParameters.paper()), Planner(PlannerParameters.paper())
     for p in (a, b):
         p.step(1, 0.0, 0.0, 0.0, 0.0)
     with pytest.raises(PlannerError) as refused:
-        b.check_time(t) if math.isfinite(h) and h == H else b.samples_in(h)
+        b.check_time(t) if math.isfinite(h) and h == H else refuse_step_size(h, PlannerError)
     with pytest.raises(PlannerError, match=f"^{re.escape(str(refused.value))}$"):
         a.step_at(t, h, (0.0, 0.0, 0.0, 0.0))
     assert a.k == b.k == 1

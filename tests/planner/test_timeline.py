@@ -96,7 +96,7 @@ def test_finished_with_a_multi_sample_step():
 
 
 def test_multi_sample_step_equals_single_samples_with_held_inputs():
-    """doStep(t_k, n T_s) outputs sample k and advances n samples with the inputs held."""
+    """doStep(t_k, n T_s) runs n samples with the inputs held and outputs the last, k + n - 1."""
     a = Planner(PlannerParameters.paper())
     b = Planner(PlannerParameters.paper())
     n = 5
@@ -105,7 +105,7 @@ def test_multi_sample_step_equals_single_samples_with_held_inputs():
         tx, ty = 0.02 * ((block % 3) - 1), -0.015 * ((block % 4) - 1.5)
         out_a = a.step(n, tx, wx, ty, wy)
         outs_b = [b.step(1, tx, wx, ty, wy) for _ in range(n)]
-        assert out_a[:-2] == outs_b[0][:-2]
+        assert out_a[:-2] == outs_b[-1][:-2]
         assert out_a[-2:] == outs_b[-1][-2:]
     assert (a.x, a.vx, a.y, a.vy, a.l, a.vl, a.k) == (b.x, b.vx, b.y, b.vy, b.l, b.vl, b.k)
 
@@ -123,5 +123,5 @@ def test_refusals_of_the_core_are_model_errors():
     planner.step(3, 0.0, 0.0, 0.0, 0.0)
     planner.check_time(2.03)
     for t in (2.0, 2.02, 2.04):                       # a repeat, a rollback, a gap
-        with pytest.raises(PlannerError, match=r"the planner is at sample 3 \(t = 2.03"):
+        with pytest.raises(PlannerError, match=r"the planner is at t = 2.03 s \(sample 3\)"):
             planner.check_time(t)

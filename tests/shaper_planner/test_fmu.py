@@ -74,11 +74,13 @@ def test_bad_parameters_are_refused_at_initialization(shaper, params, words):
         assert word in message, message
 
 
-def test_steps_that_are_not_whole_samples_are_refused(shaper):
+def test_a_step_size_not_above_zero_is_refused_and_any_other_is_sample_and_hold(shaper):
     inst = shaper()
     inst.initialize()
-    assert inst.status_of("doStep", 0.0, 0.015) == ERROR
-    assert "whole multiple" in inst.errors()[-1]
+    assert inst.status_of("doStep", 0.0, 0.0) == ERROR
+    assert "step size must be > 0" in inst.errors()[-1]
+    assert inst.status_of("doStep", 0.0, 0.015) == OK            # (0, 0.015]: the sample at 0.01
+    assert inst.status_of("doStep", 0.015, 0.003) == OK          # no sample: the outputs hold
     inst2 = shaper("second")
     inst2.initialize()
     assert inst2.status_of("doStep", 0.0, 1.0) == OK            # 100 samples at once
