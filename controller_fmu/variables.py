@@ -12,6 +12,8 @@ outputs of the contract take their names, units and types from ``cranefmi.contra
 """
 import math
 
+from cranefmi.experiment import CONTROLLER_INPUT_STARTS as _START
+from cranefmi.experiment import START_L
 from cranefmi.rig import AXES as _AXES
 from cranefmi.rig import drive_parameters
 from cranefmi.variables import Variable, contract_input, contract_output, output, parameter
@@ -40,8 +42,8 @@ LOAD_MASS = 0.8
 GRAVITY = 9.81
 U_MAX = 24.0
 
-#: start value of the rope-length input before a plant is connected (the plant's default l0) [m]
-L_MEAS_START = 0.20
+#: start value of the rope-length input: where the plant starts its load (``cranefmi.experiment``) [m]
+L_MEAS_START = START_L
 
 _HALF_PI = math.pi / 2
 
@@ -70,27 +72,27 @@ def _swing_parameters(axis: str) -> list[Variable]:
 
 VARIABLES: tuple[Variable, ...] = (
     # -- inputs: measurements of the plant at t_k ------------------------------------------
-    contract_input(ROLE, "x_meas", 0.0, "measured trolley position X at t_k (encoder)"),
-    contract_input(ROLE, "y_meas", 0.0, "measured trolley position Y at t_k (encoder)"),
-    contract_input(ROLE, "l_meas", L_MEAS_START, "measured rope length at t_k (encoder); enters f_d_hat "
+    contract_input(ROLE, "x_meas", _START["x_meas"], "measured trolley position X at t_k (encoder)"),
+    contract_input(ROLE, "y_meas", _START["y_meas"], "measured trolley position Y at t_k (encoder)"),
+    contract_input(ROLE, "l_meas", _START["l_meas"], "measured rope length at t_k (encoder); enters f_d_hat "
                    "(eqs. 12-14)", min=0.0, min_open=True),
-    contract_input(ROLE, "theta_x_meas", 0.0, "measured swing angle in X at t_k (encoder)",
+    contract_input(ROLE, "theta_x_meas", _START["theta_x_meas"], "measured swing angle in X at t_k (encoder)",
                    min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
-    contract_input(ROLE, "theta_y_meas", 0.0, "measured swing angle in Y at t_k (encoder)",
+    contract_input(ROLE, "theta_y_meas", _START["theta_y_meas"], "measured swing angle in Y at t_k (encoder)",
                    min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
     # -- inputs: references of sample k from the planner ---------------------------------------
-    contract_input(ROLE, "x_ref", 0.0, "reference trolley position X, d_ref(k) of s_ref = [d_ref, v_ref]"),
-    contract_input(ROLE, "v_x_ref", 0.0, "reference trolley velocity X, v_ref(k); its sign selects the "
+    contract_input(ROLE, "x_ref", _START["x_ref"], "reference trolley position X, d_ref(k) of s_ref = [d_ref, v_ref]"),
+    contract_input(ROLE, "v_x_ref", _START["v_x_ref"], "reference trolley velocity X, v_ref(k); its sign selects the "
                    "friction term"),
-    contract_input(ROLE, "y_ref", 0.0, "reference trolley position Y, d_ref(k)"),
-    contract_input(ROLE, "v_y_ref", 0.0, "reference trolley velocity Y, v_ref(k); its sign selects the "
+    contract_input(ROLE, "y_ref", _START["y_ref"], "reference trolley position Y, d_ref(k)"),
+    contract_input(ROLE, "v_y_ref", _START["v_y_ref"], "reference trolley velocity Y, v_ref(k); its sign selects the "
                    "friction term"),
-    contract_input(ROLE, "l_ref", L_MEAS_START, "reference rope length, d_ref(k)"),
-    contract_input(ROLE, "v_l_ref", 0.0, "reference rope length rate, v_ref(k); its sign selects the "
+    contract_input(ROLE, "l_ref", _START["l_ref"], "reference rope length, d_ref(k)"),
+    contract_input(ROLE, "v_l_ref", _START["v_l_ref"], "reference rope length rate, v_ref(k); its sign selects the "
                    "friction term"),
-    contract_input(ROLE, "a_x_cmd", 0.0, "commanded reference acceleration X, uc_x(k) (eq. 24); x'' in f_d_hat"),
-    contract_input(ROLE, "a_y_cmd", 0.0, "commanded reference acceleration Y, uc_y(k) (eq. 24); y'' in f_d_hat"),
-    contract_input(ROLE, "a_l_cmd", 0.0, "commanded reference hoisting acceleration, uc_l(k) (eq. 24); l'' in "
+    contract_input(ROLE, "a_x_cmd", _START["a_x_cmd"], "commanded reference acceleration X, uc_x(k) (eq. 24); x'' in f_d_hat"),
+    contract_input(ROLE, "a_y_cmd", _START["a_y_cmd"], "commanded reference acceleration Y, uc_y(k) (eq. 24); y'' in f_d_hat"),
+    contract_input(ROLE, "a_l_cmd", _START["a_l_cmd"], "commanded reference hoisting acceleration, uc_l(k) (eq. 24); l'' in "
                    "f_d_hat"),
     # -- outputs: contract ----------------------------------------------------------------------
     contract_output(ROLE, "u_x", "armature voltage of the travelling motor, u(k) = K (s_ref - s_hat) + u_ff "
@@ -117,7 +119,7 @@ VARIABLES: tuple[Variable, ...] = (
     output("f_d_hat_y", "N.m", "computed load disturbance Y of sample k, r_y F_y + f_cfy (eqs. 13, 15)"),
     output("f_d_hat_l", "N.m", "computed load disturbance of the hoist of sample k, r_l F_l + f_cfl (eqs. 14, 15)"),
     # -- parameters ---------------------------------------------------------------------------
-    parameter("T_s", T_S, "s", "sampling time; a doStep must be a whole multiple of it", min=0.0, min_open=True),
+    parameter("T_s", T_S, "s", "sampling time; a doStep (t, t + h] runs the samples on the grid t_0 + j*T_s in it, the inputs held", min=0.0, min_open=True),
     *drive_parameters("x", "assumed "),
     *drive_parameters("y", "assumed "),
     *drive_parameters("l", "assumed "),

@@ -7,6 +7,7 @@ from ``cranefmi.contract``.
 """
 import math
 
+from cranefmi.experiment import START_L, START_X, START_Y
 from cranefmi.rig import drive_parameters
 from cranefmi.variables import Variable, contract_input, contract_output, output, parameter
 
@@ -53,9 +54,9 @@ VARIABLES: tuple[Variable, ...] = (
     parameter("encoder_ppr", 4096, None, "encoder pulses per revolution (all five encoders)", type="Integer", min=1),
     parameter("friction", True, None, "Coulomb friction with stiction on (true) or off", type="Boolean"),
     parameter("max_substep", 0.01, "s", "largest internal RK4 sub-step of a communication step", min=1e-6, max=0.1),
-    parameter("x0", 0.05, "m", "initial trolley position X (at rest)"),
-    parameter("y0", 0.05, "m", "initial trolley position Y (at rest)"),
-    parameter("l0", 0.20, "m", "initial rope length (at rest)", min=0.0, min_open=True),
+    parameter("x0", START_X, "m", "initial trolley position X (at rest)"),
+    parameter("y0", START_Y, "m", "initial trolley position Y (at rest)"),
+    parameter("l0", START_L, "m", "initial rope length (at rest)", min=0.0, min_open=True),
     parameter("theta_x0", 0.0, "rad", "initial swing angle X (at rest)", min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
     parameter("theta_y0", 0.0, "rad", "initial swing angle Y (at rest)", min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
     parameter("omega_x0", 0.0, "rad/s", "initial swing rate X (0 for the paper's experiments)"),

@@ -9,6 +9,8 @@ simulation on the paper's experiments (``design``, docs/lqr-controller.md).
 """
 import math
 
+from cranefmi.experiment import CONTROLLER_INPUT_STARTS as _START
+from cranefmi.experiment import START_L
 from cranefmi.rig import drive_parameters
 from cranefmi.variables import Variable, contract_input, contract_output, output, parameter
 
@@ -20,8 +22,8 @@ T_S = 0.01
 LOAD_MASS = 0.8
 GRAVITY = 9.81
 U_MAX = 24.0
-#: start value of the rope-length input before a plant is connected (the plant's default l0) [m]
-L_MEAS_START = 0.20
+#: start value of the rope-length input: where the plant starts its load (``cranefmi.experiment``) [m]
+L_MEAS_START = START_L
 
 #: LQR weights of both trolley axes: state [position error, velocity error, swing angle, swing rate]
 WEIGHTS = {"q_d": 1.0e6, "q_v": 1.0e2, "q_theta": 1.0e6, "q_omega": 3.0e4, "q_d_theta": 0.0, "r_u": 1.0e-2}
@@ -44,24 +46,24 @@ _HALF_PI = math.pi / 2
 
 VARIABLES: tuple[Variable, ...] = (
     # -- inputs: measurements of the plant at t_k ------------------------------------------
-    contract_input(ROLE, "x_meas", 0.0, "measured trolley position X at t_k (encoder)"),
-    contract_input(ROLE, "y_meas", 0.0, "measured trolley position Y at t_k (encoder)"),
-    contract_input(ROLE, "l_meas", L_MEAS_START, "measured rope length at t_k (encoder); selects the LQR gains",
+    contract_input(ROLE, "x_meas", _START["x_meas"], "measured trolley position X at t_k (encoder)"),
+    contract_input(ROLE, "y_meas", _START["y_meas"], "measured trolley position Y at t_k (encoder)"),
+    contract_input(ROLE, "l_meas", _START["l_meas"], "measured rope length at t_k (encoder); selects the LQR gains",
                    min=0.0, min_open=True),
-    contract_input(ROLE, "theta_x_meas", 0.0, "measured swing angle in X at t_k (encoder)",
+    contract_input(ROLE, "theta_x_meas", _START["theta_x_meas"], "measured swing angle in X at t_k (encoder)",
                    min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
-    contract_input(ROLE, "theta_y_meas", 0.0, "measured swing angle in Y at t_k (encoder)",
+    contract_input(ROLE, "theta_y_meas", _START["theta_y_meas"], "measured swing angle in Y at t_k (encoder)",
                    min=-_HALF_PI, max=_HALF_PI, min_open=True, max_open=True),
     # -- inputs: references of sample k from the planner ---------------------------------------
-    contract_input(ROLE, "x_ref", 0.0, "reference trolley position X of sample k"),
-    contract_input(ROLE, "v_x_ref", 0.0, "reference trolley velocity X of sample k; its sign selects the friction term"),
-    contract_input(ROLE, "y_ref", 0.0, "reference trolley position Y of sample k"),
-    contract_input(ROLE, "v_y_ref", 0.0, "reference trolley velocity Y of sample k; its sign selects the friction term"),
-    contract_input(ROLE, "l_ref", L_MEAS_START, "reference rope length of sample k"),
-    contract_input(ROLE, "v_l_ref", 0.0, "reference rope length rate of sample k; its sign selects the friction term"),
-    contract_input(ROLE, "a_x_cmd", 0.0, "commanded reference acceleration X of sample k (feedforward)"),
-    contract_input(ROLE, "a_y_cmd", 0.0, "commanded reference acceleration Y of sample k (feedforward)"),
-    contract_input(ROLE, "a_l_cmd", 0.0, "commanded reference hoisting acceleration of sample k (feedforward)"),
+    contract_input(ROLE, "x_ref", _START["x_ref"], "reference trolley position X of sample k"),
+    contract_input(ROLE, "v_x_ref", _START["v_x_ref"], "reference trolley velocity X of sample k; its sign selects the friction term"),
+    contract_input(ROLE, "y_ref", _START["y_ref"], "reference trolley position Y of sample k"),
+    contract_input(ROLE, "v_y_ref", _START["v_y_ref"], "reference trolley velocity Y of sample k; its sign selects the friction term"),
+    contract_input(ROLE, "l_ref", _START["l_ref"], "reference rope length of sample k"),
+    contract_input(ROLE, "v_l_ref", _START["v_l_ref"], "reference rope length rate of sample k; its sign selects the friction term"),
+    contract_input(ROLE, "a_x_cmd", _START["a_x_cmd"], "commanded reference acceleration X of sample k (feedforward)"),
+    contract_input(ROLE, "a_y_cmd", _START["a_y_cmd"], "commanded reference acceleration Y of sample k (feedforward)"),
+    contract_input(ROLE, "a_l_cmd", _START["a_l_cmd"], "commanded reference hoisting acceleration of sample k (feedforward)"),
     # -- outputs: contract ----------------------------------------------------------------------
     contract_output(ROLE, "u_x", "armature voltage of the travelling motor: u_ff - K(l_meas) e, clipped to +-u_max"),
     contract_output(ROLE, "u_y", "armature voltage of the traversing motor: u_ff - K(l_meas) e, clipped to +-u_max"),
@@ -86,8 +88,8 @@ VARIABLES: tuple[Variable, ...] = (
     output("k_d_y", "V/m", "LQR gain on the position error Y in use at sample k"),
     output("k_v_y", "V.s/m", "LQR gain on the velocity error Y in use at sample k"),
     # -- parameters: sampling and the assumed model ---------------------------------------------------
-    parameter("T_s", T_S, "s", "sampling time of the design and of every sample; a doStep must be a whole "
-              "multiple of it", min=0.0, min_open=True),
+    parameter("T_s", T_S, "s", "sampling time of the design and of every sample; a doStep (t, t + h] runs "
+              "the samples on the grid t_0 + j*T_s in it, the inputs held", min=0.0, min_open=True),
     *drive_parameters("x", "assumed "),
     *drive_parameters("y", "assumed "),
     *drive_parameters("l", "assumed "),

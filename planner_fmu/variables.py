@@ -21,21 +21,16 @@ parameters -- setting them too would over-determine the plan -- but ``plan_*`` o
 """
 import math
 
+# Table 2 (its rows TABLE_2, the ``trajectory`` index TRAJECTORIES, the trolley's start X0, Y0
+# and goal XF, YF) is cranefmi.experiment's: the plant and the controllers start from it too
+from cranefmi.experiment import TABLE_2 as TABLE_2
+from cranefmi.experiment import TRAJECTORIES as TRAJECTORIES
+from cranefmi.experiment import X0 as X0
+from cranefmi.experiment import XF as XF
+from cranefmi.experiment import Y0 as Y0
+from cranefmi.experiment import YF as YF
 from cranefmi.sampling import MULTIPLE_RTOL as MULTIPLE_RTOL  # re-exported: the tolerance of "a whole multiple of T_s"
 from cranefmi.variables import Variable, contract_input, contract_output, output, parameter
-
-#: Table 2 rows that differ between the trajectories: t_b [s], t_f [s], l_low [m], l_high [m].
-#: The published Table 2 prints l_low = 2e-2 m for the fast hoist; 0.20 m is the value
-#: consistent with the row's own a_lr, v_lr and t_b (a_lr = 4*dl/t_b^2, v_lr = 2*dl/t_b).
-TABLE_2 = {
-    "slow": {"t_b": 4.0, "t_f": 9.0, "l_low": 0.25, "l_high": 0.05},
-    "fast": {"t_b": 2.0, "t_f": 5.0, "l_low": 0.20, "l_high": 0.10},
-}
-#: values of ``trajectory``: index -> row of TABLE_2
-TRAJECTORIES = ("slow", "fast")
-#: Table 2, common to both rows: trolley start and goal [m]
-X0 = Y0 = 0.05
-XF = YF = 0.50
 
 #: section 6.2: repetitions of (forward, dwell, return, dwell) and the dwell [s]
 REPETITIONS = 3
@@ -160,7 +155,7 @@ VARIABLES: tuple[Variable, ...] = (
               min=0.0, min_open=True),
     parameter("a_max", A_MAX, "m/s2", "largest admissible trolley acceleration (travelling and traversing)",
               min=0.0, min_open=True),
-    parameter("T_s", T_S, "s", "sampling time; every doStep must be a whole multiple of it",
+    parameter("T_s", T_S, "s", "sampling time; a doStep (t, t + h] runs the samples on the grid t_0 + j*T_s in it, the inputs held",
               min=0.0, min_open=True),
 )
 

@@ -96,7 +96,7 @@ VARIABLES: tuple[Variable, ...] = (
               type="Integer", min=1),
     parameter("dwell", DWELL, "s", "rest after every shaped move (it starts when the shaped move is at rest); "
               "a multiple of T_s", min=0.0),
-    parameter("T_s", T_S, "s", "sampling time; every doStep must be a whole multiple of it",
+    parameter("T_s", T_S, "s", "sampling time; a doStep (t, t + h] runs the samples on the grid t_0 + j*T_s in it, the inputs held",
               min=0.0, min_open=True),
 )
 

@@ -25,8 +25,8 @@ The ``ecos`` command-line tool
     bit, but its CSV prints every Real with ``std::to_string``, i.e. ``%f``, six decimals.
     So every printed value must be exactly ours printed the same way (both round correctly,
     ties to even); numerically that is agreement within 5e-7, half a unit of the sixth
-    decimal, and 5.0e-7 is what it measures.  Row 0 differs only in the controller's position
-    estimates, as in-process.
+    decimal, and 5.0e-7 is what it measures.  Row 0 agrees too, the controller's position
+    estimates included (its inputs start at the plant's initial outputs), as in-process.
 """
 import csv
 import os

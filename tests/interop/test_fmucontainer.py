@@ -18,9 +18,9 @@ Coupling and row alignment
     SSD's order (sources first: plant, planner, controller), passing outputs on as it goes,
     so at step 0 every FMU reads the others' outputs after initialization, as in our master.
     No row shift: FMPy's row k (time k * 0.01) is our row k.  As with libcosim and ecos, row 0
-    of the controller's position estimates differs: the controller primes them from the
+    of the controller's position estimates is ours too: the controller primes them from the
     plant's outputs in initialization mode (the rig's ``x0``), where our master has given it
-    no input yet (0).
+    no input yet, and its ``x_meas`` starts at that ``x0``.
 
 Tolerance
     Every other value agrees bit for bit: the container hands each FMU exactly h = 0.01.  The

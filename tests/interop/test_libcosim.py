@@ -8,13 +8,12 @@ Aligning the initial output transfer
     No row shift is needed.  libcosim passes outputs to inputs during initialization mode
     and once more after every FMU has left it, so at step 0 every FMU reads the others'
     outputs after initialization, as with our master: row k of libcosim is row k of ours.
-    What differs is row 0 of the outputs an FMU computes *at* initialization from its inputs:
+    Row 0 of the outputs an FMU computes *at* initialization from its inputs could differ:
     our master sets no input before exitInitializationMode (the controller sees its inputs'
     start values), libcosim sets the plant's initialization-mode outputs (the default rig's
-    state).  The controller primes its observers from those inputs, so its row-0 position
-    estimates ``x_est``/``y_est`` differ: 0 (the start of its ``x_meas`` input) against the
-    default rig's ``x0``.  They feed nothing, and the observers restart from the first
-    sample, so every later row agrees.
+    state).  The controller's inputs start at the plant's initial outputs, so its row-0
+    position estimates ``x_est``/``y_est`` agree too (``initialization_outputs`` lists the
+    columns that would differ: none).
 
 The residual (about 3e-14)
     libcosim keeps time in integer nanoseconds and hands each FMU the step size as the

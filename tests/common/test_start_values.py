@@ -1,0 +1,62 @@
+"""Every input's start value is what its producer outputs after initialization at the defaults.
+
+Some hosts take an input's declared start value for the first step instead of the producer's
+initial output (sofirpy does).  With starts that differ from the producers' outputs, the
+controller's first sample would see the trolley at 0 while the plan starts at 0.05 m: a
+voltage kick and a swing transient that no host passing the outputs on shows.  The starts come
+from ``cranefmi.experiment``; this checks them against an actual initialization of the
+producers' FMUs.
+"""
+import importlib
+
+import pytest
+
+from cranefmi import contract
+from cranefmi.experiment import CONTROLLER_INPUT_STARTS
+from orchestration.crane.fmus import CATALOGUE, ROLE_KEYS
+from tests.helpers.catalogue import KEYS, rows, table
+
+
+def _role(key: str) -> str:
+    """The contract role of catalogue entry ``key`` (its variable table's ``ROLE``)."""
+    return importlib.import_module(f"{CATALOGUE[key].package}.variables").ROLE
+
+
+@pytest.fixture(scope="module")
+def initial_outputs(build):
+    """{role: {output: value}} of the paper's FMU of each role, initialized at the defaults."""
+    from orchestration.cosim.fmu import FmuInstance
+
+    out = {}
+    for role, key in ROLE_KEYS.items():
+        inst = FmuInstance(build(key), f"start-{role}")
+        try:
+            inst.initialize()
+            out[role] = {v.name: inst.get(v.name) for v in rows(key, "output")}
+            assert not inst.errors()
+        finally:
+            inst.close()
+    return out
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_every_fed_input_starts_at_its_producers_initial_output(initial_outputs, key):
+    checked = 0
+    for v in rows(key, "input"):
+        signal = contract.signal(v.name) if contract.is_signal(v.name) else None
+        if signal is None or signal.producer == contract.SCENARIO:
+            continue
+        produced = initial_outputs[signal.producer][v.name]
+        assert v.start == produced, f"{key}.{v.name} starts at {v.start!r}, {signal.producer} outputs {produced!r}"
+        checked += 1
+    assert checked == len([v for v in rows(key, "input") if v.name not in ("f_wind_x", "f_wind_y")])
+
+
+def test_the_controllers_starts_are_the_experiments(initial_outputs):
+    for key in KEYS:
+        if _role(key) == "controller":
+            starts = {v.name: v.start for v in table(key) if v.causality == "input"}
+            assert starts == CONTROLLER_INPUT_STARTS, key
+    # the values themselves: the load at rest at Table 2's start, the plan's first commands
+    assert CONTROLLER_INPUT_STARTS["x_meas"] == initial_outputs["plant"]["x_meas"] == 0.05
+    assert (CONTROLLER_INPUT_STARTS["a_x_cmd"], CONTROLLER_INPUT_STARTS["a_l_cmd"]) == (0.075, -0.1)
