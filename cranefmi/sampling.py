@@ -145,6 +145,9 @@ class SampleClock:
         Exception class raised on refusal (the core's own).
     system : str
         Who runs the samples, for messages ("the planner").
+    strict : bool
+        Refuse a step that does not start where the last one ended (:meth:`check_point`): for a
+        core that cannot restore an earlier state.
 
     Attributes
     ----------
@@ -156,21 +159,24 @@ class SampleClock:
         Called once with a message the first time a leftover step is a no-op (the FMU logs it).
     """
 
-    __slots__ = ("T_s", "t0", "tol", "error", "system", "index", "end", "notify", "noted",
-                 "_grid", "_h", "_n")
+    __slots__ = ("T_s", "t0", "tol", "error", "system", "strict", "index", "end", "notify", "noted",
+                 "_h", "_n", "_lo", "_hi")
 
     def __init__(self, T_s: float, t0: float = 0.0, error: type[ModelError] = ModelError,
-                 system: str = "a discrete-time model"):
+                 system: str = "a discrete-time model", strict: bool = False):
         self.T_s, self.t0 = float(T_s), float(t0)
         self.tol = GRID_RTOL * self.T_s
-        self.error, self.system = error, system
+        self.error, self.system, self.strict = error, system, strict
         self.index = 0
         self.end = self.t0
         self.notify: Optional[Callable[[str], None]] = None
         self.noted = False
-        self._grid = self.t0        # time of grid point ``index``
-        self._h: Optional[float] = None   # a step size that is n whole samples (the fast path), and n
+        # the fast path: a step size of n whole samples, and the communication points it takes
+        # (within a quarter of the tolerance of grid point ``index``: the step then ends within
+        # the tolerance of grid point ``index + n``, as the full count would find)
+        self._h: Optional[float] = None
         self._n = 0
+        self._lo = self._hi = math.nan
 
     def grid_index(self, t: float) -> int:
         r"""Number of grid points :math:`t_0 + j T_s`, :math:`j \ge 1`, at or before ``t`` [s]
@@ -199,48 +205,57 @@ class SampleClock:
         Raises
         ------
         ModelError
-            (as ``error``) if :math:`h \le 0`, :math:`h` or :math:`t` is not finite, or the step
-            holds more than :data:`MAX_SAMPLES_PER_STEP` samples; the clock does not move.
+            (as ``error``) if :math:`h \le 0`, :math:`h` or :math:`t` is not finite, the step
+            holds more than :data:`MAX_SAMPLES_PER_STEP` samples, or (``strict``) it does not
+            start at :attr:`end`; the clock does not move.
         """
-        tol = self.tol
-        if h == self._h and -tol <= t - self._grid <= tol:
+        if h == self._h and self._lo <= t <= self._hi:
             # a run of steps of n whole samples from grid point to grid point
             n = self._n
-            index = self.index + n
+            self.index = index = self.index + n
             grid = self.t0 + index * self.T_s
-            if -tol <= t + h - grid <= tol:
-                self.index, self._grid, self.end = index, grid, t + h
-                return n
+            quarter = 0.25 * self.tol
+            self._lo, self._hi = grid - quarter, grid + quarter
+            self.end = t + h
+            return n
         return self._advance(t, h)
 
     def _advance(self, t: float, h: float) -> int:
         """:meth:`advance` worked out in full."""
         refuse_step_size(h, self.error)
+        if self.strict:
+            self.check_point(t)
         if not _isfinite(t):
             raise self.error(f"communication point t = {t!r} s refused: not a finite time")
-        if not h / self.T_s <= MAX_SAMPLES_PER_STEP + 1 or not _isfinite((t + h - self.t0) / self.T_s):
-            raise self.error(f"step size h = {h!r} s holds about {h / self.T_s:.3g} samples of T_s = {self.T_s!r} s; "
+        T_s, tol = self.T_s, self.tol
+        if not h / T_s <= MAX_SAMPLES_PER_STEP + 1 or not _isfinite((t + h - self.t0) / T_s):
+            raise self.error(f"step size h = {h!r} s holds about {h / T_s:.3g} samples of T_s = {T_s!r} s; "
                              f"at most {MAX_SAMPLES_PER_STEP} per doStep")
-        first = self.index if abs(t - self.end) <= self.tol else self.grid_index(t)
+        first = self.index if abs(t - self.end) <= tol else self.grid_index(t)
         last = self.grid_index(t + h)
         n = max(last - first, 0)
         if n > MAX_SAMPLES_PER_STEP:
-            raise self.error(f"step size h = {h!r} s holds {n} samples of T_s = {self.T_s!r} s; "
+            raise self.error(f"step size h = {h!r} s holds {n} samples of T_s = {T_s!r} s; "
                              f"at most {MAX_SAMPLES_PER_STEP} per doStep")
-        grid = self.t0 + last * self.T_s
-        on_grid = abs(t - (self.t0 + first * self.T_s)) <= self.tol and abs(t + h - grid) <= self.tol
-        # the fast path takes over only for steps of whole samples from grid point to grid point
-        self._h, self._n = (h, n) if on_grid and n >= 1 else (None, 0)
-        if n == 0 and h <= self.tol and on_grid and not self.noted:
+        grid = self.t0 + last * T_s
+        quarter = 0.25 * tol
+        if (n >= 1 and abs(h - n * T_s) <= quarter and abs(t - (self.t0 + first * T_s)) <= quarter
+                and abs(t + h - grid) <= quarter):
+            self._h, self._n, self._lo, self._hi = h, n, grid - quarter, grid + quarter
+        else:
+            self._h, self._n, self._lo, self._hi = None, 0, math.nan, math.nan
+        if n == 0 and h <= tol and abs(t - grid) <= tol and not self.noted:
             self.noted = True
             if self.notify is not None:
                 self.notify(f"t = {t!r} s: a step of h = {h!r} s, below {GRID_RTOL:g} T_s, ends on the sample "
                             f"point t = {grid!r} s: {self.system} holds its outputs (such steps are not "
                             "logged again)")
-        self.index, self._grid, self.end = last, grid, t + h
+        self.index, self.end = last, t + h
         return n
 
     def run(self, n: int) -> None:
         """Move the clock by ``n`` whole samples from a grid point (a core stepped by sample counts)."""
         self.index += n
-        self._grid = self.end = self.t0 + self.index * self.T_s
+        self.end = grid = self.t0 + self.index * self.T_s
+        quarter = 0.25 * self.tol
+        self._h, self._lo, self._hi = None, grid - quarter, grid + quarter

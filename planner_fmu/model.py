@@ -166,7 +166,7 @@ class Planner:
         #: the last step size accepted, and its sample count
         self._h: Optional[float] = None
         self._n = 0
-        self.clock = SampleClock(self.T_s, self.t0, PlannerError, "the planner")
+        self.clock = SampleClock(self.T_s, self.t0, PlannerError, "the planner", strict=True)
         self._start_transition()
         #: the outputs a step with no sample in it holds
         self._held = self.initial_outputs()
@@ -323,16 +323,14 @@ class Planner:
         fast paths and the last sample's :meth:`advance` written out on the outputs it just
         computed (they hold the state of sample k and u_c(k)).
         """
-        clock = self.clock
-        if t != clock.end:
-            clock.check_point(t)
-        n = clock.advance(t, h)
+        n = self.clock.advance(t, h)        # (a strict clock: it refuses a gap, a repeat, a rollback)
         if n == 0:
             return self._held
         theta_x, omega_x, theta_y, omega_y = inputs
-        for _ in range(n - 1):
-            self.sample(theta_x, omega_x, theta_y, omega_y)
-            self.advance()
+        if n > 1:
+            for _ in range(n - 1):
+                self.sample(theta_x, omega_x, theta_y, omega_y)
+                self.advance()
         out = self.sample(theta_x, omega_x, theta_y, omega_y)
         # advance(): the reference model (24)-(25), positions first (d(k+1) uses v(k)), and the counter
         T_s = self.T_s

@@ -215,7 +215,7 @@ class ShaperPlanner:
         self.T_s = self.plan.T_s
         self.k = 0
         self.warnings = ()
-        self.clock = SampleClock(self.T_s, self.t0, ShaperError, "the planner")
+        self.clock = SampleClock(self.T_s, self.t0, ShaperError, "the planner", strict=True)
         #: the outputs a step with no sample in it holds
         self._held = self.initial_outputs()
 
@@ -268,9 +268,7 @@ class ShaperPlanner:
     def step_at(self, t: float, h: float) -> tuple:
         """``doStep(t, h)``, any h > 0: :meth:`check_time`, then the samples whose grid points fall
         in (t, t + h] (the last one's outputs); none: the outputs hold."""
-        clock = self.clock
-        clock.check_point(t)
-        n = clock.advance(t, h)
+        n = self.clock.advance(t, h)        # (a strict clock: it refuses a gap, a repeat, a rollback)
         return self._run(n) if n else self._held
 
     def _run(self, n: int) -> tuple:
