@@ -1,11 +1,12 @@
-"""Every input's start value is what its producer outputs after initialization at the defaults.
+"""Every required input's start value is what its producer outputs after initialization.
 
 Some hosts take an input's declared start value for the first step instead of the producer's
 initial output (sofirpy does).  With starts that differ from the producers' outputs, the
 controller's first sample would see the trolley at 0 while the plan starts at 0.05 m: a
 voltage kick and a swing transient that no host passing the outputs on shows.  The starts come
 from ``cranefmi.experiment``; this checks them against an actual initialization of the
-producers' FMUs.
+producers' FMUs.  An optional input starts at 0, the value it keeps for a whole run when
+nothing feeds it.
 """
 import importlib
 
@@ -47,7 +48,10 @@ def test_every_fed_input_starts_at_its_producers_initial_output(initial_outputs,
         if signal is None or signal.producer == contract.SCENARIO:
             continue
         produced = initial_outputs[signal.producer][v.name]
-        assert v.start == produced, f"{key}.{v.name} starts at {v.start!r}, {signal.producer} outputs {produced!r}"
+        if signal.required:
+            assert v.start == produced, f"{key}.{v.name} starts at {v.start!r}, {signal.producer} outputs {produced!r}"
+        else:
+            assert v.start == 0, f"{key}.{v.name}: an optional input starts at 0, not {v.start!r}"
         checked += 1
     assert checked == len([v for v in rows(key, "input") if v.name not in ("f_wind_x", "f_wind_y")])
 
@@ -57,6 +61,8 @@ def test_the_controllers_starts_are_the_experiments(initial_outputs):
         if _role(key) == "controller":
             starts = {v.name: v.start for v in table(key) if v.causality == "input"}
             assert starts == CONTROLLER_INPUT_STARTS, key
-    # the values themselves: the load at rest at Table 2's start, the plan's first commands
+    # the values themselves: the load at rest at Table 2's start; the planner's first commands
+    # (not 0) are optional, so a controller fed by a planner without them sees 0
     assert CONTROLLER_INPUT_STARTS["x_meas"] == initial_outputs["plant"]["x_meas"] == 0.05
-    assert (CONTROLLER_INPUT_STARTS["a_x_cmd"], CONTROLLER_INPUT_STARTS["a_l_cmd"]) == (0.075, -0.1)
+    assert CONTROLLER_INPUT_STARTS["x_ref"] == initial_outputs["planner"]["x_ref"] == 0.05
+    assert initial_outputs["planner"]["a_x_cmd"] != 0.0 == CONTROLLER_INPUT_STARTS["a_x_cmd"]
