@@ -16,6 +16,7 @@ the contract and check that the FMU's role really consumes / produces it.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import Field, dataclass, fields
 from typing import Any, ClassVar, Iterable, Mapping, Optional, Self, Union
 
@@ -52,6 +53,10 @@ class Variable:
         inclusive, so an excluded bound is not declared (:attr:`declared_min`,
         :attr:`declared_max`): it is enforced by the FMU and stated in the description that
         the model description carries (:attr:`declared_description`).
+    depends_on : tuple of str
+        Outputs only: the inputs whose value the output follows at once, without a doStep
+        (direct feedthrough).  Empty (the default): the output changes only in doStep.  The
+        model description's ``dependencies`` are written from it.
     """
 
     name: str
@@ -64,6 +69,7 @@ class Variable:
     max: Optional[float] = None
     min_open: bool = False
     max_open: bool = False
+    depends_on: tuple[str, ...] = ()
 
     def __post_init__(self):
         if self.causality not in CAUSALITIES:
@@ -80,6 +86,8 @@ class Variable:
             raise ValueError(f"{self.name}: an excluded bound needs its value")
         if self.type != "Boolean" and self.check(self.start) is not None:
             raise ValueError(f"{self.name}: start {self.start} outside its own range")
+        if self.depends_on and self.causality != "output":
+            raise ValueError(f"{self.name}: only an output can depend on inputs")
 
     # -- range ------------------------------------------------------------
     @property
@@ -135,6 +143,17 @@ def _number(value: Number) -> str:
         return "pi/2" if value > 0 else "-pi/2"
     short = f"{value:g}"
     return short if float(short) == value else repr(value)
+
+
+def closed_bounds(spec: Variable) -> tuple[float, float]:
+    """Closed, finite interval equivalent to the valid range of a Real (inf excluded).
+
+    Used only inside the FMU, for the per-step fast path; an excluded bound is never declared.
+    """
+    big = sys.float_info.max
+    lo = -big if spec.min is None else (math.nextafter(spec.min, math.inf) if spec.min_open else spec.min)
+    hi = big if spec.max is None else (math.nextafter(spec.max, -math.inf) if spec.max_open else spec.max)
+    return float(lo), float(hi)
 
 
 def parameter(name: str, start: Number, unit: Optional[str] = None, description: str = "", **kw: Any) -> Variable:
@@ -219,12 +238,18 @@ def defaults(table: Iterable[Variable]) -> dict[str, Number]:
 
 
 def validate_table(table: Iterable[Variable]) -> None:
-    """Raise ValueError if two rows share a name."""
+    """Raise ValueError if two rows share a name or an output depends on anything but an input."""
+    rows = list(table)
     seen = set()
-    for v in table:
+    for v in rows:
         if v.name in seen:
             raise ValueError(f"variable {v.name!r} appears twice in the table")
         seen.add(v.name)
+    inputs = set(names(rows, "input"))
+    for v in rows:
+        wrong = [name for name in v.depends_on if name not in inputs]
+        if wrong:
+            raise ValueError(f"output {v.name!r} depends on {wrong}, which are not inputs of the table")
 
 
 class TableParameters:

@@ -103,13 +103,26 @@ def test_a_wrong_time_or_step_leaves_the_fast_path_with_its_own_message(slave):
 
 
 def test_an_instance_in_error_never_steps_again(slave):
-    assert slave.do_step(0.0, 0.015) is False          # not a whole multiple of T_s: the model refuses
+    assert slave.do_step(math.inf, H) is False         # not a finite time: refused, the instance in error
     (first,) = _errors(slave)
     in_vrs = [slave.vr[n] for n in INPUTS]
     slave.set_real(in_vrs, _inputs(0))
     assert slave.do_step(0.0, H) is False
     (again,) = _errors(slave)
-    assert again.startswith("instance is in error since: t = 0 s:") and first in again
+    assert again.startswith("instance is in error since: t = inf s:") and first in again
+
+
+@pytest.mark.parametrize("h", [0.0, -H, -0.0])
+def test_a_step_size_not_above_zero_is_refused_and_changes_nothing(slave, h):
+    in_vrs = [slave.vr[n] for n in INPUTS]
+    slave.set_real(in_vrs, _inputs(0))
+    before = list(slave.values)
+    assert slave.do_step(0.0, h) is False
+    (message,) = _errors(slave)
+    assert "step size must be > 0" in message and f"h = {h!r} s" in message, message
+    assert slave.values == before
+    assert slave.do_step(0.0, H) is True               # the instance goes on
+    assert not _errors(slave)
 
 
 def test_a_step_before_initialization_is_refused():
@@ -133,9 +146,11 @@ def test_integer_and_boolean_reads_remember_their_lists_and_refuse_other_types()
             assert s.get_integer(vrs) == [s.values[vr] for vr in vrs]
         assert s.get_boolean([s.vr["finished"]]) == [False]
     assert not _errors(s)
-    # a remembered first reference in a list with a Real in it: refused, by name
+    # a remembered first reference in a list with a Real in it: refused, naming only the wrong ones
     assert s.get_integer([ints[0], s.vr["x_ref"]]) == [0, 0]
     assert s.get_boolean([s.vr["finished"], s.vr["zone"]]) == [False, False]
-    first, second = _errors(s)
-    assert first == "getInteger of value references that are not Integer: ['zone', 'x_ref']", first
-    assert second == "getBoolean of value references that are not Boolean: ['finished', 'zone']", second
+    assert s.get_real([s.vr["x_ref"], s.vr["zone"], s.vr["v_x_ref"], s.vr["finished"]]) == [0.0] * 4
+    first, second, third = _errors(s)
+    assert first == "getInteger of value references that are not Integer: ['x_ref']", first
+    assert second == "getBoolean of value references that are not Boolean: ['zone']", second
+    assert third == "getReal of value references that are not Real: ['zone', 'finished']", third
