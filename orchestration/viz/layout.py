@@ -21,6 +21,7 @@ from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.text import Text
+from matplotlib.ticker import AutoLocator
 
 from cranefmi import contract
 from orchestration.viz.figure import pyplot
@@ -181,11 +182,33 @@ def _place_axes(fig: Figure, bottom: float, renderer: Any) -> None:
                         wspace=between_w / panel_w if cols > 1 else 0.0)
 
 
+class _InView(AutoLocator):
+    """matplotlib's automatic ticks without those beyond the view: matplotlib makes a tick object for
+    each (a fifth of them, the costliest part of a small panel) and never draws it."""
+
+    def __call__(self) -> Any:
+        ticks = super().__call__()
+        vmin, vmax = sorted(self.axis.get_view_interval()) if self.axis is not None else (-1e300, 1e300)
+        slack = 1e-3 * (vmax - vmin)                 # wider than matplotlib's own test of what it draws
+        return [t for t in ticks if vmin - slack <= t <= vmax + slack]
+
+
+def _ticks_in_view(fig: Figure) -> None:
+    """:class:`_InView` for every automatic axis of the figure's 2D axes."""
+    for ax in fig.axes:
+        if hasattr(ax, "get_zlim"):
+            continue
+        for axis in (ax.xaxis, ax.yaxis):
+            if type(axis.get_major_locator()) is AutoLocator:
+                axis.set_major_locator(_InView())
+
+
 def finish(fig: Figure, shaded: list[str], footnote: Optional[str] = None, ncols: int = 6) -> None:
     """Legend and footnote below the axes: the footnote at the bottom, the legend above it, and the
     axes (with their labels) laid out above both, so that neither covers any data.
 
     ``shaded``: the zone labels shaded on the axes, in order (they join the legend)."""
+    _ticks_in_view(fig)
     legend, note = _legend(fig, shaded, ncols), _footnote(fig, footnote)
     renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
     height = fig.bbox.height

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Optional, Union
 
+import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
@@ -102,6 +103,9 @@ FIGURE_SPECS: tuple[FigureSpec, ...] = (
 #: {file: what it shows}
 FIGURES = {spec.file: spec.description for spec in FIGURE_SPECS}
 _BY_FILE = {spec.file: spec for spec in FIGURE_SPECS}
+#: the panels' titles at a fixed height: no panel has tick labels above it, and matplotlib would
+#: otherwise look for them in every panel at every drawing
+_RC = {"axes.titley": 1.0}
 #: the figures, the slowest to draw first (so that side by side none is left for last)
 _DRAW_ORDER = ("fig12_references.png", "fig08_trajectories.png", "fig10_observer_errors.png", "fig_load_path_xy.png",
                "fig09_voltages.png", "fig13_tracking_error.png", "fig_swing_amplitude.png", "fig11_swing.png",
@@ -128,7 +132,8 @@ def draw(file: str, results: Results, title: str = "", fmus: Optional[Mapping[st
     if gone:
         raise KeyError(f"{file} needs {', '.join(gone)}")
     signals = Signals(results)
-    fig = spec.draw(signals)
+    with matplotlib.rc_context(_RC):
+        fig = spec.draw(signals)
     thinned = signals.thinned()
     fig.suptitle(heading(spec.title, title, fmus) + (f"\n{thinned}" if thinned else ""))
     finish(fig, signals.shaded, signals.footnote())
