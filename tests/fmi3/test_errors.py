@@ -37,10 +37,10 @@ def test_a_refused_step_changes_nothing_and_the_instance_goes_on(controller3):
 def test_a_step_the_model_refuses_puts_it_in_error_until_a_reset(controller3):
     inst = controller3
     inst.initialize(0.0)
-    assert inst.status_of("doStep", 0.0, 0.015) == ERROR
-    assert "not a whole multiple of the sampling time T_s = 0.01 s" in inst.last_message()
+    assert inst.status_of("doStep", float("inf"), 0.01) == ERROR
+    assert "not a finite time" in inst.last_message()
     assert inst.status_of("doStep", 0.0, 0.01) == ERROR
-    assert inst.last_message().startswith("instance is in error since: t = 0 s:")
+    assert inst.last_message().startswith("instance is in error since: t = inf s:")
     inst.reset()
     inst.initialize(0.0)
     assert inst.status_of("doStep", 0.0, 0.01) == OK
