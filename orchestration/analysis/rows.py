@@ -6,8 +6,8 @@ values, held over the step.  So a held value of row m belongs to the time t_m - 
 tracking error of sample k, d_ref(k) - d(t_k), is the reference of row k+1 against the plant
 of row k.
 
-A thinned record (every n-th step, n > 1: ``--output-interval``, or the decimated copy the
-recorder keeps for the figures) lacks row k+1 beside row k.  Its rows m hold d_ref(m-1),
+A thinned record (every n-th step, n > 1: ``--output-interval``, or the copy of blocks of n steps
+the recorder keeps for the figures) lacks row k+1 beside row k.  Its rows m hold d_ref(m-1),
 v_ref(m-1) and d(t_m); the reference model (24) gives d_ref(m) = d_ref(m-1) + h v_ref(m-1), so
 the error of sample m is ``ref + h v_ref - d`` of the same row, exact when the planner samples
 once per step.  Where a thinned record holds a row's next step beside it (the recorder's copy

@@ -15,8 +15,8 @@ Every kept row is one whole step of the run, so a figure computes from the copy'
 computes from a full-rate record, value for value; and a line drawn from them through
 :mod:`orchestration.viz.decimate` reaches each block's lowest and highest, as the full record's
 does.  k is a power of two, doubled whenever the copy is full (the extremes of a doubled block
-are among those of its halves).  Memory: ``capacity`` rows of every column, and the rows of one
-window while they are sorted.
+are among those of its halves).  Memory: ``capacity`` rows of every column, and the rows of a
+window or of :data:`BATCH` rows (the larger) while they wait to be sorted.
 """
 from __future__ import annotations
 
@@ -33,6 +33,10 @@ __all__ = ["FigureCopy", "PLOTTED", "derived"]
 
 #: columns of the extremes sorted at once (bounds the temporary arrays to a few MB)
 _CHUNK = 16
+
+#: rows queued before they are sorted: the cost of a sorting is mostly per call, and a paced
+#: run hands its rows over a few dozen at a time
+BATCH = 2048
 
 Derive = Callable[[Results, np.ndarray], np.ndarray]
 
@@ -150,26 +154,36 @@ class FigureCopy:
         self.steps = np.empty(0, dtype=np.int64)
         self.rows: Optional[np.ndarray] = None
         self.count = 0
-        self._pending: Optional[tuple[int, np.ndarray]] = None     # the last row, awaiting its next
-        self._keep_next = False              # the pending row is the next row of a kept extreme
+        # rows not sorted yet, from row _queued_from on (the last of them awaits its next)
+        self._queue: list[np.ndarray] = []
+        self._queued_from, self._queued = 0, 0
+        self._keep_next = False              # the first queued row is the next row of a kept extreme
         self.last: Optional[tuple[int, np.ndarray]] = None          # the run's last row, once closed
 
     def add(self, first_row: int, data: np.ndarray) -> None:
         """Rows ``first_row``, ``first_row + 1``, ... (following the rows added before)."""
         if data.shape[0] == 0:
             return
-        if self._pending is not None:
-            first_row, data = self._pending[0], np.vstack([self._pending[1][None, :], data])
-        self._pending = (first_row + data.shape[0] - 1, data[-1].copy())
-        if data.shape[0] > 1:
-            self._take(first_row + np.arange(data.shape[0]), data, final=False)
+        if not self._queue:
+            self._queued_from = first_row
+        self._queue.append(np.array(data, dtype=float))          # a copy: the master reuses its rows
+        self._queued += data.shape[0]
+        if self._queued > BATCH:
+            self._flush(final=False)
 
     def close(self) -> None:
         """The last row added is the run's last (it is kept)."""
-        if self._pending is not None:
-            step, row = self._pending
-            self._take(np.array([step]), row[None, :], final=True)
-            self.last, self._pending = (step, row), None
+        if self._queued:
+            self._flush(final=True)
+
+    def _flush(self, final: bool) -> None:
+        data = np.vstack(self._queue) if len(self._queue) > 1 else self._queue[0]
+        steps = self._queued_from + np.arange(data.shape[0])
+        self._take(steps, data, final)
+        if final:
+            self.last, self._queue, self._queued = (int(steps[-1]), data[-1].copy()), [], 0
+        else:
+            self._queue, self._queued_from, self._queued = [data[-1:].copy()], int(steps[-1]), 1
 
     def _values(self, steps: np.ndarray, data: np.ndarray) -> np.ndarray:
         """Every column and derived signal per row (a signal across rows where the next row is there)."""

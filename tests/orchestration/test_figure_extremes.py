@@ -180,3 +180,23 @@ def test_the_copy_stays_within_its_capacity(runs, rows, capacity):
 def test_too_small_a_copy_is_refused(runs):
     with pytest.raises(ValueError, match="needs room for at least"):
         FigureCopy(runs["full"].columns, 50)
+
+
+def test_a_long_runs_copy_names_a_swing_beyond_the_zoom(runs, tmp_path):
+    """600 s: the moves, then at rest with one swing spike; the copy (default size) is thinned,
+    its figure zoomed to the moves, and the spike, kept, is named in the footnote."""
+    full = runs["full"]
+    rows = 60_001
+    data = np.vstack([full.data, np.repeat(full.data[-1:], rows - full.data.shape[0], axis=0)])
+    data[40_001, full.columns.index(c("theta_x"))] = 0.4          # above the moves' spike of 0.3 rad
+    long = Results(time=H * np.arange(rows), columns=full.columns, data=data, complete=True, wall_time=0.0,
+                   steps=rows - 1, meta={"step_size": H})
+    rec = Recorder(tmp_path / "results.csv", H, output_interval=10.0)
+    _feed(rec, long, seed=7)
+    rec.finish()
+    copy = rec.figure_results(long)
+    assert rows_of(copy).every > 1 and 40_001 in set(np.rint(copy.time / H).astype(int))
+    fig = plots.draw("fig11_swing.png", copy, "(t)")
+    notes = " ".join(t.get_text() for t in fig.texts if t is not getattr(fig, "_suptitle", None)).replace("\n", " ")
+    assert "beyond the zoom, theta_x reaches" in notes and "22.9" in notes
+    pyplot.close(fig)
