@@ -8,7 +8,8 @@ slow figure does not leave a worker idle, and commits nothing itself: it only co
 each worker staged.
 
 Where the ``fork`` start method does not exist, in a daemonic process (which may not have
-children), on one core or for a single task the tasks run in the calling process.  The
+children), in a process with other threads (a fork would copy their locks without them), on
+one core or for a single task the tasks run in the calling process.  The
 workers ignore SIGINT, which the parent answers: on Ctrl-C, on an error in a worker or in the
 parent, every worker still alive is terminated and every one is joined, so none is left behind
 as a zombie.
@@ -19,6 +20,7 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
 from collections.abc import Callable, Hashable, Sequence
 from multiprocessing.connection import Connection, wait
 from pathlib import Path
@@ -39,10 +41,13 @@ def _cores() -> int:
 
 def worker_count(tasks: int, wanted: Optional[int] = None) -> int:
     """Worker processes for ``tasks`` tasks: ``wanted`` (default: the cores this process may use),
-    at most one per task; 1 (draw in this process) where forking is unavailable or not allowed."""
+    at most one per task; 1 (draw in this process) where forking is unavailable, not allowed
+    (a daemonic process) or unsafe (a process with other threads, a Dask worker's)."""
     if tasks < 2 or "fork" not in multiprocessing.get_all_start_methods():
         return 1
     if multiprocessing.current_process().daemon:
+        return 1
+    if threading.active_count() > 1:     # a fork copies the other threads' locks, held or not, without them
         return 1
     return max(1, min(tasks, _cores() if wanted is None else wanted))
 

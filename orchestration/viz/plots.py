@@ -24,7 +24,7 @@ import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Optional, Union
+from typing import Any, Callable, Optional, Union
 
 import matplotlib
 import numpy as np
@@ -105,7 +105,7 @@ FIGURES = {spec.file: spec.description for spec in FIGURE_SPECS}
 _BY_FILE = {spec.file: spec for spec in FIGURE_SPECS}
 #: the panels' titles at a fixed height: no panel has tick labels above it, and matplotlib would
 #: otherwise look for them in every panel at every drawing
-_RC = {"axes.titley": 1.0}
+_RC: dict[Any, Any] = {"axes.titley": 1.0}
 #: the figures, the slowest to draw first (so that side by side none is left for last)
 _DRAW_ORDER = ("fig12_references.png", "fig08_trajectories.png", "fig10_observer_errors.png", "fig_load_path_xy.png",
                "fig09_voltages.png", "fig13_tracking_error.png", "fig_swing_amplitude.png", "fig11_swing.png",

@@ -5,6 +5,7 @@ drawn in the calling process."""
 import multiprocessing
 import os
 import signal
+import threading
 import time
 
 import pytest
@@ -69,6 +70,19 @@ def test_worker_count(monkeypatch):
 def test_a_daemonic_process_draws_in_itself(monkeypatch):
     monkeypatch.setattr(multiprocessing.current_process(), "daemon", True, raising=False)
     assert parallel.worker_count(9, wanted=2) == 1
+
+
+def test_a_process_with_other_threads_draws_in_itself(monkeypatch):
+    monkeypatch.setattr(parallel, "_cores", lambda: 2)
+    release = threading.Event()
+    other = threading.Thread(target=release.wait)
+    other.start()
+    try:
+        assert parallel.worker_count(9) == 1
+    finally:
+        release.set()
+        other.join()
+    assert parallel.worker_count(9) == 2
 
 
 def test_one_worker_draws_in_this_process(tmp_path, monkeypatch):
