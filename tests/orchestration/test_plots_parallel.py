@@ -32,6 +32,7 @@ def test_a_crane_runs_figures_are_the_same_bytes_drawn_serially_or_side_by_side(
     run = Master(cfg).run([rec])
     rec.finish()
     shown = rec.figure_results(run)
+    assert parallel.worker_count(9, wanted=2) == 2            # side by side indeed
     (tmp_path / "serial").mkdir()
     (tmp_path / "forked").mkdir()
     serial, omitted = plots.figures(shown, tmp_path / "serial", title="(fast-III)", workers=1)
