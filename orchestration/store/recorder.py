@@ -16,14 +16,16 @@ of the run reaches it, in windows, and it
   ``metrics.compute`` of the whole run.
 * **keeps a copy for the figures** in memory, of at most ``max_figure_rows`` rows (8 000 by
   default) of every column (:class:`orchestration.store.extremes.FigureCopy`): every row while
-  they fit, then, per block of k steps (k a power of two, doubled whenever the copy is full),
+  they fit, then every row where the run changes (its moves and the seconds after them) and,
+  where it is steady, per block of k steps (k a power of two, doubled whenever the copy is full),
   the block's last row and the rows where each column, and each signal the figures derive (the
-  tracking error, the observer's errors, the swing amplitude), is lowest and highest.  Every
+  tracking error, the observer's errors, the swing amplitude), is lowest and highest; a run that
+  changes throughout thins its changing part the same way, in blocks of m <= k steps.  Every
   kept row is one whole step, so a figure computes from it what it computes from every step, and
   no extreme of a block is lost.  The copy ends with the run's last row.
   :meth:`Recorder.figure_results` returns it; when k > 1 its ``meta["decimated"]`` is
-  ``{"every": k, "steps": N, "extremes": True}`` (N steps in the run) and its
-  ``meta["step_size"]`` is the blocks' length, k times the run's step.
+  ``{"every": k, "steps": N, "extremes": True, "changing_every": m}`` (N steps in the run) and
+  its ``meta["step_size"]`` is the blocks' length, k times the run's step.
 
 ``record`` selects the columns by globs over ``<component>.<variable>`` (``fnmatch``, case
 sensitive; a list, or one string of patterns separated by commas), all of them by default; the
@@ -292,7 +294,8 @@ class Recorder(Observer):
         meta = dict(results.meta)
         if k > 1:
             meta["step_size"] = self.h * k
-            meta["decimated"] = {"every": k, "steps": self.rows_seen - 1, "extremes": True}
+            meta["decimated"] = {"every": k, "steps": self.rows_seen - 1, "extremes": True,
+                                 "changing_every": copy.fine}
         return Results(time=self.t0 + self.h * steps, columns=list(self.columns), data=rows,
                        complete=results.complete, wall_time=results.wall_time, steps=results.steps,
                        error=results.error, meta=meta)

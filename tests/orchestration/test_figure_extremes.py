@@ -81,7 +81,9 @@ def test_the_copy_is_thinned_whole_rows_ending_with_the_last(runs):
     full, copy = runs["full"], runs["copy"]
     every = rows_of(copy).every
     assert every >= 16 and copy.data.shape[0] <= 1200
-    assert copy.meta["decimated"] == {"every": every, "steps": 5400, "extremes": True}
+    changing = copy.meta["decimated"]["changing_every"]          # the room for 1200 rows thins the moves too
+    assert copy.meta["decimated"] == {"every": every, "steps": 5400, "extremes": True, "changing_every": changing}
+    assert 1 < changing <= every
     steps = np.rint(copy.time / H).astype(int)
     assert np.all(np.diff(steps) > 0) and steps[0] == 0 and steps[-1] == 5400
     assert set(range(0, 5401, every)) <= set(steps)                        # the grid rows
