@@ -368,7 +368,9 @@ def test_figure_results(paper_runs, tmp_path):
     rec.finish()
     fig = rec.figure_results(full)
     k = fig.meta["decimated"]["every"]
-    assert fig.meta["decimated"] == {"every": k, "steps": 5400, "extremes": True} and k > 1
+    m = fig.meta["decimated"]["changing_every"]                 # 1000 rows: the moves are thinned too
+    assert fig.meta["decimated"] == {"every": k, "steps": 5400, "extremes": True, "changing_every": m}
+    assert 1 < m <= k
     assert fig.meta["step_size"] == pytest.approx(k * H) and fig.data.shape[0] <= 1000
     rows = np.rint(fig.time / H).astype(int)                   # whole rows: the grid's and the extremes'
     assert fig.columns == full.columns and np.array_equal(fig.data, full.data[rows])
@@ -407,7 +409,8 @@ def test_a_long_run_keeps_its_memory(fmus, tmp_path):
     assert long["steps"] == 200_000 and long["csv_rows"] == 20_001 and base["csv_rows"] == 541
     every = long["decimated"]["every"]
     assert long["figure_rows"] <= MAX_FIGURE_ROWS and every & (every - 1) == 0 and every > 1
-    assert long["decimated"] == {"every": every, "steps": 200_000, "extremes": True}
+    # the planner repeats its moves: the run changes throughout, its copy is that of blocks alone
+    assert long["decimated"] == {"every": every, "steps": 200_000, "extremes": True, "changing_every": every}
     assert long["peak_rss_mb"] - base["peak_rss_mb"] <= 100, (base, long)
 
 
