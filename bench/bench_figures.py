@@ -6,7 +6,8 @@ Fast Scenario III (54 s, 5400 steps) runs through the recorder as ``crane run`` 
 every step, the metrics, the copy for the figures), then ``orchestration.viz.plots.figures``
 draws the nine PNGs from that copy (in ``--workers`` forked processes side by side, by default one
 per core; ``--workers 1`` draws them in this process); the same for a run of ``--hours`` (the
-planner's moves, then at rest until the stop time; its copy is thinned to 20 000 rows).  Each is
+planner's moves, then at rest until the stop time; its copy, of at most 8 000 rows, keeps every
+step of the moves and each steady block's extremes).  Each is
 timed by the wall clock and by the CPU time of the process and its workers, the best of
 ``--repeat`` drawings; the stepping time is the master's ``wall_time``.  The targets: the figures of the 54 s run within the run's own stepping
 time, those of the long run within three times its stepping time.
