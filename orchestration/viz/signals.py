@@ -220,11 +220,17 @@ class Signals:
             return None
         of = f" of {rows.steps}" if rows.steps else ""
         n = rows.every
-        suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
         if short:
-            return f"thinned: every {n}{suffix} step"
-        extremes = " and the extremes between" if (self.r.meta.get("decimated") or {}).get("extremes") else ""
-        return f"thinned record: every {n}{suffix} step{of} ({n * rows.h:g} s){extremes}, min/max per pixel column"
+            return f"thinned: every {_ordinal(n)} step"
+        decimated = self.r.meta.get("decimated") or {}
+        extremes = " and the extremes between" if decimated.get("extremes") else ""
+        changing = int(decimated.get("changing_every") or n)
+        if changing < n:
+            # the copy keeps the stretches where the run changes at a finer rate than its steady ones
+            where = "every step" if changing == 1 else f"every {_ordinal(changing)} step"
+            return (f"thinned record: {where} where the run changes, every {_ordinal(n)} step{of} "
+                    f"({n * rows.h:g} s) elsewhere{extremes}, min/max per pixel column")
+        return f"thinned record: every {_ordinal(n)} step{of} ({n * rows.h:g} s){extremes}, min/max per pixel column"
 
     def footnote(self) -> Optional[str]:
         """What the figure did without (the encoders it drew instead, the columns not recorded, the
@@ -244,3 +250,9 @@ class Signals:
             ax.set_xlabel(TIME)
         self.shade(ax, hoist)
         ax.grid(True)
+
+
+def _ordinal(n: int) -> str:
+    """``n`` with its English ordinal suffix: 1st, 2nd, 3rd, 11th, 32nd."""
+    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"

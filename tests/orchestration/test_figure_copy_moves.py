@@ -65,6 +65,11 @@ def test_a_zoomed_figure_of_the_copy_draws_the_full_records_lines(long_run, file
     pyplot.close(full)
     fig = plots.draw(file, long_run["copy"], "(t)")
     got = _lines(fig, planned)
+    every = long_run["copy"].meta["decimated"]["every"]
+    # the title says which stretches are whole: not "every n-th step" alone
+    title = fig.get_suptitle()
+    assert f"thinned record: every step where the run changes, every {every}" in title, title
+    assert f" step of {long_run['copy'].meta['decimated']['steps']} (" in title and " elsewhere and the extremes" in title
     pyplot.close(fig)
     assert [len(ax) for ax in got] == [len(ax) for ax in want] and all(len(ax) for ax in got)
     for ax_got, ax_want in zip(got, want):
