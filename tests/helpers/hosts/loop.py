@@ -77,7 +77,8 @@ class HostRun:
     """What a host gave: its name and version, its coupling and the values it recorded.
 
     ``values`` maps ``"<component>.<output>"`` to one value per row (row 0 after
-    initialization, row k after the k-th step); ``wall`` is the host's run time [s];
+    initialization, row k after the k-th step) from row ``first`` on (a host that records
+    no row after initialization starts at 1); ``wall`` is the host's run time [s];
     ``steps`` the (t, h) of every doStep one FMU received, where the host lets us see them.
     """
 
@@ -87,6 +88,7 @@ class HostRun:
     values: dict[str, np.ndarray]
     wall: float
     steps: list[tuple[float, float]] = field(default_factory=list)
+    first: int = 0
 
 
 def closed_loop(fmus: Mapping[str, Path]) -> Loop:
@@ -119,8 +121,9 @@ def differences(loop: Loop, ours: Results, run: HostRun) -> dict[str, float]:
     out = {}
     for column in loop.columns:
         theirs = np.asarray(run.values[column], dtype=float)
-        assert theirs.shape == (ROWS,), f"{run.host} recorded {theirs.shape} rows of {column}, not {ROWS}"
-        out[column] = float(np.max(np.abs(theirs - ours[column])))
+        rows = ROWS - run.first
+        assert theirs.shape == (rows,), f"{run.host} recorded {theirs.shape} rows of {column}, not {rows}"
+        out[column] = float(np.max(np.abs(theirs - ours[column][run.first:])))
     return out
 
 
