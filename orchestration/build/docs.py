@@ -16,7 +16,10 @@ The blocks (:data:`BLOCKS`):
 * ``results`` and ``coupling`` in ``docs/results.md``: the metrics of the paper's six cases and
   of fast III under both couplings, from the golden results of ``tests/golden`` (which ``make
   golden`` writes and ``tests/system/test_golden.py`` pins), so that no simulated number in
-  the docs is typed by hand.
+  the docs is typed by hand;
+* ``hosts`` in ``docs/interop.md``: the other FMI hosts on the closed loop, their agreement with
+  our master and their run times, from ``bench/results/hosts.json`` (which
+  ``bench/bench_hosts.py`` writes).
 """
 from __future__ import annotations
 
@@ -34,6 +37,8 @@ from orchestration.crane.naming import case_name
 ROOT = Path(__file__).resolve().parents[2]
 #: the golden results the results tables are generated from
 GOLDEN = ROOT / "tests" / "golden"
+#: what ``bench/bench_hosts.py`` measured, the hosts table is generated from
+HOSTS_BENCH = ROOT / "bench" / "results" / "hosts.json"
 #: the paper's six cases, in the order of ``crane compare``
 PAPER_CASES = tuple(case_name(t, s) for t in ("slow", "fast") for s in ("I", "II", "III"))
 
@@ -158,6 +163,26 @@ def coupling_table(golden: Path = GOLDEN) -> str:
     return "\n".join(lines)
 
 
+_COUPLINGS = {"jacobi": "Jacobi", "gauss-seidel": "Gauss–Seidel"}
+
+
+def hosts_table(measured: Path = HOSTS_BENCH) -> str:
+    """The other hosts on the closed loop: version, FMI version, coupling, agreement, run time."""
+    bench = json.loads(measured.read_text())
+    lines = ["| host | version | FMI | coupling | agreement (max abs diff) | run time [s] |",
+             "|---|---|---|---|---:|---:|"]
+    for row in bench["hosts"]:
+        if "reason" in row:
+            lines.append(f"| {row['host']} | – | – | – | not run: {row['reason']} | – |")
+            continue
+        diff = "0" if row["agreement"] == 0 else f"{row['agreement']:.1e}"
+        lines.append(f"| {row['host']} | {row['version']} | {row['fmi']} | {_COUPLINGS[row['coupling']]} | "
+                     f"{diff} | {row['run_time_s']:.1f} |")
+    ours = ", ".join(f"{wall:.1f} s ({_COUPLINGS[c]})" for c, wall in bench["ours_run_time_s"].items())
+    lines += ["", f"Our master on the same loop: {ours}. Measured on {bench['machine']}."]
+    return "\n".join(lines)
+
+
 class Block(NamedTuple):
     """One generated block: the Markdown file (relative to the checkout), its name, its generator."""
 
@@ -177,6 +202,7 @@ BLOCKS: tuple[Block, ...] = (
     Block("docs/lqr-controller.md", "lqr-controller-variables", _variables_of("lqr_controller_fmu")),
     Block("docs/results.md", "results", results_table),
     Block("docs/results.md", "coupling", coupling_table),
+    Block("docs/interop.md", "hosts", hosts_table),
 )
 
 

@@ -165,6 +165,22 @@ def test_results_tables_follow_the_golden_files(tmp_path):
     assert docs.results_table(golden) == docs.results_table()      # the Jacobi run is not a paper case
 
 
+def test_the_hosts_table_follows_the_bench_file(tmp_path):
+    bench = {"hosts": [{"host": "h1", "version": "1.2", "fmi": "2.0", "coupling": "jacobi", "agreement": 0.0,
+                        "run_time_s": 4.96},
+                       {"host": "h2", "version": "0.3", "fmi": "2.0", "coupling": "gauss-seidel",
+                        "agreement": 4.5e-13, "run_time_s": 120.0},
+                       {"host": "h3", "reason": "needs a compiler"}],
+             "ours_run_time_s": {"jacobi": 1.61}, "machine": "a machine"}
+    measured = tmp_path / "hosts.json"
+    measured.write_text(json.dumps(bench))
+    rows = docs.hosts_table(measured).splitlines()
+    assert rows[2] == "| h1 | 1.2 | 2.0 | Jacobi | 0 | 5.0 |"
+    assert rows[3] == "| h2 | 0.3 | 2.0 | Gauss–Seidel | 4.5e-13 | 120.0 |"
+    assert rows[4] == "| h3 | – | – | – | not run: needs a compiler | – |"
+    assert rows[-1] == "Our master on the same loop: 1.6 s (Jacobi). Measured on a machine."
+
+
 # -- the equation map -----------------------------------------------------------------------------
 def equation_rows(text: str) -> dict[int, list[list[str]]]:
     """``{n: [cells of each row of equation (n)]}`` of the tables of ``text``."""

@@ -21,6 +21,7 @@ import numpy as np
 
 
 def main(spec_path: str, out_path: str) -> None:
+    # after the arguments are read: gemseo takes seconds to import
     from gemseo_fmu.disciplines.do_step_fmu_discipline import DoStepFMUDiscipline
     from gemseo_fmu.disciplines.time_stepping_system import TimeSteppingSystem
 

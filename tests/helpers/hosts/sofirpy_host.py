@@ -27,7 +27,7 @@ COUPLING = "jacobi"
 
 def run(loop: Loop, ours) -> HostRun:
     """Run the loop in sofirpy; ``ours`` (our run with :data:`COUPLING`) gives the outputs of initialization."""
-    from sofirpy import simulate
+    from sofirpy import simulate  # an optional host: imported when it runs
 
     connections = {target: [{"parameter_name": link.input, "connect_to_system": link.source,
                              "connect_to_external_parameter": link.output} for link in loop.inputs_of(target)]

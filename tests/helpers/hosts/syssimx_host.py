@@ -31,7 +31,7 @@ COUPLING = "jacobi"
 
 
 def _component():
-    from syssimx.components.fmu import FMUComponent
+    from syssimx.components.fmu import FMUComponent  # an optional host: imported when it runs
 
     class Component(FMUComponent):
         def __init__(self, name: str, path: str):
@@ -52,6 +52,7 @@ def _component():
 
 def run(loop: Loop, ours=None) -> HostRun:
     """Run the loop in syssimx (``ours`` is not needed)."""
+    # an optional host: imported when it runs
     from syssimx import Connection, System
     from syssimx.system.algorithms import JacobiAlgorithm
 
