@@ -73,16 +73,16 @@ def test_the_host_agrees_with_our_master_on_every_connected_signal(hosted, loop)
 
 
 def test_the_host_steps_the_whole_run_on_the_grid(hosted):
+    """Every step of 0.01 s up to 54 s, within 1e-9 T_s of the grid (a clock that adds up 0.01 s
+    is off by about 1e-12 s); a host may add a step past the end, or a remainder below 1e-9 T_s."""
     _, _, run = hosted
-    if not run.steps:
-        pytest.skip(f"{run.host} runs in another process: its doStep calls are not seen here")
     steps = np.array(run.steps)
-    # every step of 0.01 s up to 54 s (a host may add a step past the end, or a remainder)
-    full = steps[steps[:, 1] == STEP]
+    off = np.abs(steps[:, 1] - STEP)
+    full, rest = steps[off <= 1e-9 * STEP], steps[off > 1e-9 * STEP]
     assert len(full) >= ROWS - 1
     k = np.arange(ROWS - 1)
     assert np.max(np.abs(full[:ROWS - 1, 0] - k * STEP)) < 1e-9 * STEP
-    assert np.all(steps[:, 1] > 0)
+    assert len(rest) <= 1 and np.all((rest[:, 1] > 0) & (rest[:, 1] < 1e-9 * STEP)), rest
 
 
 def test_the_other_real_outputs_agree_too(hosted, loop):

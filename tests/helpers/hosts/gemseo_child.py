@@ -9,7 +9,7 @@ environment of its own.  It imports nothing of the project.
 SPEC holds ``fmus`` ({role: path}), ``inputs`` ({role: [connected input]}), ``outputs``
 ({role: [Real output]}), ``starts`` ({input: the value its producer outputs after
 initialization}), ``step`` and ``stop`` [s].  OUT gets one array per output (one value per
-step), ``wall`` [s] and ``version``.
+step), ``wall`` [s], ``version`` and ``steps`` (the plant's doStep calls, (t, h) each).
 """
 import json
 import logging
@@ -27,6 +27,18 @@ def main(spec_path: str, out_path: str) -> None:
 
     # one warning per step: its Jacobi MDA is given no iteration, which is the point here
     logging.getLogger("gemseo").setLevel(logging.ERROR)
+    from fmpy.fmi2 import FMU2Slave
+
+    # every doStep the plant is handed, as (t, h), for the parent's check of the grid
+    steps: list = []
+    do_step = FMU2Slave.doStep
+
+    def recorded(self, currentCommunicationPoint, communicationStepSize, *args, **kwargs):
+        if self.modelIdentifier == "CranePlant":
+            steps.append((currentCommunicationPoint, communicationStepSize))
+        return do_step(self, currentCommunicationPoint, communicationStepSize, *args, **kwargs)
+
+    FMU2Slave.doStep = recorded
     spec = json.loads(open(spec_path).read())
     started = time.perf_counter()
     # gemseo-fmu reads every start value with float() and every variable as a Real: only the
@@ -42,7 +54,7 @@ def main(spec_path: str, out_path: str) -> None:
     wall = time.perf_counter() - started
     arrays = {name: np.asarray(data[name], dtype=float)
               for role in spec["outputs"] for name in spec["outputs"][role]}
-    np.savez(out_path, wall=wall, version=version("gemseo-fmu"), **arrays)
+    np.savez(out_path, wall=wall, version=version("gemseo-fmu"), steps=np.array(steps, dtype=float), **arrays)
 
 
 if __name__ == "__main__":

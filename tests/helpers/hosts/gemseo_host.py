@@ -80,4 +80,5 @@ def run(loop: Loop, ours, python: Path | None = None) -> HostRun:
         values = {f"{role}.{name}": saved[name][:ROWS - 1] for role, names in spec["outputs"].items()
                   for name in names}
         wall, version = float(saved["wall"]), str(saved["version"])
-    return HostRun("gemseo-fmu", version, COUPLING, values, wall, first=1)
+        steps = [(float(t), float(h)) for t, h in saved["steps"]]
+    return HostRun("gemseo-fmu", version, COUPLING, values, wall, steps=steps, first=1)
