@@ -128,6 +128,9 @@ class TableSlave(Fmi2Slave, _SlaveState):
     MODEL_NAME: ClassVar[str] = ""
     DESCRIPTION: ClassVar[str] = ""
     OUTPUT_VARIABILITY: ClassVar[str] = "discrete"
+    #: the FMI standard's name of each table type, as a refusal names the call and the type
+    #: (FMI 2.0's are the table's; the FMI 3.0 adaptor gives its own)
+    FMI_TYPE_NAMES: ClassVar[dict[str, str]] = {"Real": "Real", "Integer": "Integer", "Boolean": "Boolean"}
     author = "crane-cosim project"
     license = "MIT"
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=10.0, step_size=0.01)
@@ -244,7 +247,8 @@ class TableSlave(Fmi2Slave, _SlaveState):
         wanted = {"Real": self._real_vrs, "Integer": self._int_vrs, "Boolean": self._bool_vrs}[kind]
         wrong = [vr for vr in vrs if vr not in wanted]
         if wrong:
-            raise ModelError(f"get{kind} of value references that are not {kind}: {self._names(wrong)}")
+            word = self.FMI_TYPE_NAMES[kind]
+            raise ModelError(f"get{word} of value references that are not {word}: {self._names(wrong)}")
         if vrs:
             known_lists[vrs[0]] = (vrs, *_reader(vrs))
         return [self.values[vr] for vr in vrs]
@@ -290,7 +294,8 @@ class TableSlave(Fmi2Slave, _SlaveState):
     def _set_real_checked(self, vrs, values):
         wrong = [vr for vr in vrs if vr not in self._real_vrs]
         if wrong:
-            raise ModelError(f"setReal of value references that are not Real: {self._names(wrong)}")
+            word = self.FMI_TYPE_NAMES["Real"]
+            raise ModelError(f"set{word} of value references that are not {word}: {self._names(wrong)}")
         self._set_all(vrs, values)
 
     @_guarded()

@@ -181,6 +181,8 @@ class Fmi3Table:
     """
 
     log_categories = Fmi3SlaveBase.log_categories
+    #: a refusal names the FMI 3.0 call and type (``getFloat64 ... not Float64``)
+    FMI_TYPE_NAMES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
     #: the CoSimulation capabilities, as the FMI 2.0 build declares them
     CO_SIMULATION = {"needsExecutionTool": "true", "canHandleVariableCommunicationStepSize": "true",
                      "canBeInstantiatedOnlyOncePerProcess": "false", "canGetAndSetFMUState": "false",
@@ -227,7 +229,7 @@ class Fmi3Table:
         wanted = {"Integer": self._int_vrs, "Boolean": self._bool_vrs}[name]  # type: ignore[attr-defined]
         wrong = [vr for vr in vrs if vr not in wanted]
         if wrong:
-            fmi3 = {"Integer": "Int32", "Boolean": "Boolean"}[name]
+            fmi3 = self.FMI_TYPE_NAMES[name]
             raise ModelError(f"set{fmi3} of value references that are not {fmi3}: "
                              f"{self._names(wrong)}")
 

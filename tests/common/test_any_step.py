@@ -1,4 +1,4 @@
-"""Every sampled FMU takes any communication step h > 0 as sample and hold.
+"""Every sampled FMU takes any communication step h > 0 as sample and hold, in both FMI versions.
 
 ``doStep(t, h)`` runs, in order, the samples whose grid points ``t0 + j T_s`` fall in
 ``(t, t + h]``, each with the inputs held from ``t``, and outputs the last one's values; a step
@@ -92,8 +92,8 @@ def _read(inst, names):
 
 @pytest.mark.parametrize("key", SAMPLED)
 @pytest.mark.parametrize("h", [Fraction(13, 1000), Fraction(5, 1000)])
-def test_any_step_is_sample_and_hold_of_the_core(instances, key, h):
-    inst = instances(key, f"any-step-{key}")
+def test_any_step_is_sample_and_hold_of_the_core(instances_each, key, h):
+    inst = instances_each(key, f"any-step-{key}")
     inst.initialize()
     names = [v.name for v in rows(key, "input")]
     first = _inputs(key, 0)
@@ -117,9 +117,9 @@ def test_any_step_is_sample_and_hold_of_the_core(instances, key, h):
 
 
 @pytest.mark.parametrize("key", SAMPLED)
-def test_a_checker_run_at_a_five_hundredth_of_the_experiment_completes(build, key):
+def test_a_checker_run_at_a_five_hundredth_of_the_experiment_completes(build_each, key):
     """What an FMU checker does: the default experiment, 500 steps, no inputs set."""
-    path = str(build(key))
+    path = str(build_each(key))
     md = read_model_description(path)
     stop = md.defaultExperiment.stopTime if md.defaultExperiment and md.defaultExperiment.stopTime else 1.0
     stop = float(stop)
@@ -129,10 +129,10 @@ def test_a_checker_run_at_a_five_hundredth_of_the_experiment_completes(build, ke
 
 
 @pytest.mark.parametrize("key", SAMPLED)
-def test_a_host_that_adds_up_time_runs_every_sample_and_ends_with_a_no_op(instances, key):
+def test_a_host_that_adds_up_time_runs_every_sample_and_ends_with_a_no_op(instances_each, key):
     """t += 0.01 five hundred times leaves t 6e-14 s short of 5 s: the step to the stop time is far
     below 1e-9 T_s, a no-op at the grid point, logged once; a zero step is refused and changes nothing."""
-    inst = instances(key, f"adding-{key}")
+    inst = instances_each(key, f"adding-{key}")
     inst.initialize()
     t = 0.0
     for _ in range(500):

@@ -1,4 +1,4 @@
-"""Every built FMU's ModelStructure declares its outputs' dependencies, and they are true.
+"""Every built FMU's ModelStructure (FMI 2.0 and FMI 3.0) declares its outputs' dependencies, and they are true.
 
 FMI 2.0 reads an Unknown without ``dependencies`` as depending on every known: direct
 feedthrough from every input, which makes graph-based hosts see algebraic loops and some
@@ -18,8 +18,8 @@ from tests.helpers.catalogue import KEYS, rows, table
 
 
 @pytest.mark.parametrize("key", KEYS)
-def test_every_unknown_declares_the_dependencies_of_its_table_row(build, key):
-    path = build(key)
+def test_every_unknown_declares_the_dependencies_of_its_table_row(build_each, key):
+    path = build_each(key)
     assert validate_fmu(str(path)) == []
     md = read_model_description(str(path), validate=True)
     by_name = {v.name: v for v in table(key)}
@@ -29,14 +29,15 @@ def test_every_unknown_declares_the_dependencies_of_its_table_row(build, key):
         name = unknown.variable.name
         assert unknown.dependencies is not None, f"{key}: {name} declares no dependencies"
         assert [d.name for d in unknown.dependencies] == list(by_name[name].depends_on), name
-        assert unknown.dependenciesKind == ["dependent"] * len(by_name[name].depends_on), name
+        # (an FMI 3.0 Unknown without dependencies leaves dependenciesKind out, which fmpy reads as None)
+        assert (unknown.dependenciesKind or []) == ["dependent"] * len(by_name[name].depends_on), name
 
 
 @pytest.mark.parametrize("key", KEYS)
-def test_outputs_without_dependencies_do_not_follow_their_inputs(instances, key):
+def test_outputs_without_dependencies_do_not_follow_their_inputs(instances_each, key):
     """Set every input to another valid value after initialization: no output without a
     dependency changes until the next doStep."""
-    inst = instances(key, f"feedthrough-{key}")
+    inst = instances_each(key, f"feedthrough-{key}")
     inst.initialize()
     outputs = [v for v in rows(key, "output") if not v.depends_on]
     before = {v.name: inst.get(v.name) for v in outputs}

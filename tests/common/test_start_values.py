@@ -5,12 +5,14 @@ initial output (sofirpy does).  With starts that differ from the producers' outp
 controller's first sample would see the trolley at 0 while the plan starts at 0.05 m: a
 voltage kick and a swing transient that no host passing the outputs on shows.  The starts come
 from ``cranefmi.experiment``; this checks them against an actual initialization of the
-producers' FMUs.  An optional input starts at 0, the value it keeps for a whole run when
+producers' FMUs, in both FMI versions: the start values declared in each build's model
+description against its own catalogue's producers.  An optional input starts at 0, the value it keeps for a whole run when
 nothing feeds it.
 """
 import importlib
 
 import pytest
+from fmpy import read_model_description
 
 from cranefmi import contract
 from cranefmi.experiment import CONTROLLER_INPUT_STARTS
@@ -24,13 +26,13 @@ def _role(key: str) -> str:
 
 
 @pytest.fixture(scope="module")
-def initial_outputs(build):
+def initial_outputs(build_each):
     """{role: {output: value}} of the paper's FMU of each role, initialized at the defaults."""
     from orchestration.cosim.fmu import FmuInstance
 
     out = {}
     for role, key in ROLE_KEYS.items():
-        inst = FmuInstance(build(key), f"start-{role}")
+        inst = FmuInstance(build_each(key), f"start-{role}")
         try:
             inst.initialize()
             out[role] = {v.name: inst.get(v.name) for v in rows(key, "output")}
@@ -40,8 +42,16 @@ def initial_outputs(build):
     return out
 
 
+def _declared_starts(path) -> dict:
+    """{input: start value} as the model description of the FMU at ``path`` declares them."""
+    return {v.name: float(v.start) for v in read_model_description(str(path)).modelVariables
+            if v.causality == "input"}
+
+
 @pytest.mark.parametrize("key", KEYS)
-def test_every_fed_input_starts_at_its_producers_initial_output(initial_outputs, key):
+def test_every_fed_input_starts_at_its_producers_initial_output(build_each, initial_outputs, key):
+    declared = _declared_starts(build_each(key))
+    assert declared == {v.name: float(v.start) for v in rows(key, "input")}
     checked = 0
     for v in rows(key, "input"):
         signal = contract.signal(v.name) if contract.is_signal(v.name) else None

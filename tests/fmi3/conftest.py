@@ -1,23 +1,5 @@
-"""The FMI 3.0 builds, made once per test session beside the FMI 2.0 ones."""
-from pathlib import Path
-
+"""The FMI 3.0 builds of the paper's roles (``build3`` itself is the suite-wide fixture of tests/conftest.py)."""
 import pytest
-
-from orchestration.build.fmus3 import build_fmu3
-from orchestration.crane.fmus import CATALOGUE
-
-
-@pytest.fixture(scope="session")
-def build3(fmu_dir):
-    """``build3(key)`` -> path of the freshly built FMI 3.0 FMU of that catalogue entry (cached per session)."""
-    cache: dict[str, Path] = {}
-
-    def _build(key: str) -> Path:
-        if key not in cache:
-            cache[key] = build_fmu3(CATALOGUE[key], fmu_dir)
-        return cache[key]
-
-    return _build
 
 
 @pytest.fixture(scope="session")

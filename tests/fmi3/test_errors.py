@@ -99,7 +99,7 @@ def test_a_host_cannot_set_the_independent_variable(controller3):
     assert inst.status_of("setFloat64", [time_vr], [3.0]) == ERROR
     assert inst.last_message() == "time is the independent variable: a host cannot set it"
     assert inst.status_of("getFloat64", [time_vr]) == ERROR
-    assert inst.last_message() == "getReal of value references that are not Real: ['time']"
+    assert inst.last_message() == "getFloat64 of value references that are not Float64: ['time']"
 
 
 def test_an_fmu_whose_code_cannot_be_imported_fails_to_instantiate_and_the_host_goes_on(build3, tmp_path):
