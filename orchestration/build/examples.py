@@ -1,8 +1,9 @@
 """Build the third-party examples of ``examples/`` into FMUs, the way their authors would.
 
-Each example is one plain pythonfmu script that imports nothing from this project.  It is
-built with pythonfmu's own ``FmuBuilder.build_FMU`` and nothing else: no status shim, no
-model-description extensions, no reproducible-archive post-processing.  So the FMUs are
+Each example is one plain pythonfmu script (FMI 2.0) or pythonfmu3 script (FMI 3.0) that
+imports nothing from this project.  It is built with that package's own ``FmuBuilder.build_FMU``
+and nothing else: no status shim, no model-description extensions, no reproducible-archive
+post-processing.  So the FMUs are
 what an outsider hands over, and ``crane run`` has to take them as they are.
 """
 from __future__ import annotations
@@ -15,7 +16,9 @@ from typing import Optional
 
 # Imported now, while ``pythonfmu`` still resolves to the installed package (see ``build``).
 import pythonfmu
+import pythonfmu3
 from pythonfmu import FmuBuilder
+from pythonfmu3.builder import FmuBuilder as Fmu3Builder
 
 from orchestration.build.fmus import BuildError
 from orchestration.crane.fmus import fmu_dir
@@ -34,10 +37,12 @@ def example_fmu_dir() -> Path:
 
 @dataclass(frozen=True)
 class Example:
-    """One example: its folder under ``examples/`` and its pythonfmu script (= model name)."""
+    """One example: its folder under ``examples/``, its script (= model name) and its FMI version
+    (``"2.0"``: a pythonfmu script; ``"3.0"``: a pythonfmu3 script)."""
 
     folder: str
     model_name: str
+    fmi_version: str = "2.0"
 
     @property
     def script(self) -> Path:
@@ -52,14 +57,16 @@ EXAMPLES: tuple[Example, ...] = (
     Example("pd_controller", "PDController"),
     Example("zv_planner", "ZVPlanner"),
     Example("renamed_controller", "RenamedController"),
+    Example("pd_controller3", "PDController3", fmi_version="3.0"),
 )
 
 
 def build_example(example: Example, out_dir: Optional[Path] = None) -> Path:
     """Build one example into ``out_dir / <model name>.fmu`` (default :func:`example_fmu_dir`) and
     return its path."""
-    if not FmuBuilder.has_binary():
-        raise BuildError(f"pythonfmu at {Path(pythonfmu.__file__).parent} has no binary for this platform")
+    builder, package = (Fmu3Builder, pythonfmu3) if example.fmi_version == "3.0" else (FmuBuilder, pythonfmu)
+    if not builder.has_binary():
+        raise BuildError(f"{package.__name__} at {Path(package.__file__).parent} has no binary for this platform")
     script = example.script
     if not script.is_file():
         raise BuildError(f"example script {script} does not exist")
@@ -72,9 +79,10 @@ def build_example(example: Example, out_dir: Optional[Path] = None) -> Path:
     module_before = sys.modules.get(example.model_name)
     try:
         with tempfile.TemporaryDirectory(prefix="crane_example_", dir=out_dir) as tmp:
-            built = Path(tmp) / target.name
-            FmuBuilder.build_FMU(script, dest=built, project_files=example.project_files())
-            commit(built, target)
+            # (pythonfmu takes the archive's path, pythonfmu3 the folder it writes the archive into)
+            dest = Path(tmp) / target.name if builder is FmuBuilder else Path(tmp)
+            built = builder.build_FMU(script, dest=dest, project_files=example.project_files())
+            commit(Path(built), target)
     finally:
         sys.path[:] = path_before
         if module_before is None:

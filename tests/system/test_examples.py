@@ -56,6 +56,8 @@ AT_REST = 1e-12
 #: a rest shorter than this [s] is the sample at a move's start, not a dwell
 MIN_REST = 1.0
 #: top-level packages of this project, which an outsider's script cannot import
+#: the examples built with pythonfmu (FMI 2.0); tests/system/test_example_fmi3.py checks the pythonfmu3 ones
+FMI2_EXAMPLES = tuple(e for e in EXAMPLES if e.fmi_version == "2.0")
 PROJECT_PACKAGES = {"cranefmi", "cranefmi3", "orchestration", "controller_fmu", "planner_fmu", "crane_plant_fmu", "tests"}
 
 
@@ -227,7 +229,8 @@ def test_example_scripts_import_nothing_from_the_project():
                 assert node.level == 0, f"{example.script.name}: relative import"
                 imported.add(node.module.split(".")[0])
         assert imported & PROJECT_PACKAGES == set(), example.script.name
-        assert imported <= set(sys.stdlib_module_names) | {"pythonfmu"}, (example.script.name, imported)
+        builder = "pythonfmu3" if example.fmi_version == "3.0" else "pythonfmu"
+        assert imported <= set(sys.stdlib_module_names) | {builder}, (example.script.name, imported)
 
 
 def test_examples_are_plain_pythonfmu_fmus(example_checkout):
@@ -237,7 +240,7 @@ def test_examples_are_plain_pythonfmu_fmus(example_checkout):
 
     own_binary = (Path(pythonfmu.__file__).parent / "resources" / "binaries" / "linux64"
                   / "libpythonfmu-export.so").read_bytes()
-    for name, path in built.items():
+    for name, path in ((e.model_name, built[e.model_name]) for e in FMI2_EXAMPLES):
         md = read_model_description(str(path))
         assert md.generationTool.startswith("PythonFMU"), name
         assert md.coSimulation.modelIdentifier == name
@@ -282,11 +285,12 @@ def test_examples_keep_their_globals_alive_over_many_instances(example_checkout)
                        for ref in gc.get_referrers(namespace))
             print(name, sys.getrefcount(namespace) - 1 - held)
     """)
-    proc = subprocess.run([sys.executable, "-c", script, *map(str, built.values())],
+    fmi2 = [built[e.model_name] for e in FMI2_EXAMPLES]
+    proc = subprocess.run([sys.executable, "-c", script, *map(str, fmi2)],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, (proc.returncode, proc.stdout, proc.stderr)
     surplus = {name: int(count) for name, count in (line.split() for line in proc.stdout.splitlines())}
-    assert set(surplus) == set(built), proc.stdout
+    assert set(surplus) == {e.model_name for e in FMI2_EXAMPLES}, proc.stdout
     assert all(count >= 0 for count in surplus.values()), f"references missing: {surplus}"
 
 
