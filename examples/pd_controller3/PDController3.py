@@ -18,7 +18,7 @@ so every callback that computes anything catches its errors, logs them and fails
 """
 import math
 
-from pythonfmu3 import Fmi3Causality, Fmi3Slave, Fmi3Variability, Float64
+from pythonfmu3 import Float64, Fmi3Causality, Fmi3Slave, Fmi3Variability
 from pythonfmu3.enums import Fmi3Initial, Fmi3Status
 
 AXES = ("x", "y", "l")
