@@ -16,11 +16,14 @@ What differs from an FMI 2.0 FMU, and why:
 * it ships :mod:`cranefmi3` (the adaptor, identical in every FMI 3.0 FMU) besides the FMI 2.0
   build's packages, and pythonfmu3's Python files (its builder's doing);
 * requirements.txt names pythonfmu, which the shared slave imports and this FMU does not ship
-  (pythonfmu3 ships its own Python files inside the FMU).
+  (pythonfmu3 ships its own Python files inside the FMU);
+* like the FMI 2.0 build, it records the Python it was built with (``resources/python_runtime.txt``),
+  which the status shim starts in a host that has no Python.
 """
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 import tempfile
 import zipfile
@@ -32,6 +35,7 @@ import pythonfmu3
 from pythonfmu3.builder import FmuBuilder as Fmu3Builder
 
 from orchestration.build.fmus import (
+    PYTHON_RECORD,
     ZIP_DATE,
     BuildError,
     _copy_package,
@@ -40,6 +44,7 @@ from orchestration.build.fmus import (
     imported_distributions,
     package_folder,
     packages,
+    python_record_text,
 )
 from orchestration.build.shim3 import ShimError, compile_shim3
 from orchestration.crane.fmus import CATALOGUE, FmuEntry, fmi3_dir
@@ -116,6 +121,9 @@ def build_fmu3(recipe: FmuEntry, out_dir: Optional[Path] = None) -> Path:
         files = [_copy_package(p, tmp) for p in shipped]
         (stage / "requirements.txt").write_text(requirements_text3(shipped))
         files.append(stage / "requirements.txt")
+        # the Python this build ran in, which the status shim starts in a host without one
+        (stage / PYTHON_RECORD).write_bytes(os.fsencode(python_record_text()))
+        files.append(stage / PYTHON_RECORD)
         raw = Fmu3Builder.build_FMU(script, dest=tmp / "raw", project_files=files)
         if raw.name != recipe.file_name:
             raise BuildError(f"pythonfmu3 built {raw.name}, not {recipe.file_name}: the slave's model name differs")
@@ -136,7 +144,7 @@ def _finish_archive3(raw: Path, dest: Path, model_name: str, work: Path) -> None
         entries[f"binaries/{_PLATFORM}/{inner_name}"] = entries.pop(linux_binary)
         try:
             time_vr = _independent_vr(entries["modelDescription.xml"])
-            entries[linux_binary] = compile_shim3(model_name, inner_name, time_vr, work).read_bytes()
+            entries[linux_binary] = compile_shim3(model_name, inner_name, time_vr, work, PYTHON_RECORD).read_bytes()
         except ShimError as err:
             raise BuildError(str(err)) from None
     with zipfile.ZipFile(dest, "w", compression=zipfile.ZIP_DEFLATED) as out:

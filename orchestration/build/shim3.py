@@ -21,7 +21,10 @@ HEADERS = Path(fmpy.__file__).parent / "c-code"
 SHIM3_SOURCE = Path(__file__).resolve().parent / "native" / "fmi3_status_shim.c"
 #: the functions the hand-written part defines
 _HAND_WRITTEN = {"fmi3GetVersion", "fmi3InstantiateModelExchange", "fmi3InstantiateCoSimulation",
-                 "fmi3InstantiateScheduledExecution", "fmi3FreeInstance", "fmi3EnterInitializationMode"}
+                 "fmi3InstantiateScheduledExecution", "fmi3FreeInstance", "fmi3EnterInitializationMode",
+                 "fmi3GetFloat64", "fmi3DoStep"}
+#: the shims' shared C code (starting Python in a host that has none), included by the shim
+_NATIVE = SHIM3_SOURCE.parent
 _TYPEDEF = re.compile(r"typedef\s+(\w+)\s+(fmi3\w+)TYPE\s*\((.*?)\);", re.S)
 
 
@@ -63,18 +66,21 @@ def forwarding_source(header: Path = HEADERS / "fmi3FunctionTypes.h") -> str:
     return "\n".join(functions)
 
 
-def compile_shim3(model_name: str, inner_name: str, time_vr: int, work: Path) -> Path:
+def compile_shim3(model_name: str, inner_name: str, time_vr: int, work: Path,
+                  python_record: str = "python_runtime.txt") -> Path:
     """Compile the FMI 3.0 status shim of ``model_name`` for Linux into ``work``; returns the library.
 
     ``time_vr`` is the value reference of the FMU's independent variable, through which the shim
-    hands the start time of fmi3EnterInitializationMode to the slave.
+    hands the start time of fmi3EnterInitializationMode to the slave; ``python_record`` the file,
+    under the FMU's resources/, that names the Python to start in a host without one.
     """
     source = work / f"{model_name}_fmi3_shim.c"
     source.write_text(SHIM3_SOURCE.read_text() + "\n/* generated from fmi3FunctionTypes.h */\n"
                       + forwarding_source())
     out = work / f"{model_name}.so"
     cc = os.environ.get("CC", "cc")
-    cmd = [cc, "-shared", "-fPIC", "-O2", "-std=c99", f"-I{HEADERS}", f'-DINNER_LIBRARY="{inner_name}"',
+    cmd = [cc, "-shared", "-fPIC", "-O2", "-std=c99", f"-I{HEADERS}", f"-I{_NATIVE}",
+           f'-DINNER_LIBRARY="{inner_name}"', f'-DPYTHON_RECORD="{python_record}"',
            f"-DSTART_TIME_VR={int(time_vr)}u", str(source), "-o", str(out), "-ldl", "-lpthread"]
     try:
         subprocess.run(cmd, check=True, capture_output=True, text=True)

@@ -92,14 +92,19 @@ def test_the_start_time_reaches_the_model(build, build3):
     assert readings["2"][0][1] == readings["2"][3][1] != readings["2"][7][1]   # held in the window only
 
 
-def test_a_host_cannot_set_the_independent_variable(controller3):
+def test_a_host_cannot_set_the_independent_variable_and_reads_the_time(controller3):
     inst = controller3
     inst.initialize(0.0)
     time_vr = inst.variables["time"].valueReference
     assert inst.status_of("setFloat64", [time_vr], [3.0]) == ERROR
     assert inst.last_message() == "time is the independent variable: a host cannot set it"
-    assert inst.status_of("getFloat64", [time_vr]) == ERROR
-    assert inst.last_message() == "getFloat64 of value references that are not Float64: ['time']"
+    # a get of it answers the instance's time (the ecos command-line tool reads every variable at
+    # once): the start time, then the end of each step that succeeded
+    assert inst.fmu.getFloat64([time_vr]) == [0.0]
+    assert inst.status_of("doStep", 0.0, 0.01) == OK
+    assert inst.fmu.getFloat64([inst.vr("u_x"), time_vr, inst.vr("u_y")]) == [inst.get("u_x"), 0.01,
+                                                                              inst.get("u_y")]
+    assert not [m for m in inst.errors() if "not Float64" in m]
 
 
 def test_an_fmu_whose_code_cannot_be_imported_fails_to_instantiate_and_the_host_goes_on(build3, tmp_path):

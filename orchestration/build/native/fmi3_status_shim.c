@@ -13,14 +13,16 @@
  * logger, and the flag "an error was logged during the current call".  The inner instance logs
  * through shim_logger with the Wrapper as its environment.  Only the hand-written functions are
  * here (loading, logging, the instantiation and freeing of an instance, entering initialization
- * mode with the start time); the build appends one
+ * mode with the start time, the independent variable's value in fmi3GetFloat64 and fmi3DoStep);
+ * the build appends one
  * forwarding function per remaining FMI 3.0 function, generated from fmi3FunctionTypes.h
  * (orchestration/build/shim3.py), each of them
  *
  *     fmi3Status fmi3X(fmi3Instance instance, ...) -- begin_call, inner fmi3X, end_call.
  *
- * Unlike the FMI 2.0 shim it does not start Python in a host that has none: pythonfmu3's binary
- * needs the importing process's interpreter.
+ * Like the FMI 2.0 shim, it makes the FMU start on its own in a host that has no Python (a C/C++
+ * importer such as the ecos command-line tool): before it loads pythonfmu3's binary, which does
+ * not link libpython, it starts the Python that the build recorded (python_start.h).
  */
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -35,6 +37,9 @@
 #ifndef INNER_LIBRARY
 #error "compile with -DINNER_LIBRARY=\"<file name of the pythonfmu3 binary>\""
 #endif
+#ifndef PYTHON_RECORD
+#error "compile with -DPYTHON_RECORD=\"<file name, under resources/, of the build's Python record>\""
+#endif
 #ifndef START_TIME_VR
 #error "compile with -DSTART_TIME_VR=<value reference of the independent variable>"
 #endif
@@ -44,11 +49,21 @@ typedef struct {
     fmi3InstanceEnvironment host_environment;
     fmi3LogMessageCallback host_logger;
     int error_logged;                  /* an fmi3Error was logged during the current call */
+    fmi3Float64 now;                   /* the independent variable: the start time, then the last step's end */
 } Wrapper;
 
 static void *inner_handle = NULL;
 static pthread_once_t inner_once = PTHREAD_ONCE_INIT;
 static char load_error[2048] = "";     /* why the model library could not be loaded */
+
+static void set_load_error(const char *format, ...) {
+    va_list args;
+    va_start(args, format);
+    vsnprintf(load_error, sizeof(load_error), format, args);
+    va_end(args);
+}
+
+#include "python_start.h"
 
 /* the folder of this binary (binaries/x86_64-linux/ of the extracted FMU), with its final slash */
 static int own_folder(char *dir, size_t size) {
@@ -77,9 +92,10 @@ static void finalize_inner_at_exit(void) {
 static void load_inner(void) {
     char path[4096];
     if (!own_folder(path, sizeof(path))) {
-        snprintf(load_error, sizeof(load_error), "cannot locate this binary");
+        set_load_error("cannot locate this binary");
         return;
     }
+    if (!ensure_python(path)) return;
     if (strlen(path) + strlen(INNER_LIBRARY) + 1 > sizeof(path)) {
         snprintf(load_error, sizeof(load_error), "the path of the model library is too long");
         return;
@@ -201,9 +217,61 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
     if (!set_float64) set_float64 = (fmi3SetFloat64TYPE *)inner_symbol("fmi3SetFloat64");
     if (!w || !inner || !set_float64) return fmi3Error;
     begin_call(w);
+    w->now = startTime;
     fmi3Status status = set_float64(w->inner, &time_vr, 1, &startTime, 1);
     if (status > fmi3Warning || w->error_logged) return end_call(w, status > fmi3Error ? status : fmi3Error);
     return end_call(w, inner(w->inner, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime));
+}
+
+/* A host may read the independent variable with the others (the ecos command-line tool logs every
+ * variable in one call): the shim answers it with the instance's time, and asks the slave for
+ * the rest.  A list without it goes to the slave as it is. */
+fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                          size_t nValueReferences, fmi3Float64 values[], size_t nValues) {
+    static fmi3GetFloat64TYPE *inner = NULL;
+    const fmi3ValueReference time_vr = START_TIME_VR;
+    Wrapper *w = (Wrapper *)instance;
+    size_t n_time = 0;
+    if (!inner) inner = (fmi3GetFloat64TYPE *)inner_symbol("fmi3GetFloat64");
+    if (!w || !inner) return fmi3Error;
+    for (size_t i = 0; i < nValueReferences; i++) n_time += valueReferences[i] == time_vr;
+    begin_call(w);
+    if (n_time == 0 || nValues != nValueReferences)
+        return end_call(w, inner(w->inner, valueReferences, nValueReferences, values, nValues));
+    size_t n_rest = nValueReferences - n_time, k = 0;
+    fmi3ValueReference *rest = (fmi3ValueReference *)malloc((n_rest ? n_rest : 1) * sizeof(*rest));
+    fmi3Float64 *got = (fmi3Float64 *)malloc((n_rest ? n_rest : 1) * sizeof(*got));
+    fmi3Status status = fmi3OK;
+    if (!rest || !got) {
+        free(rest);
+        free(got);
+        return end_call(w, fmi3Error);
+    }
+    for (size_t i = 0; i < nValueReferences; i++)
+        if (valueReferences[i] != time_vr) rest[k++] = valueReferences[i];
+    if (n_rest) status = inner(w->inner, rest, n_rest, got, n_rest);
+    for (size_t i = 0, j = 0; i < nValueReferences; i++)
+        values[i] = valueReferences[i] == time_vr ? w->now : got[j++];
+    free(rest);
+    free(got);
+    return end_call(w, status);
+}
+
+/* fmi3DoStep, forwarded; a step that succeeded moves the instance's time to its end */
+fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentCommunicationPoint,
+                      fmi3Float64 communicationStepSize, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                      fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation,
+                      fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime) {
+    static fmi3DoStepTYPE *inner = NULL;
+    Wrapper *w = (Wrapper *)instance;
+    if (!inner) inner = (fmi3DoStepTYPE *)inner_symbol("fmi3DoStep");
+    if (!w || !inner) return fmi3Error;
+    begin_call(w);
+    fmi3Status status = end_call(w, inner(w->inner, currentCommunicationPoint, communicationStepSize,
+                                          noSetFMUStatePriorToCurrentPoint, eventHandlingNeeded,
+                                          terminateSimulation, earlyReturn, lastSuccessfulTime));
+    if (status <= fmi3Warning) w->now = currentCommunicationPoint + communicationStepSize;
+    return status;
 }
 
 /* the forwarding functions the build generates: FORWARD(name) begins them */
