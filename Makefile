@@ -35,7 +35,7 @@ test: build system-packages
 	$(BIN)/python -m pytest
 
 bench: build system-packages
-	for b in plant controller planner closed_loop libcosim endurance sweep; do \
+	for b in plant controller planner closed_loop libcosim endurance sweep fmi3; do \
 		$(BIN)/python bench/bench_$$b.py || exit 1; done
 
 # ecos (ecospy, the interop tests) loads libtbb.so.12: install the Debian package when the
