@@ -26,6 +26,12 @@ from orchestration.cosim.fmu import FmuInstance
 from orchestration.cosim.plan import SCHEDULE_CHUNK, InputPlan, RowBuffer
 from orchestration.cosim.system import ComponentInfo, Connection
 
+#: the FMI function a failing call of the step loop is named by in its error, by FMI 3.0-ness
+CALL_NAMES = {False: {"doStep": "fmi2DoStep", "setReal": "fmi2SetReal", "getReal": "fmi2GetReal",
+                      "getInteger": "fmi2GetInteger", "getBoolean": "fmi2GetBoolean"},
+              True: {"doStep": "fmi3DoStep", "setReal": "fmi3SetFloat64", "getReal": "fmi3GetFloat64",
+                     "getInteger": "fmi3GetInt32", "getBoolean": "fmi3GetBoolean"}}
+
 #: one step of every component: ``step(k, t_k, p)`` with ``p`` the row holding the state before it
 StepFunction = Callable[[int, float, int], None]
 
@@ -81,12 +87,12 @@ def _gauss_seidel(calls: tuple, feed: Callable[[int, int, float], None], h: floa
             for set_, c, dst, count, at in sets:
                 status = set_(c, dst, count, row + at)
                 if status > 1:
-                    inst.check(status, "fmi2SetReal", t)
+                    inst.check(status, CALL_NAMES[inst.fmi3]["setReal"], t)
             if scheduled:
                 feed(i, k, t)
             status = do_step(comp, t, h, 1)
             if status > 1:
-                inst.check(status, "fmi2DoStep", t)
+                inst.check(status, CALL_NAMES[inst.fmi3]["doStep"], t)
             for get, c, vrs, count, at, stride, name in gets:
                 status = get(c, vrs, count, at + nxt * stride)
                 if status > 1:
@@ -105,13 +111,13 @@ def _jacobi(calls: tuple, feed: Callable[[int, int, float], None], h: float, bas
             for set_, c, dst, count, at in sets:
                 status = set_(c, dst, count, row + at)
                 if status > 1:
-                    inst.check(status, "fmi2SetReal", t)
+                    inst.check(status, CALL_NAMES[inst.fmi3]["setReal"], t)
             if scheduled:
                 feed(i, k, t)
         for _i, inst, _sets, do_step, comp, _gets, _s in calls:
             status = do_step(comp, t, h, 1)
             if status > 1:
-                inst.check(status, "fmi2DoStep", t)
+                inst.check(status, CALL_NAMES[inst.fmi3]["doStep"], t)
         for _i, inst, _sets, _do, _comp, gets, _s in calls:
             for get, c, vrs, count, at, stride, name in gets:
                 status = get(c, vrs, count, at + nxt * stride)
@@ -185,13 +191,14 @@ class Stepper:
             sets = tuple((set_real[i], comp, dst, count, off + (real_row if (not self.jacobi) and s < i else 0))
                          for dst, count, s, off in plan.groups[i])
             at = disc_base + 4 * rec.disc_offsets[i]
+            names = CALL_NAMES[insts[i].instance.fmi3]
             gets = tuple(call for call in (
                 (get_real, comp, rec.out_vr[i], rec.widths[i],
-                 real_base + 8 * rec.offsets[i], real_row, "fmi2GetReal"),
+                 real_base + 8 * rec.offsets[i], real_row, names["getReal"]),
                 (get_integer, comp, rec.int_vr[i], rec.n_int[i], at, disc_row,
-                 "fmi2GetInteger"),
+                 names["getInteger"]),
                 (get_boolean, comp, rec.bool_vr[i], rec.n_bool[i], at + 4 * rec.n_int[i],
-                 disc_row, "fmi2GetBoolean"),
+                 disc_row, names["getBoolean"]),
             ) if call[3])
             calls.append((i, insts[i].instance, sets, do_step, comp, gets,
                           plan.scheduled[i] is not None))

@@ -67,3 +67,14 @@ def test_it_reaches_every_goal_and_runs_like_the_fmi2_example(fmus, built, tmp_p
     a, b = run.results, fmi2.results
     assert a.columns == b.columns
     assert np.array_equal(a.data, b.data)
+
+
+def test_a_refused_step_stops_the_run_naming_the_fmi3_call(fmus, built, tmp_path):
+    """A bad gain: the example logs it and fails its first step (pythonfmu3: fmi3Discard)."""
+    proc = subprocess.run([sys.executable, "-m", "orchestration.cli", "run", "--out", str(tmp_path / "bad"),
+                           "--no-figures", "--controller", str(built[NAME]), "--planner", str(fmus["planner"]),
+                           "--plant", str(fmus["plant"]), "--set", "controller.kp_x=-1"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode != 0
+    assert ("crane: error: controller failed at t = 0.00 s (fmi3DoStep -> discard): refusing to step: "
+            "kp_x = -1.0 must be a finite number >= 0") in proc.stderr, proc.stderr
