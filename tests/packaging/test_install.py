@@ -94,7 +94,7 @@ def test_crane_build_and_run_in_an_empty_folder(installed, tmp_path):
                 if line and not line.startswith("#")]
     assert len(pins) == 1 and pins[0].startswith("numpy") and "<3" in pins[0], pins
     _run([bin_dir / "crane", "run", "--stop-time", "1"], work, env)
-    metrics = json.loads((work / "results" / "fast-III" / "metrics.json").read_text())
+    metrics = json.loads((work / "results" / "fast-III-t1" / "metrics.json").read_text())
     assert metrics["steps"] == 100
     assert sorted(p.name for p in work.iterdir()) == ["fmus", "results"]
 
@@ -106,6 +106,6 @@ def test_crane_run_finds_the_fmus_in_the_folder_named(installed, tmp_path):
     work.mkdir()
     _run([bin_dir / "crane", "run", "--stop-time", "0.5", "--no-figures", "--fmu-dir", tmp_path / "elsewhere"],
          work, env)
-    metrics = json.loads((work / "results" / "fast-III" / "metrics.json").read_text())
+    metrics = json.loads((work / "results" / "fast-III-t0.5-nofig" / "metrics.json").read_text())
     assert metrics["steps"] == 50
     assert all(str(tmp_path / "elsewhere") in path for path in metrics["components"].values()), metrics["components"]
