@@ -14,6 +14,9 @@ it into a virtual environment of its own (once per session).  mosaik-fmi needs F
 from __future__ import annotations
 
 import importlib.util
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from multiprocessing import get_context
 
 import numpy as np
 import pytest
@@ -60,8 +63,19 @@ def hosted(request, loop):
         pytest.skip(f"{name} is not installed: pip install '{distribution}' (in the project's test extra)")
     if name not in _runs:
         ours = our_run(loop, module.COUPLING)
-        _runs[name] = (module, ours, module.run(loop, ours, **extra))
+        _runs[name] = (module, ours, _in_a_process_of_its_own(module.run, loop, ours, **extra))
     return _runs[name]
+
+
+def _in_a_process_of_its_own(run, loop, ours, **extra):
+    """``run(loop, ours, **extra)`` in a fresh Python process: a host that loads our FMUs' shared
+    libraries beside the copies earlier tests loaded and unloaded in this process can crash in
+    them, and a crash must fail its host's test, not end the session."""
+    with ProcessPoolExecutor(max_workers=1, mp_context=get_context("spawn")) as pool:
+        try:
+            return pool.submit(run, loop, ours, **extra).result(timeout=1800)
+        except BrokenProcessPool as err:
+            pytest.fail(f"the host's process died ({err}): run it alone to see its crash")
 
 
 def test_the_host_agrees_with_our_master_on_every_connected_signal(hosted, loop):
