@@ -7,12 +7,13 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: run test lint build bench clean system-packages golden
 
-# setuptools >= 77 in the environment: the packaging test builds the project without isolation.
+# setuptools >= 77 in the environment: the packaging test builds the project without isolation;
+# below 81, whose setuptools drops pkg_resources, which sofirpy 1.0.2 imports without declaring it.
 # setuptools' build backend prints a notice about editable installs on every install: the
 # install step silences Python warnings so that the result is not buried under it
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip "setuptools>=77"
+	$(BIN)/python -m pip install --quiet --upgrade pip "setuptools>=77,<81"
 	PYTHONWARNINGS=ignore $(BIN)/python -m pip install --quiet -e ".[test,libcosim,ecos,sweep,docs]"
 	touch $(STAMP)
 
