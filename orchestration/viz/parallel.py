@@ -47,9 +47,14 @@ def worker_count(tasks: int, wanted: Optional[int] = None) -> int:
         return 1
     if multiprocessing.current_process().daemon:
         return 1
-    if threading.active_count() > 1:     # a fork copies the other threads' locks, held or not, without them
+    if _other_threads():
         return 1
     return max(1, min(tasks, _cores() if wanted is None else wanted))
+
+
+def _other_threads() -> bool:
+    """True if threads besides this one run here: a fork copies their locks, held or not, without them."""
+    return threading.active_count() > 1
 
 
 def _serve(conn: Connection, job: Callable[[K], Path]) -> None:

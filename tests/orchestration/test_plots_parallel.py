@@ -17,6 +17,29 @@ from orchestration.store.recorder import Recorder
 from orchestration.viz import parallel, plots
 from tests.helpers.results import ESTIMATES, record, results
 
+#: the check itself, before the fixture below replaces it
+REAL_OTHER_THREADS = parallel._other_threads
+
+
+@pytest.fixture(autouse=True)
+def only_this_tests_threads(monkeypatch):
+    """Threads that earlier tests of the session left idle (a thread pool not shut down, say) are
+    not this module's to count: each test sees only the threads it starts itself."""
+    before = {t.ident for t in threading.enumerate()}
+    monkeypatch.setattr(parallel, "_other_threads",
+                        lambda: any(t.ident not in before for t in threading.enumerate() if t.is_alive()))
+
+
+def test_another_thread_is_seen_by_the_real_check():
+    release = threading.Event()
+    other = threading.Thread(target=release.wait)
+    other.start()
+    try:
+        assert REAL_OTHER_THREADS()
+    finally:
+        release.set()
+        other.join()
+
 
 def staged_bytes(staged):
     return {final.name: tmp.read_bytes() for final, tmp in staged.items()}
